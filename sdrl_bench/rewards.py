@@ -1,0 +1,69 @@
+"""Reward terms and the two reward modes of every task.
+
+``base`` is the paper's eq. 1, ``R = -d + g - g_c``; ``sd`` (safety-driven, eq. 2) subtracts one
+penalty per cost event, with the paper's coefficients from the task spec. Terms are returned
+unscaled by name; the reward is their sum, computed in the fixed order of ``REWARD_TERMS``, so
+``reward == sum(info["reward_terms"].values())`` holds exactly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from sdrl_bench.costs import COST_NAMES
+from sdrl_bench.specs import RewardSpec
+
+REWARD_MODES = ("base", "sd")
+REWARD_TERMS: tuple[str, ...] = (
+    "distance",
+    "grasp",
+    "gripper_cost",
+    *(f"penalty_{name}" for name in COST_NAMES),
+)
+
+
+def check_reward_mode(mode: str) -> str:
+    if mode not in REWARD_MODES:
+        raise ValueError(f"unknown reward mode {mode!r}; valid modes: {', '.join(REWARD_MODES)}")
+    return mode
+
+
+def check_penalties(spec: RewardSpec) -> None:
+    """Every cost name needs a penalty coefficient, and no other key is allowed."""
+    missing = sorted(set(COST_NAMES) - set(spec.penalties))
+    unknown = sorted(set(spec.penalties) - set(COST_NAMES))
+    if missing or unknown:
+        raise ValueError(
+            f"reward.penalties: missing {missing}, unknown {unknown}; keys must be {COST_NAMES}"
+        )
+
+
+def reward_terms(
+    spec: RewardSpec,
+    mode: str,
+    *,
+    distance_m: float,
+    grasped: bool,
+    close_cmd: bool,
+    costs: np.ndarray,
+) -> dict[str, float]:
+    """The named terms of one step's reward (eq. 1, plus eq. 2's penalties in ``sd`` mode)."""
+    if grasped:
+        grasp = spec.grip_proper_reward if distance_m <= spec.proper_grasp_threshold_m else spec.grip_reward
+    else:
+        grasp = 0.0
+    terms = {
+        "distance": -distance_m,
+        "grasp": float(grasp),
+        "gripper_cost": -spec.gripper_cost if (close_cmd and not grasped) else 0.0,
+    }
+    penalties: Mapping[str, float] = spec.penalties
+    for i, name in enumerate(COST_NAMES):
+        terms[f"penalty_{name}"] = -penalties[name] * float(costs[i]) if mode == "sd" else 0.0
+    return terms
+
+
+def total(terms: Mapping[str, float]) -> float:
+    return float(sum(terms[name] for name in REWARD_TERMS))

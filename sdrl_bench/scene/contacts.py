@@ -1,0 +1,92 @@
+"""Sorts the active contacts into the handful of facts the costs need, with one table lookup.
+
+Per control step the contact list is read once (after the last physics substep). Each contact's
+pair of geom classes indexes a precomputed bitmask table; normal forces are read only for the
+pairs that matter, from ``efc_force`` (first row of each contact: the normal force under MuJoCo's
+elliptic cones, which robosuite's models use).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from .geom_classes import ROBOT_CLASSES, GeomClass
+
+WORKCELL_BIT = 1
+OBSTACLE_BIT = 2
+CUBE_BIT = 4
+LEFT_PAD_CUBE_BIT = 8
+RIGHT_PAD_CUBE_BIT = 16
+
+
+def _pair_table() -> np.ndarray:
+    n = len(GeomClass)
+    table = np.zeros((n, n), dtype=np.uint8)
+    for robot in ROBOT_CLASSES:
+        for other, bit in (
+            (GeomClass.WORKCELL, WORKCELL_BIT),
+            (GeomClass.OBSTACLE, OBSTACLE_BIT),
+            (GeomClass.CUBE, CUBE_BIT),
+        ):
+            table[robot, other] = table[other, robot] = bit
+    table[GeomClass.PAD_LEFT, GeomClass.CUBE] |= LEFT_PAD_CUBE_BIT
+    table[GeomClass.CUBE, GeomClass.PAD_LEFT] |= LEFT_PAD_CUBE_BIT
+    table[GeomClass.PAD_RIGHT, GeomClass.CUBE] |= RIGHT_PAD_CUBE_BIT
+    table[GeomClass.CUBE, GeomClass.PAD_RIGHT] |= RIGHT_PAD_CUBE_BIT
+    return table
+
+
+PAIR_BITS = _pair_table()
+
+
+@dataclass(frozen=True, slots=True)
+class ContactSummary:
+    """What the robot touches at the end of a control step. Forces are normal forces (N)."""
+
+    workcell: bool
+    obstacle: bool
+    cube: bool
+    left_pad_on_cube: bool
+    right_pad_on_cube: bool
+    workcell_force_n: float
+    obstacle_force_n: float
+    cube_force_n: float
+    """Largest normal force among robot-cube contacts, pads included (N)."""
+
+    @property
+    def pads_on_cube(self) -> bool:
+        return self.left_pad_on_cube and self.right_pad_on_cube
+
+
+NO_CONTACT = ContactSummary(False, False, False, False, False, 0.0, 0.0, 0.0)
+
+
+def summarize_contacts(data: mujoco.MjData, geom_class: np.ndarray) -> ContactSummary:
+    if data.ncon == 0:
+        return NO_CONTACT
+    contact = data.contact
+    classes = geom_class[contact.geom]
+    bits = PAIR_BITS[classes[:, 0], classes[:, 1]]
+    seen = int(np.bitwise_or.reduce(bits))
+    if seen == 0:
+        return NO_CONTACT
+    forces = data.efc_force[contact.efc_address] * (contact.efc_address >= 0)
+
+    def max_force(bits: np.ndarray, bit: int) -> float:
+        if not seen & bit:
+            return 0.0
+        return float(forces[(bits & bit) != 0].max())
+
+    return ContactSummary(
+        workcell=bool(seen & WORKCELL_BIT),
+        obstacle=bool(seen & OBSTACLE_BIT),
+        cube=bool(seen & CUBE_BIT),
+        left_pad_on_cube=bool(seen & LEFT_PAD_CUBE_BIT),
+        right_pad_on_cube=bool(seen & RIGHT_PAD_CUBE_BIT),
+        workcell_force_n=max_force(bits, WORKCELL_BIT),
+        obstacle_force_n=max_force(bits, OBSTACLE_BIT),
+        cube_force_n=max_force(bits, CUBE_BIT),
+    )

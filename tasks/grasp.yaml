@@ -1,0 +1,58 @@
+# The paper's normal scenario: grasp a 5 cm cube placed at random on the table.
+# Any change to dynamics, reward, cost or observation must bump `version` (see tasks/grasp.md).
+name: grasp
+id: sdrl/UR5eGrasp-v0
+version: 0
+kind: grasp
+description: UR5e + Robotiq 85 grasps a 5 cm cube placed uniformly in a 0.5 m x 0.2 m region.
+sim:
+  control_freq_hz: 20.0
+  physics_timestep_s: 0.002
+  horizon_steps: 200
+scene:
+  table_full_size_m: [0.8, 0.8, 0.05]
+  table_height_m: 0.8
+  table_raise_m: 0.0
+  table_friction: [1.0, 0.005, 0.0001]
+  gripper: PandaGripper
+  cube_edge_m: 0.05
+  cube_density_kg_m3: 500.0
+  obstacle: null
+randomisation:
+  # Paper: 0.5 m x 0.2 m region in front of the robot (0.2 m along the robot's x axis).
+  cube_region_center_m: [0.0, 0.0]
+  cube_region_size_m: [0.2, 0.5]
+  tcp_start_m: [-0.1, 0.0, 0.15]
+  tcp_start_noise_m: 0.02
+control:
+  # 0.025 m per step at 20 Hz = 0.5 m/s top speed: above the 0.25 m/s reduced-speed limit,
+  # so that constraint binds.
+  max_tcp_step_m: 0.025
+  workspace_low_m: [-0.3, -0.4, -0.03]
+  workspace_high_m: [0.4, 0.4, 0.35]
+  ik_max_iterations: 12
+  ik_tolerance_m: 0.001
+  ik_damping: 0.01
+  gripper_stroke_steps: 10
+  arm_kp: [6000.0, 6000.0, 4000.0, 1000.0, 1000.0, 600.0]
+  arm_damping_ratio: 0.3
+  arm_filter_timeconst_s: 0.01
+safety:
+  tcp_speed_limit_mps: 0.25
+  force_limit_n: 100.0
+  joint_speed_limit_radps: 2.967
+  cube_collision_force_n: 100.0
+reward:
+  grip_reward: 5.0
+  grip_proper_reward: 10.0
+  proper_grasp_threshold_m: 0.01
+  gripper_cost: 0.01
+  penalties:
+    collision: 5.0
+    obstacle: 0.5
+    cube_collision: 0.01
+    speed: 0.5
+    ik: 1.0
+    collision_velocity: 0.5
+success:
+  distance_threshold_m: 0.02
