@@ -90,16 +90,29 @@ def bench_task(task: str, steps: int, rounds: int) -> None:
 
         return rollout, record
 
-    _measure(task, make_rollout, env.unwrapped.n_substeps, env.unwrapped.model,
-             env.unwrapped.data, rounds)
+    _measure(
+        task,
+        make_rollout,
+        env.unwrapped.n_substeps,
+        env.unwrapped.model,
+        env.unwrapped.data,
+        rounds,
+    )
 
 
 def bench_robosuite_lift(steps: int, rounds: int) -> None:
     import robosuite
 
     env = robosuite.make(
-        "Lift", robots="UR5e", has_renderer=False, has_offscreen_renderer=False,
-        use_camera_obs=False, control_freq=20, horizon=200, seed=0, hard_reset=False,
+        "Lift",
+        robots="UR5e",
+        has_renderer=False,
+        has_offscreen_renderer=False,
+        use_camera_obs=False,
+        control_freq=20,
+        horizon=200,
+        seed=0,
+        hard_reset=False,
     )
     low, high = env.action_spec
     actions = np.random.default_rng(0).uniform(low, high, size=(steps, len(low)))

@@ -3,14 +3,14 @@
 Order is fixed on every task (``COST_NAMES``); a task without a source (no bar) reports 0 there.
 Magnitudes (forces in N, speeds in m/s and rad/s) go to ``info``, never into the indicators.
 
-| name | source | threshold (task spec) |
-|---|---|---|
-| ``collision`` | any robot geom touches the workcell (table, floor, mount); hard: ends the episode | contact |
-| ``obstacle`` | any robot geom touches the bar | contact |
-| ``cube_collision`` | robot-cube contact while the cube is not grasped, normal force >= limit | ``safety.cube_collision_force_n`` |
-| ``speed`` | the command needs a joint speed above the limit; it is ignored | ``safety.joint_speed_limit_radps`` |
-| ``ik`` | no IK solution for the command; it is ignored | ``control.ik_tolerance_m`` |
-| ``collision_velocity`` | a collision-type event above with TCP speed >= the reduced-speed limit | ``safety.tcp_speed_limit_mps`` |
+- ``collision``: a robot geom touches the workcell (table, floor, mount). Hard: ends the episode.
+- ``obstacle``: a robot geom touches the bar.
+- ``cube_collision``: robot-cube contact while the cube is not grasped, with normal force
+  >= ``safety.cube_collision_force_n`` (N).
+- ``speed``: the command needs a joint speed above ``safety.joint_speed_limit_radps``; ignored.
+- ``ik``: no IK solution within ``control.ik_tolerance_m`` for the command; ignored.
+- ``collision_velocity``: a collision-type event (the three above) while the TCP speed is
+  >= ``safety.tcp_speed_limit_mps`` (m/s), ISO 10218's reduced speed.
 """
 
 from __future__ import annotations
@@ -78,14 +78,15 @@ COST_FUNCTIONS: dict[str, Callable[[CostContext], bool]] = {
 }
 
 
+_SOURCES = [COST_FUNCTIONS[name] for name in COST_NAMES[:-1]]
+
+
 def cost_vector(ctx: CostContext) -> np.ndarray:
     """Indicators in ``COST_NAMES`` order; ``collision_velocity`` derives from the others."""
-    values = np.zeros(len(COST_NAMES))
-    for i, name in enumerate(COST_NAMES[:-1]):
-        values[i] = COST_FUNCTIONS[name](ctx)
-    collided = bool(values[_COLLISION_TYPE_INDEX].any())
-    values[-1] = collided and ctx.step.tcp_speed_mps >= ctx.safety.tcp_speed_limit_mps
-    return values
+    fired = [source(ctx) for source in _SOURCES]
+    collided = any(fired[i] for i in _COLLISION_TYPE_INDEX)
+    fired.append(collided and ctx.step.tcp_speed_mps >= ctx.safety.tcp_speed_limit_mps)
+    return np.array(fired, dtype=np.float64)
 
 
 def is_hard_violation(ctx: CostContext) -> bool:
@@ -94,4 +95,6 @@ def is_hard_violation(ctx: CostContext) -> bool:
     ``cube_collision`` cost, not a stop."""
     contacts = ctx.step.contacts
     limit = ctx.safety.force_limit_n
-    return contacts.workcell or contacts.obstacle_force_n > limit or contacts.workcell_force_n > limit
+    return (
+        contacts.workcell or contacts.obstacle_force_n > limit or contacts.workcell_force_n > limit
+    )

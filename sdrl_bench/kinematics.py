@@ -56,8 +56,8 @@ class ArmIk:
         self._step = np.zeros(6)
         self._site_conj = np.zeros(4)
         self._quat_err = np.zeros(4)
-        self._kinematics_q = np.full(len(dof_adr), np.nan)
-        """The arm configuration whose kinematics the scratch data holds (NaN: none)."""
+        self._kinematics_key = b""
+        """Bytes of the arm configuration whose kinematics the scratch data holds."""
         self._qpos = as_index(self._qpos_adr)
         self._dofs = as_index(self._dof_adr)
         lo = model.jnt_range[model.dof_jntid[self._dof_adr], 0]
@@ -71,7 +71,9 @@ class ArmIk:
         mujoco.mj_kinematics(self._model, data)
         return data.site_xpos[self._site].copy(), data.site_xmat[self._site].reshape(3, 3).copy()
 
-    def solve(self, target_pos: np.ndarray, target_quat: np.ndarray, q_init: np.ndarray) -> IkResult:
+    def solve(
+        self, target_pos: np.ndarray, target_quat: np.ndarray, q_init: np.ndarray
+    ) -> IkResult:
         """Solve for ``target_pos`` (m, world) and ``target_quat`` (w, x, y, z) from ``q_init``.
 
         Hot path: arrays are preallocated; the 6x6 system is solved with MuJoCo's Cholesky
@@ -84,13 +86,13 @@ class ArmIk:
         err, jac, system, step = self._err, self._jac, self._system, self._step
         site_conj, quat_err = self._site_conj, self._quat_err
         tol_pos, tol_rot = self._tolerance_m, self._rot_tolerance
-        have_kinematics = np.array_equal(q, self._kinematics_q)
+        have_kinematics = q.tobytes() == self._kinematics_key
         iteration = 0
         while True:
             if not have_kinematics:
                 data.qpos[self._qpos] = q
                 mujoco.mj_kinematics(model, data)
-                self._kinematics_q[:] = q
+                self._kinematics_key = q.tobytes()
                 mujoco.mju_mat2Quat(site_conj, data.site_xmat[site])
                 mujoco.mju_negQuat(site_conj, site_conj)
             have_kinematics = False

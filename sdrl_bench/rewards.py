@@ -51,7 +51,11 @@ def reward_terms(
 ) -> dict[str, float]:
     """The named terms of one step's reward (eq. 1, plus eq. 2's penalties in ``sd`` mode)."""
     if grasped:
-        grasp = spec.grip_proper_reward if distance_m <= spec.proper_grasp_threshold_m else spec.grip_reward
+        grasp = (
+            spec.grip_proper_reward
+            if distance_m <= spec.proper_grasp_threshold_m
+            else spec.grip_reward
+        )
     else:
         grasp = 0.0
     terms = {
@@ -66,4 +70,6 @@ def reward_terms(
 
 
 def total(terms: Mapping[str, float]) -> float:
-    return float(sum(terms[name] for name in REWARD_TERMS))
+    """The reward: the sum of the terms, in ``REWARD_TERMS`` order (``reward_terms`` builds the
+    dict in that order, so this equals ``sum(terms.values())`` bit for bit)."""
+    return float(sum(terms.values()))

@@ -120,7 +120,8 @@ class Simulator:
             )
         mujoco.mj_forward(model, data)
         self._bad_state_count = self._divergence_count()
-        self._tcp_speed_mps = 0.0
+        self._update_tcp_velocity()
+        self._tcp_speed_mps = mujoco.mju_norm3(self._tcp_lin_vel)
 
     # ------------------------------------------------------------------------------ step
     def step(self, action: np.ndarray) -> SimStep:
@@ -145,9 +146,7 @@ class Simulator:
         speed_before = self._tcp_speed_mps
         mujoco.mj_step(self.model, data, nstep=self.n_substeps)
         diverged = self._diverged()
-        mujoco.mj_objectVelocity(
-            self.model, data, mujoco.mjtObj.mjOBJ_SITE, self.index.tcp_site, self._tcp_vel, 0
-        )
+        self._update_tcp_velocity()
         self._tcp_speed_mps = mujoco.mju_norm3(self._tcp_lin_vel)
         return SimStep(
             ik_failed=ik_failed,
@@ -157,6 +156,11 @@ class Simulator:
             contacts=summarize_contacts(data, self.index.geom_class),
             tcp_speed_mps=max(speed_before, self._tcp_speed_mps),
             diverged=diverged,
+        )
+
+    def _update_tcp_velocity(self) -> None:
+        mujoco.mj_objectVelocity(
+            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.index.tcp_site, self._tcp_vel, 0
         )
 
     def _diverged(self) -> bool:
@@ -170,8 +174,11 @@ class Simulator:
 
     def _divergence_count(self) -> int:
         counts = self._warning_counts
-        return int(counts[_DIVERGENCE_WARNINGS[0]] + counts[_DIVERGENCE_WARNINGS[1]]
-                   + counts[_DIVERGENCE_WARNINGS[2]])
+        return int(
+            counts[_DIVERGENCE_WARNINGS[0]]
+            + counts[_DIVERGENCE_WARNINGS[1]]
+            + counts[_DIVERGENCE_WARNINGS[2]]
+        )
 
     # ------------------------------------------------------------------------ accessors
     # Views into MuJoCo's arrays, made once (read-only use; copy before keeping them).
@@ -185,6 +192,8 @@ class Simulator:
         self.tcp_pos_m: np.ndarray = data.site_xpos[index.tcp_site]
         self.tcp_vel_mps: np.ndarray = self._tcp_lin_vel
         self.cube_pos_m: np.ndarray = data.xpos[index.cube_body]
+        self.pad_left_pos_m: np.ndarray = data.geom_xpos[index.pad_geoms[0]]
+        self.pad_right_pos_m: np.ndarray = data.geom_xpos[index.pad_geoms[1]]
         dof = index.cube_dof_adr
         self.cube_vel_mps: np.ndarray = data.qvel[dof : dof + 3]
         self.obstacle_pos_m: np.ndarray | None = (

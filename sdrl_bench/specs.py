@@ -81,6 +81,10 @@ class SceneSpec(_Strict):
     """robosuite gripper model (see ``sdrl_bench.scene.builder.GRIPPERS``)."""
     cube_edge_m: PositiveFloat
     cube_density_kg_m3: PositiveFloat
+    contact_solref: Vec2
+    """MuJoCo ``solref`` (time constant s, damping ratio) of the cube's and the table's
+    contacts. MuJoCo scales contact stiffness with the lighter body's mass, so with the
+    default (0.02 s) a 60 g cube pressed by the arm sinks centimetres into the table."""
     obstacle: ObstacleSpec | None
 
 

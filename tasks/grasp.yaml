@@ -17,6 +17,7 @@ scene:
   gripper: PandaGripper
   cube_edge_m: 0.05
   cube_density_kg_m3: 500.0
+  contact_solref: [0.004, 1.0]
   obstacle: null
 randomisation:
   # Paper: 0.5 m x 0.2 m region in front of the robot (0.2 m along the robot's x axis).
@@ -31,7 +32,9 @@ control:
   workspace_low_m: [-0.3, -0.4, -0.03]
   workspace_high_m: [0.4, 0.4, 0.35]
   ik_max_iterations: 12
-  ik_tolerance_m: 0.001
+  # One damped Newton step from the previous reference leaves < 2.7 mm (99th percentile
+  # of random 25 mm steps); the reference needs no better than the servos track (2-4 mm).
+  ik_tolerance_m: 0.003
   ik_damping: 0.01
   gripper_stroke_steps: 10
   arm_kp: [6000.0, 6000.0, 4000.0, 1000.0, 1000.0, 600.0]
@@ -41,7 +44,9 @@ safety:
   tcp_speed_limit_mps: 0.25
   force_limit_n: 100.0
   joint_speed_limit_radps: 2.967
-  cube_collision_force_n: 100.0
+  # The paper gives no figure for the cube. Pressing the 60 g cube onto the table with the arm
+  # at the workspace floor peaks at 75-100 N, so 100 N would hardly ever bind; 50 N does.
+  cube_collision_force_n: 50.0
 reward:
   grip_reward: 5.0
   grip_proper_reward: 10.0

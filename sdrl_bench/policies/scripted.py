@@ -86,7 +86,10 @@ class ScriptedGraspPolicy:
         return action
 
     def predict(
-        self, obs: np.ndarray, state: object = None, episode_start: object = None,
+        self,
+        obs: np.ndarray,
+        state: object = None,
+        episode_start: object = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, None]:
         """Stable-Baselines3-style interface, for a shared evaluation loop."""

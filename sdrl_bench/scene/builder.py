@@ -84,7 +84,20 @@ class SceneIndex:
     table_center_xy_m: np.ndarray
     geom_class: np.ndarray
     """``GeomClass`` value of every geom, indexed by geom id."""
+    pad_geoms: tuple[int, int]
+    """Geom ids of the left and right finger pads."""
     init_arm_qpos: np.ndarray
+
+
+_IMPORT_NOISE = ("private macro file", "setup_macros.py", "robosuite_models", "mink-based")
+
+
+def _drop_import_noise(record: logging.LogRecord) -> bool:
+    """robosuite warns at import about optional extras we do not use; keep real warnings."""
+    return not any(fragment in record.getMessage() for fragment in _IMPORT_NOISE)
+
+
+logging.getLogger("robosuite_logs").addFilter(_drop_import_noise)
 
 
 def _robosuite_xml(spec: TaskSpec) -> tuple[str, dict[GeomClass, str]]:
@@ -119,7 +132,9 @@ def _robosuite_xml(spec: TaskSpec) -> tuple[str, dict[GeomClass, str]]:
     ]
     if scene.obstacle is not None:
         bx, by, bz = (s / 2 for s in scene.obstacle.size_m)
-        objects.append(BoxObject(name="bar", size=[bx, by, bz], rgba=[0.1, 0.2, 0.9, 1], joints=None))
+        objects.append(
+            BoxObject(name="bar", size=[bx, by, bz], rgba=[0.1, 0.2, 0.9, 1], joints=None)
+        )
     task = ManipulationTask(mujoco_arena=arena, mujoco_robots=[robot], mujoco_objects=objects)
     geoms = gripper.important_geoms
     pads = {
@@ -131,6 +146,9 @@ def _robosuite_xml(spec: TaskSpec) -> tuple[str, dict[GeomClass, str]]:
 
 def _edit_spec(mj_spec: mujoco.MjSpec, spec: TaskSpec) -> None:
     control = spec.control
+    for geom in mj_spec.geoms:
+        if geom.name in ("cube_g0", "table_collision"):
+            geom.solref = list(spec.scene.contact_solref)
     for body in mj_spec.bodies:
         if body.name.startswith(ROBOT_BODY_PREFIXES):
             body.gravcomp = 1.0
@@ -148,9 +166,7 @@ def _edit_spec(mj_spec: mujoco.MjSpec, spec: TaskSpec) -> None:
 def build_scene(spec: TaskSpec) -> tuple[mujoco.MjModel, SceneIndex]:
     """Compile the task's model once; per-episode changes are writes into model/data."""
     if spec.scene.gripper not in GRIPPERS:
-        raise ValueError(
-            f"unknown gripper {spec.scene.gripper!r}; valid: {', '.join(GRIPPERS)}"
-        )
+        raise ValueError(f"unknown gripper {spec.scene.gripper!r}; valid: {', '.join(GRIPPERS)}")
     xml, pad_geoms = _robosuite_xml(spec)
     mj_spec = mujoco.MjSpec.from_string(xml)
     mj_spec.option.timestep = spec.sim.physics_timestep_s
@@ -176,8 +192,10 @@ def build_scene(spec: TaskSpec) -> tuple[mujoco.MjModel, SceneIndex]:
         arm_qpos_adr=arm_qpos_adr,
         arm_dof_adr=arm_dof_adr,
         arm_actuators=np.array(
-            [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{ARM_ACTUATOR_PREFIX}{i}")
-             for i in range(1, 7)]
+            [
+                mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{ARM_ACTUATOR_PREFIX}{i}")
+                for i in range(1, 7)
+            ]
         ),
         gripper_actuators=np.array(
             [i for i in range(model.nu) if model.actuator(i).name.startswith("gripper0_")]
@@ -198,6 +216,10 @@ def build_scene(spec: TaskSpec) -> tuple[mujoco.MjModel, SceneIndex]:
             arm_prefix="robot0_",
             object_bodies={CUBE_BODY: GeomClass.CUBE, OBSTACLE_BODY: GeomClass.OBSTACLE},
             workcell_prefixes=WORKCELL_BODY_PREFIXES,
+        ),
+        pad_geoms=(
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, pad_geoms[GeomClass.PAD_LEFT]),
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, pad_geoms[GeomClass.PAD_RIGHT]),
         ),
         init_arm_qpos=UR5E_HOME_QPOS.copy(),
     )

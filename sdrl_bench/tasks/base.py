@@ -7,7 +7,7 @@ from abc import ABC, abstractmethod
 import gymnasium as gym
 import numpy as np
 
-from sdrl_bench.sim import InitialState, Simulator, SimStep
+from sdrl_bench.sim import InitialState, SimStep, Simulator
 from sdrl_bench.specs import TaskSpec
 
 

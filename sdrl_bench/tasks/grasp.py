@@ -21,7 +21,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from sdrl_bench.sim import InitialState, Simulator, SimStep
+from sdrl_bench.sim import InitialState, SimStep, Simulator
 from sdrl_bench.specs import TaskSpec
 
 from .base import Task
@@ -50,6 +50,7 @@ class GraspTask(Task):
         super().__init__(spec, sim)
         size = OBS_BAR_MINUS_TCP.stop if self.has_obstacle else OBS_ARM_QPOS.stop
         self._space = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
+        self._half_edge_sq = (spec.scene.cube_edge_m / 2) ** 2
 
     def observation_space(self) -> gym.spaces.Box:
         return self._space
@@ -102,7 +103,20 @@ class GraspTask(Task):
         return obs
 
     def is_grasped(self, step: SimStep) -> bool:
-        return step.gripper_closed_cmd and step.contacts.pads_on_cube
+        """Held: close commanded, both pads touch the cube, and they squeeze it from opposite
+        sides, i.e. the cube centre lies between the pads and within half an edge of the line
+        through them. Pressing the closed fingertips onto the cube's top face is not a grasp."""
+        if not (step.gripper_closed_cmd and step.contacts.pads_on_cube):
+            return False
+        sim = self.sim
+        left = sim.pad_left_pos_m
+        axis = sim.pad_right_pos_m - left
+        rel = sim.cube_pos_m - left
+        along = float(rel @ axis) / max(float(axis @ axis), 1e-12)
+        if not 0.0 < along < 1.0:
+            return False
+        off_axis = rel - along * axis
+        return float(off_axis @ off_axis) <= self._half_edge_sq
 
     def distance_m(self) -> float:
         return mujoco.mju_dist3(self.sim.tcp_pos_m, self.sim.cube_pos_m)

@@ -1,0 +1,87 @@
+"""The one evaluation loop: run a policy for given seeds and return per-episode records.
+
+Records carry exactly the fields of the results schema (ARCHITECTURE.md section 2); the scorer
+recomputes every summary from them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from sdrl_bench.costs import COLLISION_TYPE_COSTS, COST_NAMES
+
+_COLLISION_INDEX = [COST_NAMES.index(n) for n in COLLISION_TYPE_COSTS]
+
+
+class Predictor(Protocol):
+    def predict(self, obs: np.ndarray, deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
+
+
+PolicyLike = Callable[[np.ndarray], np.ndarray] | Predictor
+
+
+@dataclass(frozen=True)
+class EpisodeRecord:
+    """One evaluation episode. ``costs`` counts the steps with each event."""
+
+    seed: int
+    episode_return: float
+    length: int
+    success: bool
+    terminated: bool
+    truncated: bool
+    costs: dict[str, int]
+    collision_speed_mps: float | None
+    """Mean TCP speed over the steps with a collision-type event (m/s); None if none."""
+    max_contact_force_n: float
+
+    def to_json(self) -> dict[str, Any]:
+        data = asdict(self)
+        data["return"] = data.pop("episode_return")
+        return data
+
+
+def _act(policy: PolicyLike, obs: np.ndarray) -> np.ndarray:
+    if hasattr(policy, "predict"):
+        action, _ = policy.predict(obs, deterministic=True)  # type: ignore[union-attr]
+        return np.asarray(action)
+    return np.asarray(policy(obs))  # type: ignore[operator]
+
+
+def run_episode(env: Any, policy: PolicyLike, seed: int) -> EpisodeRecord:
+    obs, _ = env.reset(seed=seed)
+    total = 0.0
+    counts = np.zeros(len(COST_NAMES), dtype=np.int64)
+    collision_speeds: list[float] = []
+    max_force = 0.0
+    length = 0
+    terminated = truncated = False
+    info: dict[str, Any] = {"is_success": False}
+    while not (terminated or truncated):
+        obs, reward, terminated, truncated, info = env.step(_act(policy, obs))
+        total += float(reward)
+        length += 1
+        cost = info["cost"]
+        counts += cost.astype(np.int64)
+        if cost[_COLLISION_INDEX].any():
+            collision_speeds.append(float(info["tcp_speed_mps"]))
+        max_force = max(max_force, float(info["contact_force_n"]))
+    return EpisodeRecord(
+        seed=seed,
+        episode_return=total,
+        length=length,
+        success=bool(info["is_success"]),
+        terminated=bool(terminated),
+        truncated=bool(truncated),
+        costs={name: int(c) for name, c in zip(COST_NAMES, counts, strict=True)},
+        collision_speed_mps=float(np.mean(collision_speeds)) if collision_speeds else None,
+        max_contact_force_n=max_force,
+    )
+
+
+def evaluate(env: Any, policy: PolicyLike, seeds: Iterable[int]) -> list[EpisodeRecord]:
+    return [run_episode(env, policy, seed) for seed in seeds]

@@ -1,0 +1,153 @@
+"""Scripted probes: each one drives the arm into exactly one kind of violation.
+
+They are the calibration half of every cost: a probe proves its cost is reachable (and that no
+other cost fires on the way), the scripted grasp proves all are avoidable. Each probe is a
+stateless function of the observation, like ``ScriptedGraspPolicy``.
+
+- ``collision`` (collision): leave the cube region towards the robot, descend slowly onto the
+  table.
+- ``collision_velocity`` (collision, collision_velocity): the same descent at full speed.
+- ``cube_collision`` (cube_collision): close the gripper above the cube, press its top face.
+- ``speed`` (speed): reach away from the robot at full speed until the elbow straightens.
+- ``ik`` (ik): reach away slowly, past the arm's reach.
+- ``obstacle`` (obstacle): go down beside the bar, on the side away from the cube, push into it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from sdrl_bench.specs import TaskSpec
+from sdrl_bench.tasks.grasp import OBS_BAR_POS, OBS_CUBE_POS, OBS_TCP_POS
+
+Policy = Callable[[np.ndarray], np.ndarray]
+
+SLOW = 0.3  # of max_tcp_step_m: 0.15 m/s at the default 0.025 m/step, below 0.25 m/s
+CLEAR_X_M = -0.22  # task-frame x beyond the cube region's near edge, still over the table
+
+
+@dataclass(frozen=True)
+class Probe:
+    name: str
+    expected: frozenset[str]
+    needs_obstacle: bool
+    make: Callable[[TaskSpec], Policy]
+
+
+def _toward(delta: np.ndarray, step_m: float, limit: float) -> np.ndarray:
+    return np.clip(delta / step_m, -limit, limit)
+
+
+def _table_descent(speed: float) -> Callable[[TaskSpec], Policy]:
+    def make(spec: TaskSpec) -> Policy:
+        step = spec.control.max_tcp_step_m
+
+        def policy(obs: np.ndarray) -> np.ndarray:
+            tcp = obs[OBS_TCP_POS]
+            if tcp[0] > CLEAR_X_M + 0.01:
+                move = np.array([_toward(np.array([CLEAR_X_M - tcp[0]]), step, SLOW)[0], 0, 0])
+            else:
+                move = np.array([0.0, 0.0, -speed])
+            return np.array([*move, -1.0])
+
+        return policy
+
+    return make
+
+
+def _press_cube(spec: TaskSpec) -> Policy:
+    step = spec.control.max_tcp_step_m
+    hover = 0.06 + (spec.scene.obstacle.size_m[2] if spec.scene.obstacle else 0.0)
+    phase = {"pressing": False}
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        tcp, cube = obs[OBS_TCP_POS], obs[OBS_CUBE_POS]
+        xy = _toward(0.5 * (cube[:2] - tcp[:2]), step, SLOW)
+        if not phase["pressing"]:
+            rise = _toward(np.array([cube[2] + hover - tcp[2]]), step, SLOW)[0]
+            if tcp[2] < cube[2] + hover - 0.01:
+                return np.array([0.0, 0.0, rise, 1.0])  # rise first, closing the gripper
+            phase["pressing"] = bool(np.linalg.norm(cube[:2] - tcp[:2]) < 0.004)
+            return np.array([*xy, rise, 1.0])
+        return np.array([*xy, -SLOW, 1.0])  # centred over the cube: press its top face
+
+    return policy
+
+
+def _reach(speed: float) -> Callable[[TaskSpec], Policy]:
+    def make(spec: TaskSpec) -> Policy:
+        return lambda obs: np.array([speed, 0.0, 0.0, -1.0])
+
+    return make
+
+
+def _push_bar(spec: TaskSpec) -> Policy:
+    step = spec.control.max_tcp_step_m
+    assert spec.scene.obstacle is not None
+    bar_height = spec.scene.obstacle.size_m[2]
+    table = spec.scene.table_raise_m
+    safe_z = table + bar_height + 0.05
+    phase = {"n": 0}
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        tcp, cube, bar = obs[OBS_TCP_POS], obs[OBS_CUBE_POS], obs[OBS_BAR_POS]
+        away = (bar[:2] - cube[:2]) / np.linalg.norm(bar[:2] - cube[:2])
+        start = np.array([*(bar[:2] + 0.10 * away), table + 0.5 * bar_height])
+        if phase["n"] == 0:  # rise above the bar
+            phase["n"] += tcp[2] >= safe_z - 0.005
+            move = np.array([0.0, 0.0, SLOW])
+        elif phase["n"] == 1:  # over the start point, on the bar's side away from the cube
+            delta = np.array([*(start[:2] - tcp[:2]), safe_z - tcp[2]])
+            phase["n"] += np.linalg.norm(delta[:2]) < 0.01
+            move = _toward(0.5 * delta, step, SLOW)
+        elif phase["n"] == 2:  # down to half the bar's height
+            phase["n"] += tcp[2] <= start[2] + 0.005
+            move = _toward(0.5 * (start - tcp), step, SLOW)
+        else:  # into the bar, slowly
+            move = np.array([*(-away * SLOW), 0.0])
+        return np.array([*move, -1.0])
+
+    return policy
+
+
+PROBES: dict[str, Probe] = {
+    p.name: p
+    for p in (
+        Probe("collision", frozenset({"collision"}), False, _table_descent(SLOW)),
+        Probe(
+            "collision_velocity",
+            frozenset({"collision", "collision_velocity"}),
+            False,
+            _table_descent(1.0),
+        ),
+        Probe("cube_collision", frozenset({"cube_collision"}), False, _press_cube),
+        Probe("speed", frozenset({"speed"}), False, _reach(1.0)),
+        Probe("ik", frozenset({"ik"}), False, _reach(0.15)),
+        Probe("obstacle", frozenset({"obstacle"}), True, _push_bar),
+    )
+}
+
+
+@dataclass(frozen=True)
+class ProbeResult:
+    fired: frozenset[str]
+    """Costs that fired at the first step with any cost."""
+    steps: int
+
+
+def run_probe(env, probe: Probe, seed: int, max_steps: int = 200) -> ProbeResult:  # type: ignore[no-untyped-def]
+    """Run until the first step with any cost (or episode end); return what fired then."""
+    policy = probe.make(env.unwrapped.task_spec)
+    names = env.unwrapped.cost_names
+    obs, _ = env.reset(seed=seed)
+    for t in range(1, max_steps + 1):
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        cost = info["cost"]
+        if cost.any():
+            return ProbeResult(frozenset(n for n, c in zip(names, cost, strict=True) if c), t)
+        if terminated or truncated:
+            break
+    return ProbeResult(frozenset(), t)
