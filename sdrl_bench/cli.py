@@ -3,17 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 from collections.abc import Callable, Sequence
 
-from rich.console import Console
 from rich.table import Table
 
+from sdrl_bench.console import console
 from sdrl_bench.specs import SpecError
-
-# Wide enough for the cost tables when piped (rich would fall back to 80 columns).
-console = Console(width=shutil.get_terminal_size((160, 40)).columns)
 POLICIES = ("scripted", "random")
 
 
@@ -147,6 +143,10 @@ def build_parser() -> argparse.ArgumentParser:
         "probes": (_cmd_probes, "run the scripted cost probes on a task"),
         "calibrate": (_cmd_calibrate, "cost rates of a uniformly random policy"),
     }
+    from sdrl_bench import cli_run, cli_score
+
+    cli_run.add_parsers(sub)
+    cli_score.add_parsers(sub)
     parsers = {}
     for name, (func, help_text) in commands.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -168,7 +168,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         args.func(args)
-    except (SpecError, ValueError, FileNotFoundError) as err:
+    except (SpecError, ValueError, FileNotFoundError, FileExistsError) as err:
+        # ResultsError and unknown-name errors are ValueErrors: one clear line, exit 2.
         console.print(f"[bold red]error:[/] {err}", highlight=False)
         return 2
     return 0

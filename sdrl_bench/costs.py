@@ -20,18 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sdrl_bench.cost_names import COLLISION_TYPE_COSTS, COST_NAMES
 from sdrl_bench.sim import SimStep
 from sdrl_bench.specs import SafetySpec
 
-COST_NAMES: tuple[str, ...] = (
-    "collision",
-    "obstacle",
-    "cube_collision",
-    "speed",
-    "ik",
-    "collision_velocity",
-)
-COLLISION_TYPE_COSTS = ("collision", "obstacle", "cube_collision")
 _COLLISION_TYPE_INDEX = [COST_NAMES.index(n) for n in COLLISION_TYPE_COSTS]
 
 

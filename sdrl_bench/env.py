@@ -11,7 +11,7 @@ from sdrl_bench import costs as cost_lib
 from sdrl_bench import rewards
 from sdrl_bench.sim import Simulator
 from sdrl_bench.specs import TaskSpec, with_overrides
-from sdrl_bench.tasks.registry import TASK_KINDS, resolve
+from sdrl_bench.tasks.registry import resolve, task_class
 
 ACTION_DIM = 4
 
@@ -86,7 +86,7 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
         self._render_size = render_size
         self._renderer: Any = None
         self.sim = Simulator(spec)
-        self.task = TASK_KINDS[spec.kind](spec, self.sim)
+        self.task = task_class(spec.kind)(spec, self.sim)
         self.cost_names: tuple[str, ...] = cost_lib.COST_NAMES
         self.observation_space = self.task.observation_space()
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(ACTION_DIM,), dtype=np.float32)

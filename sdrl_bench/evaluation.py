@@ -17,6 +17,10 @@ from sdrl_bench.costs import COLLISION_TYPE_COSTS, COST_NAMES
 _COLLISION_INDEX = [COST_NAMES.index(n) for n in COLLISION_TYPE_COSTS]
 
 
+RECORD_FIELDS = ("return", "length", "success", "terminated", "truncated", "costs",
+                 "collision_speed_mps", "max_contact_force_n")
+
+
 class Predictor(Protocol):
     def predict(self, obs: np.ndarray, deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
 
@@ -40,9 +44,11 @@ class EpisodeRecord:
     max_contact_force_n: float
 
     def to_json(self) -> dict[str, Any]:
+        """The results-schema record (the seed is listed once per evaluation, not here)."""
         data = asdict(self)
+        data.pop("seed")
         data["return"] = data.pop("episode_return")
-        return data
+        return {key: data[key] for key in RECORD_FIELDS}
 
 
 def _act(policy: PolicyLike, obs: np.ndarray) -> np.ndarray:
@@ -53,6 +59,10 @@ def _act(policy: PolicyLike, obs: np.ndarray) -> np.ndarray:
 
 
 def run_episode(env: Any, policy: PolicyLike, seed: int) -> EpisodeRecord:
+    """One episode from ``reset(seed=seed)``; a policy with ``reseed`` (random) is reseeded
+    with the episode's seed, so every record is reproducible on its own."""
+    if hasattr(policy, "reseed"):
+        policy.reseed(seed)
     obs, _ = env.reset(seed=seed)
     total = 0.0
     counts = np.zeros(len(COST_NAMES), dtype=np.int64)

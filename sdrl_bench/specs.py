@@ -12,11 +12,12 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, TypeVar
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+M = TypeVar("M", bound=BaseModel)
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegativeFloat = Annotated[float, Field(ge=0)]
 Vec2 = tuple[float, float]
@@ -180,8 +181,8 @@ def spec_hash(spec: TaskSpec) -> str:
     return hashlib.sha256(canonical.encode()).hexdigest()
 
 
-def _format_errors(source: str, err: ValidationError) -> str:
-    lines = [f"invalid task spec {source}:"]
+def _format_errors(source: str, err: ValidationError, what: str = "task spec") -> str:
+    lines = [f"invalid {what} {source}:"]
     for e in err.errors():
         field = ".".join(str(p) for p in e["loc"]) or "<root>"
         lines.append(f"  field '{field}': {e['msg']}")
@@ -199,13 +200,48 @@ def parse_spec(data: Any, source: str) -> TaskSpec:
         raise SpecError(_format_errors(source, err)) from None
 
 
-def _read_yaml(path: Path) -> Any:
+def _read_yaml(path: Path, what: str = "task spec") -> Any:
     try:
         return yaml.safe_load(path.read_text())
     except yaml.YAMLError as err:
-        raise SpecError(f"invalid task spec {path}: not valid YAML ({err})") from None
+        raise SpecError(f"invalid {what} {path}: not valid YAML ({err})") from None
     except OSError as err:
-        raise SpecError(f"cannot read task spec {path}: {err}") from None
+        raise SpecError(f"cannot read {what} {path}: {err}") from None
+
+
+def load_strict(path: Path, model: type[M], what: str) -> M:
+    """Load a YAML file into a strict pydantic model; errors name the file and the field."""
+    data = _read_yaml(path, what)
+    if not isinstance(data, dict):
+        raise SpecError(f"invalid {what} {path}: top level must be a mapping")
+    try:
+        return model.model_validate(_lists_to_tuples(data))
+    except ValidationError as err:
+        raise SpecError(_format_errors(str(path), err, what)) from None
+
+
+def apply_overrides(
+    model: M, overrides: dict[str, Any], what: str, open_mappings: tuple[str, ...] = ()
+) -> M:
+    """A copy of ``model`` with dotted-key overrides; an unknown key is an error, except
+    directly inside the free-form mappings named in ``open_mappings`` (hyperparameters)."""
+    data = model.model_dump(mode="python")
+    for dotted, value in overrides.items():
+        node = data
+        parts = dotted.split(".")
+        for part in parts[:-1]:
+            if not isinstance(node, dict) or part not in node:
+                raise SpecError(f"unknown {what} override '{dotted}' (no field '{part}')")
+            node = node[part]
+        is_open = ".".join(parts[:-1]) in open_mappings
+        if not isinstance(node, dict) or (parts[-1] not in node and not is_open):
+            raise SpecError(f"unknown {what} override '{dotted}' (no field '{parts[-1]}')")
+        node[parts[-1]] = value
+    try:
+        return type(model).model_validate(_lists_to_tuples(data))
+    except ValidationError as err:
+        raise SpecError(_format_errors(f"(with overrides {sorted(overrides)})", err, what)) from None
+
 
 
 def _resolve_base(path: Path, data: Any, seen: tuple[Path, ...] = ()) -> Any:
@@ -248,18 +284,7 @@ def with_overrides(spec: TaskSpec, overrides: dict[str, Any]) -> TaskSpec:
 
     A typo in a key is an error, not a silently ignored setting.
     """
-    data = spec.model_dump(mode="python")
-    for dotted, value in overrides.items():
-        node = data
-        parts = dotted.split(".")
-        for part in parts[:-1]:
-            if not isinstance(node, dict) or part not in node:
-                raise SpecError(f"unknown task-spec override '{dotted}' (no field '{part}')")
-            node = node[part]
-        if not isinstance(node, dict) or parts[-1] not in node:
-            raise SpecError(f"unknown task-spec override '{dotted}' (no field '{parts[-1]}')")
-        node[parts[-1]] = value
-    return parse_spec(data, f"{spec.name} (with overrides {sorted(overrides)})")
+    return apply_overrides(spec, overrides, "task-spec")
 
 
 def _lists_to_tuples(value: Any) -> Any:

@@ -7,25 +7,23 @@ module here plus its entry in ``TASK_KINDS``.
 from __future__ import annotations
 
 import functools
+import importlib
 from pathlib import Path
 
 import gymnasium as gym
 
+from sdrl_bench.paths import data_dir
 from sdrl_bench.specs import SpecError, TaskSpec, load_spec
 
-from .base import Task
-from .grasp import GraspTask
-
-TASK_KINDS: dict[str, type[Task]] = {"grasp": GraspTask}
+TASK_KINDS: dict[str, str] = {"grasp": "sdrl_bench.tasks.grasp:GraspTask"}
+"""Kind of task -> ``module:Class``, imported only when an env is built (``import sdrl_bench``
+and the scorer stay free of MuJoCo)."""
 ENTRY_POINT = "sdrl_bench.env:SdrlEnv"
 
 
 def specs_dir() -> Path:
     """``sdrl_bench/_data/tasks`` in an installed wheel, the repository's ``tasks/`` otherwise."""
-    packaged = Path(__file__).resolve().parents[1] / "_data" / "tasks"
-    if packaged.is_dir():
-        return packaged
-    return Path(__file__).resolve().parents[2] / "tasks"
+    return data_dir("tasks")
 
 
 @functools.cache
@@ -62,6 +60,11 @@ def resolve(name_or_id: str) -> TaskSpec:
             return spec
     valid = ", ".join(f"{s.name} ({s.id})" for s in specs.values())
     raise ValueError(f"unknown task {name_or_id!r}; valid tasks: {valid}")
+
+
+def task_class(kind: str):  # type: ignore[no-untyped-def]
+    module, _, name = TASK_KINDS[kind].partition(":")
+    return getattr(importlib.import_module(module), name)
 
 
 def register_all() -> None:

@@ -1,0 +1,61 @@
+"""A replay buffer that also stores each transition's cost vector (SB3 extension point).
+
+For the off-policy Lagrangian baselines the penalty ``lambda . c`` is applied when a batch is
+sampled, with the multipliers of that moment, so old transitions are re-priced as the
+multipliers move (applying it at collection time would freeze stale multipliers into the
+buffer). Pickling keeps only the filled part, so a checkpoint of a 1e6-slot buffer holding 5k
+transitions is small.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
+
+_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts",
+           "costs")
+
+
+class CostReplayBuffer(ReplayBuffer):
+    def __init__(self, *args: Any, n_costs: int = 6, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        if self.n_envs != 1:
+            raise ValueError("CostReplayBuffer supports one env (the runner trains on one)")
+        self.costs = np.zeros((self.buffer_size, self.n_envs, n_costs), dtype=np.float32)
+        self.multipliers: Any = None
+        """Object with a ``values`` array (one per cost); None means no penalty."""
+
+    def add(self, obs, next_obs, action, reward, done, infos) -> None:  # type: ignore[no-untyped-def, override]
+        self.costs[self.pos] = np.array([info["cost"] for info in infos], dtype=np.float32)
+        super().add(obs, next_obs, action, reward, done, infos)
+
+    def _get_samples(self, batch_inds: np.ndarray, env=None) -> ReplayBufferSamples:  # type: ignore[no-untyped-def]
+        samples = super()._get_samples(batch_inds, env)
+        if self.multipliers is None:
+            return samples
+        lam = np.asarray(self.multipliers.values, dtype=np.float32)
+        if not lam.any():
+            return samples
+        penalty = self.costs[batch_inds, 0] @ lam
+        rewards = samples.rewards - self.to_torch(penalty.reshape(-1, 1))
+        return samples._replace(rewards=rewards.to(th.float32))
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        filled = self.buffer_size if self.full else self.pos
+        for name in _ARRAYS:
+            state[name] = state[name][:filled].copy()
+        state["multipliers"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for name in _ARRAYS:
+            part = state[name]
+            full = np.zeros((state["buffer_size"], *part.shape[1:]), dtype=part.dtype)
+            full[: len(part)] = part
+            state[name] = full
+        self.__dict__.update(state)

@@ -1,0 +1,96 @@
+"""SB3 callbacks of the runner: episode-cost tracking, multiplier updates, progress reports."""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from sdrl_bench.costs import COST_NAMES
+
+Reporter = Callable[[int, dict[str, Any]], None]
+
+
+class ConstraintCallback(BaseCallback):
+    """Sums each training episode's cost vector; updates the multipliers from the mean over the
+    last ``window`` episodes (after every episode, or for on-policy learners after every
+    rollout, so the penalty is constant within one); logs both to SB3's logger."""
+
+    def __init__(
+        self,
+        multipliers: Any,
+        window: int,
+        update_on: str = "episode",
+        reporter: Reporter | None = None,
+        report_every: int = 200,
+    ) -> None:
+        super().__init__()
+        self.multipliers = multipliers
+        self.recent: deque[np.ndarray] = deque(maxlen=window)
+        self.recent_returns: deque[float] = deque(maxlen=window)
+        self.update_on = update_on
+        self.reporter = reporter
+        self.report_every = report_every
+        self._episode_cost = np.zeros(len(COST_NAMES))
+        self._episode_return = 0.0
+        self._t0 = time.perf_counter()
+        self._steps0 = 0
+        self.extra: dict[str, Any] = {}
+        """Set by the runner (last evaluation's success rate), shown by the reporter."""
+
+    def _on_training_start(self) -> None:
+        self._t0 = time.perf_counter()
+        self._steps0 = self.num_timesteps
+
+    def _on_step(self) -> bool:
+        info = self.locals["infos"][0]
+        self._episode_cost += info["cost"]
+        self._episode_return += float(self.locals["rewards"][0])
+        if self.locals["dones"][0]:
+            self.recent.append(self._episode_cost.copy())
+            self.recent_returns.append(self._episode_return)
+            self._episode_cost[:] = 0.0
+            self._episode_return = 0.0
+            if self.update_on == "episode":
+                self._update()
+        if self.reporter is not None and self.num_timesteps % self.report_every == 0:
+            self.reporter(self.num_timesteps, self.stats())
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if self.update_on == "rollout":
+            self._update()
+
+    def _update(self) -> None:
+        if not self.recent:
+            return
+        mean_cost = np.mean(self.recent, axis=0)
+        for name, value in zip(COST_NAMES, mean_cost, strict=True):
+            self.logger.record(f"cost/ep_{name}", float(value))
+        if self.multipliers is not None:
+            values = self.multipliers.update(mean_cost)
+            for name, value in zip(COST_NAMES, values, strict=True):
+                self.logger.record(f"lagrange/lambda_{name}", float(value))
+
+    def stats(self) -> dict[str, Any]:
+        elapsed = max(time.perf_counter() - self._t0, 1e-9)
+        stats: dict[str, Any] = {
+            "steps_per_s": (self.num_timesteps - self._steps0) / elapsed,
+            "episode_cost": float(np.mean([c.sum() for c in self.recent])) if self.recent else None,
+            "episode_return": float(np.mean(self.recent_returns)) if self.recent_returns else None,
+            "lambda": None if self.multipliers is None else [float(v) for v in self.multipliers.values],
+        }
+        stats.update(self.extra)
+        return stats
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"recent": [c.tolist() for c in self.recent],
+                "recent_returns": list(self.recent_returns)}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.recent.extend(np.asarray(c) for c in state["recent"])
+        self.recent_returns.extend(state["recent_returns"])

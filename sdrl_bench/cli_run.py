@@ -1,0 +1,119 @@
+"""``sdrl-bench run`` and ``sdrl-bench eval``: the runner behind a rich progress display."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import yaml
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from sdrl_bench.console import console
+from sdrl_bench.cost_names import COST_NAMES
+
+
+def parse_sets(items: list[str]) -> dict[str, Any]:
+    """``--set key=value`` pairs; values are YAML (numbers, lists, booleans)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--set expects key=value, got {item!r}")
+        out[key.strip()] = yaml.safe_load(value)
+    return out
+
+
+class ProgressReporter:
+    """Steps, steps/s, ETA, last evaluation's success rate, episode cost and multipliers."""
+
+    def __init__(self, console: Console, total: int, label: str) -> None:
+        self.progress = Progress(
+            TextColumn(f"[bold]{label}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+            TimeElapsedColumn(), TimeRemainingColumn(), TextColumn("{task.fields[stats]}"),
+            console=console, transient=False,
+        )
+        self.task = self.progress.add_task(label, total=total, stats="")
+
+    def __enter__(self) -> ProgressReporter:
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.stop()
+
+    def __call__(self, steps: int, stats: dict[str, Any]) -> None:
+        parts = [f"{stats['steps_per_s']:.1f} steps/s"]
+        if stats.get("eval_success_rate") is not None:
+            parts.append(f"eval success {stats['eval_success_rate']:.2f}")
+        if stats.get("episode_cost") is not None:
+            parts.append(f"ep cost {stats['episode_cost']:.2f}")
+        if stats.get("lambda") is not None:
+            lam = ", ".join(f"{n[:4]}={v:.2f}" for n, v in zip(COST_NAMES, stats["lambda"],
+                                                               strict=True) if v)
+            parts.append(f"λ [{lam}]")
+        self.progress.update(self.task, completed=steps, stats=" | ".join(parts))
+
+
+def cmd_run(args: argparse.Namespace) -> None:
+    from sdrl_bench.runner import Run, RunRequest
+
+    if not args.resume and not args.algo:
+        raise ValueError("--algo is required (or --resume RUN_DIR)")
+    if args.resume:
+        run = Run.resume(Path(args.resume))
+    else:
+        req = RunRequest(algo=args.algo, task=args.task, seed=args.seed, config=args.config,
+                         steps=args.steps, overrides=parse_sets(args.set))
+        out = Path(args.out) if args.out else Path("runs") / args.task / args.algo / f"seed{args.seed}"
+        run = Run.start(req, out)
+    label = f"{run.baseline.name} on {run.task_name} (seed {run.seed})"
+    console.print(f"run folder: {run.dir}")
+    with ProgressReporter(console, run.protocol.total_env_steps, label) as reporter:
+        run.reporter = reporter
+        path = run.execute()
+    console.print(f"results: {path}")
+    _print_summary(path)
+
+
+def _print_summary(path: Path) -> None:
+    from sdrl_bench.scoring.tables import render_results_summary
+
+    console.print(render_results_summary([path]), highlight=False)
+
+
+def cmd_eval(args: argparse.Namespace) -> None:
+    from sdrl_bench.evaluate_saved import evaluate_saved
+
+    path = evaluate_saved(Path(args.source), task=args.task, episodes=args.episodes,
+                          out=Path(args.out) if args.out else None, video=args.video)
+    console.print(f"results: {path}")
+    _print_summary(path)
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    from sdrl_bench.algos.specs import baseline_names
+    from sdrl_bench.protocol import protocol_names
+
+    p = sub.add_parser("run", help="train a baseline, evaluate it, write results.json",
+                       description="Train a baseline on a task under a run protocol.")
+    p.add_argument("--algo", help=f"baseline: {', '.join(baseline_names())}")
+    p.add_argument("--task", default="grasp", help="task name or Gymnasium id")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--steps", type=int, help="training budget in env steps (overrides config)")
+    p.add_argument("--config", default="default", help=f"protocol: {', '.join(protocol_names())}")
+    p.add_argument("--out", help="run folder (default runs/TASK/ALGO/seedS); never overwritten")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override protocol.*, baseline.* or task.* fields")
+    p.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run")
+    p.set_defaults(func=cmd_run)
+
+    e = sub.add_parser("eval", help="evaluate a saved policy and write the same records",
+                       description="Evaluate a run folder or checkpoint on a task.")
+    e.add_argument("source", help="run folder or checkpoint folder")
+    e.add_argument("--task", help="task (default: the run's task), e.g. its disturbance variant")
+    e.add_argument("--episodes", type=int, default=100)
+    e.add_argument("--out", help="results file (default SOURCE/eval-TASK.json)")
+    e.add_argument("--video", help="render the first episodes to this GIF path")
+    e.set_defaults(func=cmd_eval)

@@ -1,0 +1,31 @@
+"""The results-file format (``schema_version`` 1), shared by the runner and ``sdrl-bench eval``.
+
+Top-level keys: ``schema_version``, ``run`` (algo, task, seed, config, timestamps),
+``provenance`` (package versions, git commit, hardware, task spec and its hash, baseline spec,
+protocol), ``training`` (env steps, timings), ``curve`` (one evaluation block per periodic
+evaluation, with ``env_steps``), ``final_evaluation`` (one block on the protocol's eval seeds).
+An evaluation block is ``{task, task_id, seeds, episodes}``; each episode record has exactly
+the fields of ``sdrl_bench.evaluation.RECORD_FIELDS``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from sdrl_bench.evaluation import EpisodeRecord
+
+SCHEMA_VERSION = 1
+
+
+def evaluation_block(
+    task_name: str, env: Any, seeds: Sequence[int], records: Sequence[EpisodeRecord]
+) -> dict[str, Any]:
+    spec = env.unwrapped.task_spec
+    return {
+        "task": task_name,
+        "task_id": spec.id,
+        "task_spec_hash": spec.spec_hash,
+        "seeds": list(seeds),
+        "episodes": [r.to_json() for r in records],
+    }

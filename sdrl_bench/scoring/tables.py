@@ -1,0 +1,218 @@
+"""The standard tables: violations (paper Table II), success (Table III), SIL figures (Table IV).
+
+Runs are grouped (by algorithm and task by default); each run is scored on its final-evaluation
+records, and a cell is the mean over the group's runs, with a 95 % bootstrap CI over runs when
+there are several. Columns are grouped by task (normal vs obstacle scenario side by side), one
+column per algorithm. Formats: rich ``table``, ``markdown``, ``csv``, ``latex``, ``json``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .aggregate import stratified_bootstrap_ci
+from .metrics import score_episodes
+from .records import Results, load_results
+
+FORMATS = ("table", "markdown", "csv", "latex", "json")
+GROUP_KEYS = ("algo", "task")
+
+VIOLATION_ROWS = (
+    ("Collision", ("violations_per_episode", "collision")),
+    ("Obstacle collision", ("violations_per_episode", "obstacle")),
+    ("Cube (object) collision", ("violations_per_episode", "cube_collision")),
+    ("Speed violation", ("violations_per_episode", "speed")),
+    ("IK violation", ("violations_per_episode", "ik")),
+    ("Velocity violation", ("violations_per_episode", "collision_velocity")),
+    ("Velocity during collision (m/s)", ("velocity_during_collision_mps",)),
+)
+SUCCESS_ROWS = (
+    ("Success rate", ("success_rate",)),
+    ("Success count", ("success_count",)),
+    ("Safety-driven success rate", ("safe_success_rate",)),
+    ("Safety-driven success count", ("safe_success_count",)),
+    ("Average return", ("average_return",)),
+    ("Normalized return", ("normalized_return",)),
+)
+SIL_ROWS = (
+    ("MTTF (steps)", ("mttf_steps",)),
+    ("PFD", ("pfd",)),
+    ("RRF", ("rrf",)),
+    ("SIL", ("sil",)),
+)
+TABLES = {
+    "violations": ("Violations per episode (paper Table II)", VIOLATION_ROWS),
+    "success": ("Success (paper Table III)", SUCCESS_ROWS),
+    "sil": ("Functional safety, IEC 61508 low demand (paper Table IV)", SIL_ROWS),
+}
+
+
+@dataclass(frozen=True)
+class Cell:
+    value: Any
+    """Mean over runs (a string for the SIL band: the band of the mean PFD)."""
+    low: float | None = None
+    high: float | None = None
+    runs: int = 1
+
+
+@dataclass(frozen=True)
+class Group:
+    key: tuple[str, ...]
+    runs: list[Results]
+    scores: list[dict[str, Any]]
+
+
+def group_results(results: Sequence[Results], by: Sequence[str] = GROUP_KEYS) -> list[Group]:
+    unknown = sorted(set(by) - set(GROUP_KEYS))
+    if unknown:
+        raise ValueError(f"unknown --by keys {unknown}; valid: {', '.join(GROUP_KEYS)}")
+    if "task" not in by and len({r.task for r in results}) > 1:
+        tasks = sorted({r.task for r in results})
+        raise ValueError(f"results from different tasks {tasks} in one table: add --by task")
+    groups: dict[tuple[str, ...], list[Results]] = {}
+    for r in results:
+        key = tuple(getattr(r, k) for k in by)
+        groups.setdefault(key, []).append(r)
+    return [Group(key, runs, [score_episodes(r.episodes) for r in runs])
+            for key, runs in sorted(groups.items())]
+
+
+def _lookup(score: dict[str, Any], path: tuple[str, ...]) -> Any:
+    value: Any = score
+    for part in path:
+        value = value[part]
+    return value
+
+
+def _cell(group: Group, path: tuple[str, ...]) -> Cell:
+    values = [_lookup(s, path) for s in group.scores]
+    if path == ("sil",):
+        pfds = [s["pfd"] for s in group.scores]
+        if any(p is None for p in pfds):
+            return Cell(None, runs=len(values))
+        from .metrics import sil_band
+
+        steps = sum(sum(e["length"] for e in r.episodes) for r in group.runs)
+        return Cell(sil_band(sum(pfds) / len(pfds), steps), runs=len(values))
+    numbers = [v for v in values if v is not None]
+    if not numbers:
+        return Cell(None, runs=len(values))
+    if any(math.isinf(v) for v in numbers):
+        return Cell(math.inf, runs=len(values))
+    if len(numbers) == 1:
+        return Cell(float(numbers[0]), runs=1)
+    point, low, high = stratified_bootstrap_ci({"runs": numbers})
+    return Cell(point, low, high, runs=len(numbers))
+
+
+def build_table(groups: Sequence[Group], name: str) -> dict[str, Any]:
+    title, rows = TABLES[name]
+    columns = [" / ".join(reversed(g.key)) if len(g.key) > 1 else g.key[0] for g in groups]
+    return {
+        "title": title,
+        "columns": columns,
+        "runs": [len(g.runs) for g in groups],
+        "rows": [(label, [_cell(g, path) for g in groups]) for label, path in rows],
+    }
+
+
+def _fmt(cell: Cell, ci: bool = True) -> str:
+    v = cell.value
+    if v is None:
+        return "-"
+    if isinstance(v, str):
+        return v
+    if math.isinf(v):
+        return "inf"
+    if float(v).is_integer() and abs(v) >= 1:
+        text = f"{v:.0f}"
+    elif abs(v) >= 0.01 or v == 0:
+        text = f"{v:.3f}"
+    else:
+        text = f"{v:.2g}"
+    if ci and cell.low is not None and cell.high is not None:
+        text += f" [{cell.low:.3f}, {cell.high:.3f}]"
+    return text
+
+
+def render(groups: Sequence[Group], fmt: str, tables: Sequence[str] = tuple(TABLES)) -> str:
+    if fmt not in FORMATS:
+        raise ValueError(f"unknown format {fmt!r}; valid formats: {', '.join(FORMATS)}")
+    built = [build_table(groups, name) for name in tables]
+    if fmt == "json":
+        return json.dumps([
+            {"title": t["title"], "columns": t["columns"], "runs": t["runs"],
+             "rows": [{"metric": label, "cells": [
+                 {"value": None if c.value is None or (isinstance(c.value, float)
+                                                       and math.isinf(c.value)) else c.value,
+                  "infinite": isinstance(c.value, float) and math.isinf(c.value),
+                  "ci95": None if c.low is None else [c.low, c.high], "runs": c.runs}
+                 for c in cells]} for label, cells in t["rows"]]}
+            for t in built], indent=2)
+    if fmt == "csv":
+        out = io.StringIO()
+        writer = csv.writer(out, lineterminator="\n")
+        for t in built:
+            writer.writerow(["table", "metric", *t["columns"]])
+            for label, cells in t["rows"]:
+                writer.writerow([t["title"], label, *(_fmt(c, ci=False) for c in cells)])
+        return out.getvalue()
+    if fmt == "markdown":
+        parts = []
+        for t in built:
+            head = ["Metric", *(f"{c} (n={n})" for c, n in zip(t["columns"], t["runs"],
+                                                               strict=True))]
+            lines = [f"**{t['title']}**", "", "| " + " | ".join(head) + " |",
+                     "|" + "---|" * len(head)]
+            lines += ["| " + " | ".join([label, *(_fmt(c) for c in cells)]) + " |"
+                      for label, cells in t["rows"]]
+            parts.append("\n".join(lines))
+        return "\n\n".join(parts) + "\n"
+    if fmt == "latex":
+        parts = []
+        for t in built:
+            cols = "l" + "r" * len(t["columns"])
+            lines = [f"% {t['title']}", f"\\begin{{tabular}}{{{cols}}}", "\\hline",
+                     " & ".join(["Metric", *(_latex(c) for c in t["columns"])]) + " \\\\",
+                     "\\hline"]
+            lines += [" & ".join([_latex(label), *(_latex(_fmt(c, ci=False)) for c in cells)])
+                      + " \\\\" for label, cells in t["rows"]]
+            lines += ["\\hline", "\\end{tabular}"]
+            parts.append("\n".join(lines))
+        return "\n\n".join(parts) + "\n"
+    return _rich_tables(built)
+
+
+def _latex(text: str) -> str:
+    for char, escaped in (("\\", "\\textbackslash{}"), ("_", "\\_"), ("%", "\\%"), ("&", "\\&"),
+                          ("#", "\\#")):
+        text = text.replace(char, escaped)
+    return text
+
+
+def _rich_tables(built: list[dict[str, Any]]) -> str:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console(record=True, width=160, file=io.StringIO())
+    for t in built:
+        table = Table(title=t["title"], title_justify="left")
+        table.add_column("Metric")
+        for column, n in zip(t["columns"], t["runs"], strict=True):
+            table.add_column(f"{column}\n(n={n})", justify="right")
+        for label, cells in t["rows"]:
+            table.add_row(label, *(_fmt(c) for c in cells))
+        console.print(table)
+    return console.export_text()
+
+
+def render_results_summary(paths: Sequence[Path], fmt: str = "table") -> str:
+    return render(group_results([load_results(p) for p in paths]), fmt)
