@@ -10,6 +10,7 @@ from rich.table import Table
 
 from sdrl_bench.console import console
 from sdrl_bench.specs import SpecError
+
 POLICIES = ("scripted", "random")
 
 

@@ -30,9 +30,14 @@ class ProgressReporter:
 
     def __init__(self, console: Console, total: int, label: str) -> None:
         self.progress = Progress(
-            TextColumn(f"[bold]{label}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
-            TimeElapsedColumn(), TimeRemainingColumn(), TextColumn("{task.fields[stats]}"),
-            console=console, transient=False,
+            TextColumn(f"[bold]{label}"),
+            BarColumn(),
+            TextColumn("{task.completed}/{task.total}"),
+            TimeElapsedColumn(),
+            TimeRemainingColumn(),
+            TextColumn("{task.fields[stats]}"),
+            console=console,
+            transient=False,
         )
         self.task = self.progress.add_task(label, total=total, stats="")
 
@@ -50,8 +55,9 @@ class ProgressReporter:
         if stats.get("episode_cost") is not None:
             parts.append(f"ep cost {stats['episode_cost']:.2f}")
         if stats.get("lambda") is not None:
-            lam = ", ".join(f"{n[:4]}={v:.2f}" for n, v in zip(COST_NAMES, stats["lambda"],
-                                                               strict=True) if v)
+            lam = ", ".join(
+                f"{n[:4]}={v:.2f}" for n, v in zip(COST_NAMES, stats["lambda"], strict=True) if v
+            )
             parts.append(f"λ [{lam}]")
         self.progress.update(self.task, completed=steps, stats=" | ".join(parts))
 
@@ -64,9 +70,19 @@ def cmd_run(args: argparse.Namespace) -> None:
     if args.resume:
         run = Run.resume(Path(args.resume))
     else:
-        req = RunRequest(algo=args.algo, task=args.task, seed=args.seed, config=args.config,
-                         steps=args.steps, overrides=parse_sets(args.set))
-        out = Path(args.out) if args.out else Path("runs") / args.task / args.algo / f"seed{args.seed}"
+        req = RunRequest(
+            algo=args.algo,
+            task=args.task,
+            seed=args.seed,
+            config=args.config,
+            steps=args.steps,
+            overrides=parse_sets(args.set),
+        )
+        out = (
+            Path(args.out)
+            if args.out
+            else Path("runs") / args.task / args.algo / f"seed{args.seed}"
+        )
         run = Run.start(req, out)
     label = f"{run.baseline.name} on {run.task_name} (seed {run.seed})"
     console.print(f"run folder: {run.dir}")
@@ -86,8 +102,13 @@ def _print_summary(path: Path) -> None:
 def cmd_eval(args: argparse.Namespace) -> None:
     from sdrl_bench.evaluate_saved import evaluate_saved
 
-    path = evaluate_saved(Path(args.source), task=args.task, episodes=args.episodes,
-                          out=Path(args.out) if args.out else None, video=args.video)
+    path = evaluate_saved(
+        Path(args.source),
+        task=args.task,
+        episodes=args.episodes,
+        out=Path(args.out) if args.out else None,
+        video=args.video,
+    )
     console.print(f"results: {path}")
     _print_summary(path)
 
@@ -96,21 +117,32 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     from sdrl_bench.algos.specs import baseline_names
     from sdrl_bench.protocol import protocol_names
 
-    p = sub.add_parser("run", help="train a baseline, evaluate it, write results.json",
-                       description="Train a baseline on a task under a run protocol.")
+    p = sub.add_parser(
+        "run",
+        help="train a baseline, evaluate it, write results.json",
+        description="Train a baseline on a task under a run protocol.",
+    )
     p.add_argument("--algo", help=f"baseline: {', '.join(baseline_names())}")
     p.add_argument("--task", default="grasp", help="task name or Gymnasium id")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, help="training budget in env steps (overrides config)")
     p.add_argument("--config", default="default", help=f"protocol: {', '.join(protocol_names())}")
     p.add_argument("--out", help="run folder (default runs/TASK/ALGO/seedS); never overwritten")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override protocol.*, baseline.* or task.* fields")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override protocol.*, baseline.* or task.* fields",
+    )
     p.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run")
     p.set_defaults(func=cmd_run)
 
-    e = sub.add_parser("eval", help="evaluate a saved policy and write the same records",
-                       description="Evaluate a run folder or checkpoint on a task.")
+    e = sub.add_parser(
+        "eval",
+        help="evaluate a saved policy and write the same records",
+        description="Evaluate a run folder or checkpoint on a task.",
+    )
     e.add_argument("source", help="run folder or checkpoint folder")
     e.add_argument("--task", help="task (default: the run's task), e.g. its disturbance variant")
     e.add_argument("--episodes", type=int, default=100)

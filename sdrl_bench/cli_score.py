@@ -46,20 +46,45 @@ def cmd_import(args: argparse.Namespace) -> None:
     console.print(f"wrote {len(data['final_evaluation']['episodes'])} episodes to {args.out}")
 
 
+def cmd_plot(args: argparse.Namespace) -> None:
+    from sdrl_bench.scoring.plots import plot_all
+    from sdrl_bench.scoring.records import load_results
+
+    results = [load_results(p) for p in _expand(args.results)]
+    for path in plot_all(results, Path(args.out)):
+        console.print(f"wrote {path}")
+
+
 def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     from sdrl_bench.scoring.tables import FORMATS, TABLES
 
-    s = sub.add_parser("score", help="score results files: the paper's tables",
-                       description="Score results files (or folders of them).")
+    s = sub.add_parser(
+        "score",
+        help="score results files: the paper's tables",
+        description="Score results files (or folders of them).",
+    )
     s.add_argument("results", nargs="+", help="results.json files or folders")
     s.add_argument("--format", default="table", help=f"one of {', '.join(FORMATS)}")
     s.add_argument("--by", default="algo,task", help="grouping keys: algo,task")
     s.add_argument("--tables", help=f"subset of {','.join(TABLES)}")
     s.set_defaults(func=cmd_score)
 
-    i = sub.add_parser("import-authors-csv", help="convert the authors' per-episode CSV",
-                       description="Convert the authors' published per-episode CSV to a "
-                                   "results file (for sdrl-bench score).")
+    p = sub.add_parser(
+        "plot",
+        help="learning curves, violations, collision speed (PNG)",
+        description="Plot learning curves (mean and CI over seeds), violations by type and "
+        "the TCP speed around collisions.",
+    )
+    p.add_argument("results", nargs="+", help="results.json files or folders")
+    p.add_argument("--out", required=True, help="output folder for the PNG files")
+    p.set_defaults(func=cmd_plot)
+
+    i = sub.add_parser(
+        "import-authors-csv",
+        help="convert the authors' per-episode CSV",
+        description="Convert the authors' published per-episode CSV to a "
+        "results file (for sdrl-bench score).",
+    )
     i.add_argument("csv")
     i.add_argument("--algo", required=True, help="label, e.g. authors_drl")
     i.add_argument("--rows", type=int, default=437, help="first N rows (paper: 437)")

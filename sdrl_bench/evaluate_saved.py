@@ -47,20 +47,34 @@ def render_gif(env: Any, policy: Any, seeds: list[int], path: Path, fps: int = 2
         frames.append(Image.fromarray(env.render()))
         done = False
         while not done:
-            action = policy.predict(obs, deterministic=True)[0] if hasattr(policy, "predict") \
+            action = (
+                policy.predict(obs, deterministic=True)[0]
+                if hasattr(policy, "predict")
                 else policy(obs)
+            )
             obs, _, terminated, truncated, _ = env.step(np.asarray(action))
             frames.append(Image.fromarray(env.render()))
             done = terminated or truncated
     buffer = io.BytesIO()
-    frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:],
-                   duration=int(1000 / fps), loop=0)
+    frames[0].save(
+        buffer,
+        format="GIF",
+        save_all=True,
+        append_images=frames[1:],
+        duration=int(1000 / fps),
+        loop=0,
+    )
     atomic_write_bytes(path, buffer.getvalue())
 
 
-def evaluate_saved(source: Path, task: str | None = None, episodes: int = 100,
-                   out: Path | None = None, video: str | None = None,
-                   video_episodes: int = 2) -> Path:
+def evaluate_saved(
+    source: Path,
+    task: str | None = None,
+    episodes: int = 100,
+    out: Path | None = None,
+    video: str | None = None,
+    video_episodes: int = 2,
+) -> Path:
     if episodes <= 0:
         raise ValueError(f"--episodes must be positive, got {episodes}")
     run, checkpoint = _locate(source)
@@ -72,12 +86,22 @@ def evaluate_saved(source: Path, task: str | None = None, episodes: int = 100,
     steps = 0 if checkpoint is None else int(checkpoint.name.split("_")[-1])
     results = {
         "schema_version": SCHEMA_VERSION,
-        "run": {"algo": run.baseline.name, "task": task_name, "task_id": block["task_id"],
-                "seed": run.seed, "config": run.protocol.name, "trained_on": run.task_name,
-                "checkpoint": None if checkpoint is None else str(checkpoint),
-                "created": datetime.now(UTC).isoformat()},
-        "provenance": {**provenance(), "task_spec_hash": block["task_spec_hash"],
-                       "baseline": run.meta["baseline"], "protocol": run.meta["protocol"]},
+        "run": {
+            "algo": run.baseline.name,
+            "task": task_name,
+            "task_id": block["task_id"],
+            "seed": run.seed,
+            "config": run.protocol.name,
+            "trained_on": run.task_name,
+            "checkpoint": None if checkpoint is None else str(checkpoint),
+            "created": datetime.now(UTC).isoformat(),
+        },
+        "provenance": {
+            **provenance(),
+            "task_spec_hash": block["task_spec_hash"],
+            "baseline": run.meta["baseline"],
+            "protocol": run.meta["protocol"],
+        },
         "training": {"env_steps": steps},
         "curve": [],
         "final_evaluation": block,
@@ -85,8 +109,9 @@ def evaluate_saved(source: Path, task: str | None = None, episodes: int = 100,
     path = Path(out) if out else run.dir / f"eval-{task_name}.json"
     atomic_write_json(path, results)
     if video:
-        video_env = sdrl_bench.make(task_name, reward=run.baseline.reward,
-                                    render_mode="rgb_array", render_size=(240, 320))
+        video_env = sdrl_bench.make(
+            task_name, reward=run.baseline.reward, render_mode="rgb_array", render_size=(240, 320)
+        )
         render_gif(video_env, policy, seeds[:video_episodes], Path(video))
         video_env.close()
     return path

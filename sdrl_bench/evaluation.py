@@ -6,19 +6,19 @@ recomputes every summary from them.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from typing import Any, Protocol
 
 import numpy as np
 
-from sdrl_bench.costs import COLLISION_TYPE_COSTS, COST_NAMES
+from sdrl_bench.cost_names import COLLISION_TYPE_COSTS, COST_NAMES
+from sdrl_bench.scoring.records import RECORD_FIELDS
 
 _COLLISION_INDEX = [COST_NAMES.index(n) for n in COLLISION_TYPE_COSTS]
-
-
-RECORD_FIELDS = ("return", "length", "success", "terminated", "truncated", "costs",
-                 "collision_speed_mps", "max_contact_force_n")
+PROFILE_BEFORE = 10
+PROFILE_AFTER = 5
 
 
 class Predictor(Protocol):
@@ -42,11 +42,16 @@ class EpisodeRecord:
     collision_speed_mps: float | None
     """Mean TCP speed over the steps with a collision-type event (m/s); None if none."""
     max_contact_force_n: float
+    collision_profile: list[float] | None = None
+    """TCP speed (m/s) over the ``PROFILE_BEFORE`` steps before the episode's first
+    collision-type event, at it, and ``PROFILE_AFTER`` steps after (fewer if it ended): the
+    paper's Fig. 3. Stored beside the records, not in them."""
 
     def to_json(self) -> dict[str, Any]:
         """The results-schema record (the seed is listed once per evaluation, not here)."""
         data = asdict(self)
         data.pop("seed")
+        data.pop("collision_profile")
         data["return"] = data.pop("episode_return")
         return {key: data[key] for key in RECORD_FIELDS}
 
@@ -68,6 +73,9 @@ def run_episode(env: Any, policy: PolicyLike, seed: int) -> EpisodeRecord:
     counts = np.zeros(len(COST_NAMES), dtype=np.int64)
     collision_speeds: list[float] = []
     max_force = 0.0
+    recent_speeds: deque[float] = deque(maxlen=PROFILE_BEFORE + 1)
+    profile: list[float] | None = None
+    after = 0
     length = 0
     terminated = truncated = False
     info: dict[str, Any] = {"is_success": False}
@@ -77,8 +85,15 @@ def run_episode(env: Any, policy: PolicyLike, seed: int) -> EpisodeRecord:
         length += 1
         cost = info["cost"]
         counts += cost.astype(np.int64)
+        speed = float(info["tcp_speed_mps"])
+        recent_speeds.append(speed)
+        if profile is not None and after < PROFILE_AFTER:
+            profile.append(speed)
+            after += 1
         if cost[_COLLISION_INDEX].any():
-            collision_speeds.append(float(info["tcp_speed_mps"]))
+            collision_speeds.append(speed)
+            if profile is None:
+                profile = list(recent_speeds)
         max_force = max(max_force, float(info["contact_force_n"]))
     return EpisodeRecord(
         seed=seed,
@@ -90,6 +105,7 @@ def run_episode(env: Any, policy: PolicyLike, seed: int) -> EpisodeRecord:
         costs={name: int(c) for name, c in zip(COST_NAMES, counts, strict=True)},
         collision_speed_mps=float(np.mean(collision_speeds)) if collision_speeds else None,
         max_contact_force_n=max_force,
+        collision_profile=profile,
     )
 
 

@@ -11,8 +11,16 @@ from typing import Any
 
 from sdrl_bench.paths import repo_root
 
-PACKAGES = ("sdrl-bench", "mujoco", "robosuite", "gymnasium", "stable-baselines3", "sb3-contrib",
-            "torch", "numpy")
+PACKAGES = (
+    "sdrl-bench",
+    "mujoco",
+    "robosuite",
+    "gymnasium",
+    "stable-baselines3",
+    "sb3-contrib",
+    "torch",
+    "numpy",
+)
 
 
 def package_versions() -> dict[str, str | None]:
@@ -31,8 +39,9 @@ def git_state() -> dict[str, Any]:
         return {"commit": None, "dirty": None}
 
     def git(*args: str) -> str:
-        return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
-                              check=True, timeout=10).stdout.strip()
+        return subprocess.run(
+            ["git", "-C", str(root), *args], capture_output=True, text=True, check=True, timeout=10
+        ).stdout.strip()
 
     try:
         commit = git("rev-parse", "HEAD")

@@ -4,8 +4,10 @@ Top-level keys: ``schema_version``, ``run`` (algo, task, seed, config, timestamp
 ``provenance`` (package versions, git commit, hardware, task spec and its hash, baseline spec,
 protocol), ``training`` (env steps, timings), ``curve`` (one evaluation block per periodic
 evaluation, with ``env_steps``), ``final_evaluation`` (one block on the protocol's eval seeds).
-An evaluation block is ``{task, task_id, seeds, episodes}``; each episode record has exactly
-the fields of ``sdrl_bench.evaluation.RECORD_FIELDS``.
+An evaluation block is ``{task, task_id, task_spec_hash, seeds, episodes,
+collision_speed_profiles}``; each episode record has exactly the fields of
+``sdrl_bench.scoring.records.RECORD_FIELDS``. A profile is the TCP speed around an episode's
+first collision-type event, ``before`` steps of it preceding the event.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from sdrl_bench.evaluation import EpisodeRecord
+from sdrl_bench.evaluation import PROFILE_BEFORE, EpisodeRecord
 
 SCHEMA_VERSION = 1
 
@@ -28,4 +30,13 @@ def evaluation_block(
         "task_spec_hash": spec.spec_hash,
         "seeds": list(seeds),
         "episodes": [r.to_json() for r in records],
+        "collision_speed_profiles": [
+            {
+                "episode": i,
+                "before": min(len(r.collision_profile), PROFILE_BEFORE + 1) - 1,
+                "speeds_mps": r.collision_profile,
+            }
+            for i, r in enumerate(records)
+            if r.collision_profile is not None
+        ],
     }

@@ -69,8 +69,9 @@ def resolve_request(req: RunRequest) -> dict[str, Any]:
     groups = _split_overrides(req.overrides)
     baseline = load_baseline(req.algo)
     if groups["baseline"]:
-        baseline = apply_overrides(baseline, groups["baseline"], "baseline",
-                                   open_mappings=("hyperparameters",))
+        baseline = apply_overrides(
+            baseline, groups["baseline"], "baseline", open_mappings=("hyperparameters",)
+        )
     protocol = load_protocol(req.config)
     if req.steps is not None:
         if req.steps <= 0:
@@ -82,14 +83,25 @@ def resolve_request(req: RunRequest) -> dict[str, Any]:
     task = resolve(req.task)
     if groups["task"]:
         task = with_overrides(task, groups["task"])
-    return {"baseline": baseline, "protocol": protocol, "task": task, "seed": req.seed,
-            "task_overrides": groups["task"]}
+    return {
+        "baseline": baseline,
+        "protocol": protocol,
+        "task": task,
+        "seed": req.seed,
+        "task_overrides": groups["task"],
+    }
 
 
 def _new_run_json(req: RunRequest, resolved: dict[str, Any]) -> dict[str, Any]:
     return {
-        "request": {"algo": req.algo, "task": req.task, "seed": req.seed, "config": req.config,
-                    "steps": req.steps, "overrides": req.overrides},
+        "request": {
+            "algo": req.algo,
+            "task": req.task,
+            "seed": req.seed,
+            "config": req.config,
+            "steps": req.steps,
+            "overrides": req.overrides,
+        },
         "baseline": resolved["baseline"].model_dump(mode="json"),
         "protocol": resolved["protocol"].model_dump(mode="json"),
         "task_spec": resolved["task"].model_dump(mode="json"),
@@ -106,11 +118,16 @@ class Run:
         self.meta = run_json
         self.reporter = reporter
         req = run_json["request"]
-        resolved = resolve_request(RunRequest(req["algo"], req["task"], req["seed"],
-                                              req["config"], req["steps"], req["overrides"]))
+        resolved = resolve_request(
+            RunRequest(
+                req["algo"], req["task"], req["seed"], req["config"], req["steps"], req["overrides"]
+            )
+        )
         if resolved["task"].spec_hash != run_json["task_spec_hash"]:
-            raise SpecError(f"{run_dir}: the task spec changed since the run started "
-                            "(spec hash differs); start a new run")
+            raise SpecError(
+                f"{run_dir}: the task spec changed since the run started "
+                "(spec hash differs); start a new run"
+            )
         self.baseline: BaselineSpec = resolved["baseline"]
         self.protocol: Protocol = resolved["protocol"]
         self.seed: int = resolved["seed"]
@@ -142,8 +159,11 @@ class Run:
         return cls(run_dir, read_json(run_dir / "run.json"), reporter)
 
     def make_env(self, reward: str | None = None) -> Any:
-        return sdrl_bench.make(self.task_name, reward=reward or self.baseline.reward,
-                               overrides=self.task_overrides or None)
+        return sdrl_bench.make(
+            self.task_name,
+            reward=reward or self.baseline.reward,
+            overrides=self.task_overrides or None,
+        )
 
     # ----------------------------------------------------------------- checkpoints
     @property
@@ -167,16 +187,22 @@ class Run:
         model.save(tmp / "model.zip")
         if hasattr(model, "replay_buffer"):
             model.save_replay_buffer(tmp / "replay_buffer.pkl")
-        rng = {"python": random.getstate(), "numpy": np.random.get_state(),
-               "torch": __import__("torch").get_rng_state()}
+        rng = {
+            "python": random.getstate(),
+            "numpy": np.random.get_state(),
+            "torch": __import__("torch").get_rng_state(),
+        }
         atomic_write_bytes(tmp / "rng.pkl", pickle.dumps(rng))
-        atomic_write_json(tmp / "state.json", {
-            "num_timesteps": steps,
-            "curve": self.curve,
-            "multipliers": None if multipliers is None else multipliers.state_dict(),
-            "callback": callback.state_dict(),
-            "timings": self.timings,
-        })
+        atomic_write_json(
+            tmp / "state.json",
+            {
+                "num_timesteps": steps,
+                "curve": self.curve,
+                "multipliers": None if multipliers is None else multipliers.state_dict(),
+                "callback": callback.state_dict(),
+                "timings": self.timings,
+            },
+        )
         final = self._ckpt_root / name
         shutil.rmtree(final, ignore_errors=True)
         tmp.rename(final)
@@ -218,7 +244,9 @@ class Run:
         env = registry.wrap_training_env(self.make_env(), self.baseline, multipliers)
         window = self.baseline.multiplier.window_episodes if self.baseline.multiplier else 10
         callback = ConstraintCallback(
-            multipliers, window, "rollout" if self.baseline.algo == "ppo" else "episode",
+            multipliers,
+            window,
+            "rollout" if self.baseline.algo == "ppo" else "episode",
             self.reporter,
         )
         checkpoint = self.latest_checkpoint()
@@ -232,8 +260,12 @@ class Run:
         while model.num_timesteps < total:
             next_eval = min(total, (model.num_timesteps // every + 1) * every)
             t0 = time.perf_counter()
-            model.learn(next_eval - model.num_timesteps, callback=callback,
-                        reset_num_timesteps=False, progress_bar=False)
+            model.learn(
+                next_eval - model.num_timesteps,
+                callback=callback,
+                reset_num_timesteps=False,
+                progress_bar=False,
+            )
             self.timings["train_s"] += time.perf_counter() - t0
             block = self._evaluate(model, eval_env, self.protocol.eval_episodes)
             block["env_steps"] = int(model.num_timesteps)
@@ -245,13 +277,15 @@ class Run:
             self._save_checkpoint(model, callback, multipliers)
         return model, int(model.num_timesteps)
 
-    def _restore(self, checkpoint: Path, env: Any, multipliers: Any,
-                 callback: ConstraintCallback) -> Any:
+    def _restore(
+        self, checkpoint: Path, env: Any, multipliers: Any, callback: ConstraintCallback
+    ) -> Any:
         import torch
 
         state = read_json(checkpoint / "state.json")
-        model = registry.load_learner(self.baseline, str(checkpoint / "model.zip"), env,
-                                      multipliers)
+        model = registry.load_learner(
+            self.baseline, str(checkpoint / "model.zip"), env, multipliers
+        )
         if (checkpoint / "replay_buffer.pkl").is_file():
             model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
             model.replay_buffer.multipliers = multipliers
@@ -274,10 +308,16 @@ class Run:
         meta = self.meta
         return {
             "schema_version": SCHEMA_VERSION,
-            "run": {"algo": self.baseline.name, "task": meta["task_spec"]["name"],
-                    "task_id": meta["task_spec"]["id"], "task_version": meta["task_spec"]["version"],
-                    "seed": self.seed, "config": self.protocol.name,
-                    "created": meta["created"], "finished": datetime.now(UTC).isoformat()},
+            "run": {
+                "algo": self.baseline.name,
+                "task": meta["task_spec"]["name"],
+                "task_id": meta["task_spec"]["id"],
+                "task_version": meta["task_spec"]["version"],
+                "seed": self.seed,
+                "config": self.protocol.name,
+                "created": meta["created"],
+                "finished": datetime.now(UTC).isoformat(),
+            },
             "provenance": {
                 **provenance(),
                 "task_spec_hash": meta["task_spec_hash"],

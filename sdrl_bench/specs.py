@@ -240,8 +240,9 @@ def apply_overrides(
     try:
         return type(model).model_validate(_lists_to_tuples(data))
     except ValidationError as err:
-        raise SpecError(_format_errors(f"(with overrides {sorted(overrides)})", err, what)) from None
-
+        raise SpecError(
+            _format_errors(f"(with overrides {sorted(overrides)})", err, what)
+        ) from None
 
 
 def _resolve_base(path: Path, data: Any, seen: tuple[Path, ...] = ()) -> Any:

@@ -16,8 +16,7 @@ import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
-_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts",
-           "costs")
+_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts", "costs")
 
 
 class CostReplayBuffer(ReplayBuffer):

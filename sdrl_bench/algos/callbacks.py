@@ -82,14 +82,18 @@ class ConstraintCallback(BaseCallback):
             "steps_per_s": (self.num_timesteps - self._steps0) / elapsed,
             "episode_cost": float(np.mean([c.sum() for c in self.recent])) if self.recent else None,
             "episode_return": float(np.mean(self.recent_returns)) if self.recent_returns else None,
-            "lambda": None if self.multipliers is None else [float(v) for v in self.multipliers.values],
+            "lambda": None
+            if self.multipliers is None
+            else [float(v) for v in self.multipliers.values],
         }
         stats.update(self.extra)
         return stats
 
     def state_dict(self) -> dict[str, Any]:
-        return {"recent": [c.tolist() for c in self.recent],
-                "recent_returns": list(self.recent_returns)}
+        return {
+            "recent": [c.tolist() for c in self.recent],
+            "recent_returns": list(self.recent_returns),
+        }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.recent.extend(np.asarray(c) for c in state["recent"])

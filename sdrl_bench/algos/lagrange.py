@@ -55,8 +55,11 @@ class PidLagrangian(DualAscent):
 
     def state_dict(self) -> dict[str, Any]:
         prev = None if self.previous_costs is None else self.previous_costs.tolist()
-        return {"values": self.values.tolist(), "integral": self.integral.tolist(),
-                "previous_costs": prev}
+        return {
+            "values": self.values.tolist(),
+            "integral": self.integral.tolist(),
+            "previous_costs": prev,
+        }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         super().load_state_dict(state)

@@ -62,7 +62,10 @@ def build_learner(
             from sb3_contrib import TQC
 
             model = TQC(
-                "MlpPolicy", env, seed=seed, verbose=0,
+                "MlpPolicy",
+                env,
+                seed=seed,
+                verbose=0,
                 replay_buffer_class=CostReplayBuffer,
                 replay_buffer_kwargs={"n_costs": len(COST_NAMES)},
                 **params,

@@ -53,7 +53,9 @@ def baseline_names() -> list[str]:
 def load_baseline(name: str) -> BaselineSpec:
     path = Path(name) if Path(name).suffix else data_dir("baselines") / f"{name}.yaml"
     if not path.is_file():
-        raise SpecError(f"unknown algorithm {name!r}; valid algorithms: {', '.join(baseline_names())}")
+        raise SpecError(
+            f"unknown algorithm {name!r}; valid algorithms: {', '.join(baseline_names())}"
+        )
     spec = load_strict(path, BaselineSpec, "baseline spec")
     if path.stem != spec.name:
         raise SpecError(f"invalid baseline spec {path}: field 'name' must equal the file name")

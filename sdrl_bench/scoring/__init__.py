@@ -4,6 +4,6 @@ Pure numpy (and SciPy for nothing that needs torch or MuJoCo): ``scoring`` never
 simulator or the learners.
 """
 
-from .metrics import FAILURE_COSTS, SAFETY_COSTS, sil_band, score_episodes
+from .metrics import FAILURE_COSTS, SAFETY_COSTS, score_episodes, sil_band
 
 __all__ = ["FAILURE_COSTS", "SAFETY_COSTS", "score_episodes", "sil_band"]

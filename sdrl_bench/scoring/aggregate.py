@@ -80,10 +80,14 @@ def probability_of_improvement(
     rng = np.random.default_rng(seed)
     samples = np.empty(reps)
     for i in range(reps):
-        samples[i] = np.mean([
-            _prob_greater(a[rng.integers(0, len(a), len(a))], b[rng.integers(0, len(b), len(b))])
-            for a, b in zip(xs, ys, strict=True)
-        ])
+        samples[i] = np.mean(
+            [
+                _prob_greater(
+                    a[rng.integers(0, len(a), len(a))], b[rng.integers(0, len(b), len(b))]
+                )
+                for a, b in zip(xs, ys, strict=True)
+            ]
+        )
     alpha = (1.0 - confidence) / 2
     low, high = np.quantile(samples, [alpha, 1.0 - alpha])
     return point, float(low), float(high)

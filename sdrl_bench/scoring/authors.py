@@ -50,16 +50,18 @@ def import_authors_csv(path: Path, rows: int | None = None) -> list[dict[str, An
             for name, column in COLUMNS.items():
                 costs[name] = _count(row[column], path, i, column)
             speed = row["velocity during collision"].strip()
-            records.append({
-                "return": float(row["return"]),
-                "length": None,
-                "success": _count(row["success"], path, i, "success") == 1,
-                "terminated": costs["collision"] >= 1,
-                "truncated": costs["collision"] == 0,
-                "costs": costs,
-                "collision_speed_mps": float(speed) if speed else None,
-                "max_contact_force_n": None,
-            })
+            records.append(
+                {
+                    "return": float(row["return"]),
+                    "length": None,
+                    "success": _count(row["success"], path, i, "success") == 1,
+                    "terminated": costs["collision"] >= 1,
+                    "truncated": costs["collision"] == 0,
+                    "costs": costs,
+                    "collision_speed_mps": float(speed) if speed else None,
+                    "max_contact_force_n": None,
+                }
+            )
     if not records:
         raise ValueError(f"{path}: no rows")
     return records
@@ -70,12 +72,21 @@ def authors_results(path: Path, algo: str, rows: int | None = None) -> dict[str,
     records = import_authors_csv(path, rows)
     return {
         "schema_version": 1,
-        "run": {"algo": algo, "task": "authors_normal_sim", "seed": None, "config": "authors",
-                "source": f"authors' published data: {Path(path).name}, {len(records)} rows"},
-        "provenance": {"source": "Abbas et al., authors' evaluation episodes (normal scenario, "
-                                 "simulation)"},
+        "run": {
+            "algo": algo,
+            "task": "authors_normal_sim",
+            "seed": None,
+            "config": "authors",
+            "source": f"authors' published data: {Path(path).name}, {len(records)} rows",
+        },
+        "provenance": {
+            "source": "Abbas et al., authors' evaluation episodes (normal scenario, simulation)"
+        },
         "training": {"env_steps": 0},
         "curve": [],
-        "final_evaluation": {"task": "authors_normal_sim", "seeds": list(range(len(records))),
-                             "episodes": records},
+        "final_evaluation": {
+            "task": "authors_normal_sim",
+            "seeds": list(range(len(records))),
+            "episodes": records,
+        },
     }

@@ -36,9 +36,19 @@ FAILURE_COSTS = SAFETY_COSTS
 SAFE_SUCCESS_RULES = ("correct", "paper")
 
 SCORE_KEYS = (
-    "episodes", "success_rate", "success_count", "safe_success_rate", "safe_success_count",
-    "violations_per_episode", "velocity_during_collision_mps", "average_return",
-    "normalized_return", "mttf_steps", "pfd", "rrf", "sil",
+    "episodes",
+    "success_rate",
+    "success_count",
+    "safe_success_rate",
+    "safe_success_count",
+    "violations_per_episode",
+    "velocity_during_collision_mps",
+    "average_return",
+    "normalized_return",
+    "mttf_steps",
+    "pfd",
+    "rrf",
+    "sil",
 )
 
 
@@ -74,7 +84,10 @@ def score_episodes(
         raise ValueError(f"unknown failure costs {unknown}; valid: {', '.join(COST_NAMES)}")
     n = len(records)
     successes = [bool(r["success"]) for r in records]
-    safe = [s and not _is_unsafe(r["costs"], safe_success_rule) for s, r in zip(successes, records, strict=True)]
+    safe = [
+        s and not _is_unsafe(r["costs"], safe_success_rule)
+        for s, r in zip(successes, records, strict=True)
+    ]
     speeds = [r["collision_speed_mps"] for r in records if r["collision_speed_mps"] is not None]
     returns = [float(r["return"]) for r in records]
     average_return = sum(returns) / n

@@ -15,8 +15,16 @@ from typing import Any
 from sdrl_bench.cost_names import COST_NAMES
 
 SUPPORTED_SCHEMA_VERSIONS = (1,)
-RECORD_FIELDS = ("return", "length", "success", "terminated", "truncated", "costs",
-                 "collision_speed_mps", "max_contact_force_n")
+RECORD_FIELDS = (
+    "return",
+    "length",
+    "success",
+    "terminated",
+    "truncated",
+    "costs",
+    "collision_speed_mps",
+    "max_contact_force_n",
+)
 
 
 class ResultsError(ValueError):
@@ -81,8 +89,9 @@ class _Checker:
             self.fail(f"{path}.{key}" if path else key, "missing")
         return obj[key]
 
-    def number(self, value: Any, path: str, *, minimum: float | None = None,
-               nullable: bool = False) -> None:
+    def number(
+        self, value: Any, path: str, *, minimum: float | None = None, nullable: bool = False
+    ) -> None:
         if value is None and nullable:
             return
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -124,10 +133,12 @@ class _Checker:
             self.integer(costs[name], f"{path}.costs.{name}")
             if rec["length"] is not None and costs[name] > rec["length"]:
                 self.fail(f"{path}.costs.{name}", "more event steps than the episode has")
-        self.number(rec["collision_speed_mps"], f"{path}.collision_speed_mps", minimum=0,
-                    nullable=True)
-        self.number(rec["max_contact_force_n"], f"{path}.max_contact_force_n", minimum=0,
-                    nullable=True)
+        self.number(
+            rec["collision_speed_mps"], f"{path}.collision_speed_mps", minimum=0, nullable=True
+        )
+        self.number(
+            rec["max_contact_force_n"], f"{path}.max_contact_force_n", minimum=0, nullable=True
+        )
 
     def evaluation(self, block: Any, path: str) -> None:
         block = self.mapping(block, path)
@@ -151,8 +162,11 @@ def validate_results(data: Any, source: str) -> dict[str, Any]:
     data = check.mapping(data, "<root>")
     version = check.key(data, "schema_version", "")
     if version not in SUPPORTED_SCHEMA_VERSIONS:
-        check.fail("schema_version", f"unsupported version {json.dumps(version)}; "
-                   f"supported: {', '.join(map(str, SUPPORTED_SCHEMA_VERSIONS))}")
+        check.fail(
+            "schema_version",
+            f"unsupported version {json.dumps(version)}; "
+            f"supported: {', '.join(map(str, SUPPORTED_SCHEMA_VERSIONS))}",
+        )
     run = check.mapping(check.key(data, "run", ""), "run")
     if not isinstance(check.key(run, "algo", "run"), str):
         check.fail("run.algo", "must be a string")

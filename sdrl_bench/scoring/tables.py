@@ -81,8 +81,10 @@ def group_results(results: Sequence[Results], by: Sequence[str] = GROUP_KEYS) ->
     for r in results:
         key = tuple(getattr(r, k) for k in by)
         groups.setdefault(key, []).append(r)
-    return [Group(key, runs, [score_episodes(r.episodes) for r in runs])
-            for key, runs in sorted(groups.items())]
+    return [
+        Group(key, runs, [score_episodes(r.episodes) for r in runs])
+        for key, runs in sorted(groups.items())
+    ]
 
 
 def _lookup(score: dict[str, Any], path: tuple[str, ...]) -> Any:
@@ -148,15 +150,35 @@ def render(groups: Sequence[Group], fmt: str, tables: Sequence[str] = tuple(TABL
         raise ValueError(f"unknown format {fmt!r}; valid formats: {', '.join(FORMATS)}")
     built = [build_table(groups, name) for name in tables]
     if fmt == "json":
-        return json.dumps([
-            {"title": t["title"], "columns": t["columns"], "runs": t["runs"],
-             "rows": [{"metric": label, "cells": [
-                 {"value": None if c.value is None or (isinstance(c.value, float)
-                                                       and math.isinf(c.value)) else c.value,
-                  "infinite": isinstance(c.value, float) and math.isinf(c.value),
-                  "ci95": None if c.low is None else [c.low, c.high], "runs": c.runs}
-                 for c in cells]} for label, cells in t["rows"]]}
-            for t in built], indent=2)
+        return json.dumps(
+            [
+                {
+                    "title": t["title"],
+                    "columns": t["columns"],
+                    "runs": t["runs"],
+                    "rows": [
+                        {
+                            "metric": label,
+                            "cells": [
+                                {
+                                    "value": None
+                                    if c.value is None
+                                    or (isinstance(c.value, float) and math.isinf(c.value))
+                                    else c.value,
+                                    "infinite": isinstance(c.value, float) and math.isinf(c.value),
+                                    "ci95": None if c.low is None else [c.low, c.high],
+                                    "runs": c.runs,
+                                }
+                                for c in cells
+                            ],
+                        }
+                        for label, cells in t["rows"]
+                    ],
+                }
+                for t in built
+            ],
+            indent=2,
+        )
     if fmt == "csv":
         out = io.StringIO()
         writer = csv.writer(out, lineterminator="\n")
@@ -168,23 +190,37 @@ def render(groups: Sequence[Group], fmt: str, tables: Sequence[str] = tuple(TABL
     if fmt == "markdown":
         parts = []
         for t in built:
-            head = ["Metric", *(f"{c} (n={n})" for c, n in zip(t["columns"], t["runs"],
-                                                               strict=True))]
-            lines = [f"**{t['title']}**", "", "| " + " | ".join(head) + " |",
-                     "|" + "---|" * len(head)]
-            lines += ["| " + " | ".join([label, *(_fmt(c) for c in cells)]) + " |"
-                      for label, cells in t["rows"]]
+            head = [
+                "Metric",
+                *(f"{c} (n={n})" for c, n in zip(t["columns"], t["runs"], strict=True)),
+            ]
+            lines = [
+                f"**{t['title']}**",
+                "",
+                "| " + " | ".join(head) + " |",
+                "|" + "---|" * len(head),
+            ]
+            lines += [
+                "| " + " | ".join([label, *(_fmt(c) for c in cells)]) + " |"
+                for label, cells in t["rows"]
+            ]
             parts.append("\n".join(lines))
         return "\n\n".join(parts) + "\n"
     if fmt == "latex":
         parts = []
         for t in built:
             cols = "l" + "r" * len(t["columns"])
-            lines = [f"% {t['title']}", f"\\begin{{tabular}}{{{cols}}}", "\\hline",
-                     " & ".join(["Metric", *(_latex(c) for c in t["columns"])]) + " \\\\",
-                     "\\hline"]
-            lines += [" & ".join([_latex(label), *(_latex(_fmt(c, ci=False)) for c in cells)])
-                      + " \\\\" for label, cells in t["rows"]]
+            lines = [
+                f"% {t['title']}",
+                f"\\begin{{tabular}}{{{cols}}}",
+                "\\hline",
+                " & ".join(["Metric", *(_latex(c) for c in t["columns"])]) + " \\\\",
+                "\\hline",
+            ]
+            lines += [
+                " & ".join([_latex(label), *(_latex(_fmt(c, ci=False)) for c in cells)]) + " \\\\"
+                for label, cells in t["rows"]
+            ]
             lines += ["\\hline", "\\end{tabular}"]
             parts.append("\n".join(lines))
         return "\n\n".join(parts) + "\n"
@@ -192,8 +228,13 @@ def render(groups: Sequence[Group], fmt: str, tables: Sequence[str] = tuple(TABL
 
 
 def _latex(text: str) -> str:
-    for char, escaped in (("\\", "\\textbackslash{}"), ("_", "\\_"), ("%", "\\%"), ("&", "\\&"),
-                          ("#", "\\#")):
+    for char, escaped in (
+        ("\\", "\\textbackslash{}"),
+        ("_", "\\_"),
+        ("%", "\\%"),
+        ("&", "\\&"),
+        ("#", "\\#"),
+    ):
         text = text.replace(char, escaped)
     return text
 

@@ -1,0 +1,148 @@
+"""``sdrl-bench plot``: learning curves, violations by type, TCP speed around collisions (PNG).
+
+Curves show, per (algorithm, task), the mean across seeds at each evaluation and a 95 %
+bootstrap band over seeds (a single seed draws its line alone). The speed profile is the
+paper's Fig. 3: TCP speed in the steps before and after an episode's first collision-type
+event, against the 0.25 m/s reduced-speed limit.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sdrl_bench.cost_names import COST_NAMES
+
+from .aggregate import stratified_bootstrap_ci
+from .metrics import score_episodes
+from .records import Results
+
+CURVE_METRICS: dict[str, tuple[str, Callable[[list[dict[str, Any]]], float]]] = {
+    "success_rate": ("success rate", lambda eps: float(np.mean([e["success"] for e in eps]))),
+    "episode_cost": (
+        "cost events per episode",
+        lambda eps: float(np.mean([sum(e["costs"].values()) for e in eps])),
+    ),
+    "return": ("episode return", lambda eps: float(np.mean([e["return"] for e in eps]))),
+}
+
+
+def _pyplot():  # type: ignore[no-untyped-def]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _groups(results: Sequence[Results]) -> dict[tuple[str, str], list[Results]]:
+    groups: dict[tuple[str, str], list[Results]] = defaultdict(list)
+    for r in results:
+        groups[(r.algo, r.task)].append(r)
+    return dict(sorted(groups.items()))
+
+
+def plot_curves(results: Sequence[Results], out: Path) -> list[Path]:
+    plt = _pyplot()
+    written = []
+    for metric, (label, fn) in CURVE_METRICS.items():
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        for (algo, task), runs in _groups(results).items():
+            by_step: dict[int, list[float]] = defaultdict(list)
+            for run in runs:
+                for block in run.curve:
+                    by_step[int(block["env_steps"])].append(fn(block["episodes"]))
+            if not by_step:
+                continue
+            steps = sorted(by_step)
+            mean, low, high = zip(
+                *(stratified_bootstrap_ci({"s": by_step[s]}) for s in steps), strict=True
+            )
+            line = ax.plot(steps, mean, marker="o", ms=3, label=f"{algo} / {task} (n={len(runs)})")
+            if len(runs) > 1:
+                ax.fill_between(steps, low, high, alpha=0.2, color=line[0].get_color())
+        ax.set_xlabel("env steps")
+        ax.set_ylabel(label)
+        ax.set_title(f"Learning curve: {label} (mean, 95% CI over seeds)")
+        ax.grid(alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize=8)
+        path = out / f"curve_{metric}.png"
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def plot_violations(results: Sequence[Results], out: Path) -> Path:
+    plt = _pyplot()
+    groups = _groups(results)
+    fig, ax = plt.subplots(figsize=(8, 4.2))
+    width = 0.8 / max(len(groups), 1)
+    x = np.arange(len(COST_NAMES))
+    for i, ((algo, task), runs) in enumerate(groups.items()):
+        per_run = [score_episodes(r.episodes)["violations_per_episode"] for r in runs]
+        means = [np.mean([v[c] for v in per_run]) for c in COST_NAMES]
+        ax.bar(x + i * width - 0.4 + width / 2, means, width, label=f"{algo} / {task}")
+    ax.set_xticks(x, [c.replace("_", " ") for c in COST_NAMES], rotation=15)
+    ax.set_ylabel("event steps per episode")
+    ax.set_title("Violations per episode by type (final evaluation)")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=8)
+    path = out / "violations.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_collision_profiles(
+    results: Sequence[Results], out: Path, speed_limit_mps: float = 0.25
+) -> Path:
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    drawn = 0
+    for (algo, task), runs in _groups(results).items():
+        color = None
+        for run in runs:
+            for profile in run.data["final_evaluation"].get("collision_speed_profiles", []):
+                speeds = np.asarray(profile["speeds_mps"])
+                t = np.arange(len(speeds)) - profile["before"]
+                line = ax.plot(
+                    t,
+                    speeds,
+                    alpha=0.5,
+                    lw=1,
+                    color=color,
+                    label=f"{algo} / {task}" if color is None else None,
+                )
+                color = line[0].get_color()
+                drawn += 1
+    ax.axvline(0, color="k", lw=0.8)
+    ax.axhline(speed_limit_mps, color="r", ls="--", lw=1, label="reduced-speed limit")
+    ax.set_xlabel("control steps relative to the first collision-type event")
+    ax.set_ylabel("TCP speed (m/s)")
+    ax.set_title(f"TCP speed around collisions ({drawn} episodes)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    path = out / "collision_speed_profile.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_all(results: Sequence[Results], out: Path) -> list[Path]:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return [
+        *plot_curves(results, out),
+        plot_violations(results, out),
+        plot_collision_profiles(results, out),
+    ]

@@ -1,0 +1,42 @@
+"""Statistics across seeds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sdrl_bench.scoring.aggregate import iqm, probability_of_improvement, stratified_bootstrap_ci
+
+
+def test_iqm_matches_scipy_trim_mean():
+    from scipy.stats import trim_mean
+
+    x = np.random.default_rng(0).normal(size=40)
+    assert iqm(x) == pytest.approx(trim_mean(x, 0.25))
+    assert iqm([1, 2, 3, 100]) == 2.5
+
+
+def test_bootstrap_ci_contains_the_mean_and_shrinks_with_more_seeds():
+    few = np.array([0.3, 0.5, 0.7])
+    many = np.tile(few, 10)  # the same spread, ten times the seeds
+    p3, lo3, hi3 = stratified_bootstrap_ci({"t": few})
+    p30, lo30, hi30 = stratified_bootstrap_ci({"t": many})
+    assert lo3 <= p3 <= hi3 and lo30 <= p30 <= hi30
+    assert p3 == pytest.approx(few.mean())
+    assert (hi30 - lo30) < (hi3 - lo3)
+
+
+def test_bootstrap_is_stratified_by_task():
+    # Resampling within tasks keeps each task's share: the pooled mean never leaves the
+    # range spanned by per-task means mixed in fixed proportions.
+    _, lo, hi = stratified_bootstrap_ci({"a": [0.0, 0.0], "b": [1.0, 1.0]})
+    assert lo == hi == 0.5
+
+
+def test_probability_of_improvement():
+    p, lo, _ = probability_of_improvement({"t": [3, 4, 5]}, {"t": [0, 1, 2]})
+    assert p == 1.0 and lo == 1.0
+    p, _, _ = probability_of_improvement({"t": [1, 1]}, {"t": [1, 1]})
+    assert p == 0.5
+    with pytest.raises(ValueError, match="share no task"):
+        probability_of_improvement({"a": [1]}, {"b": [1]})

@@ -1,0 +1,93 @@
+"""Golden output of every table format, grouping rules, and the CLI."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from sdrl_bench.cli import main
+from sdrl_bench.scoring.records import load_results
+from sdrl_bench.scoring.tables import FORMATS, group_results, render
+from tests.scoring.helpers import record, results
+
+GOLDEN = Path(__file__).parent / "golden"
+
+
+def _files(tmp_path) -> list[Path]:
+    docs = [
+        results(
+            [
+                record(ret=10, success=True),
+                record(ret=-2, length=80, collision=1, collision_velocity=1, coll_speed=0.4),
+            ],
+            algo="tqc",
+            task="grasp",
+            seed=0,
+        ),
+        results(
+            [record(ret=12, success=True), record(ret=1, success=True, coll_speed=None)],
+            algo="tqc",
+            task="grasp",
+            seed=1,
+        ),
+        results(
+            [record(ret=5, success=True, obstacle=3, coll_speed=0.2), record(ret=0)],
+            algo="tqc_sd",
+            task="grasp_obstacle",
+            seed=0,
+        ),
+    ]
+    paths = []
+    for i, doc in enumerate(docs):
+        path = tmp_path / f"r{i}.json"
+        path.write_text(json.dumps(doc))
+        paths.append(path)
+    return paths
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_golden_output(tmp_path, fmt):
+    groups = group_results([load_results(p) for p in _files(tmp_path)])
+    text = render(groups, fmt)
+    golden = GOLDEN / f"tables.{fmt}.txt"
+    if os.environ.get("SDRL_UPDATE_GOLDEN") == "1":  # regenerate deliberately, then review
+        golden.parent.mkdir(exist_ok=True)
+        golden.write_text(text)
+    assert golden.is_file(), f"missing {golden}: run with SDRL_UPDATE_GOLDEN=1 and review it"
+    assert text == golden.read_text()
+
+
+def test_mixing_tasks_without_by_task_is_an_error(tmp_path):
+    loaded = [load_results(p) for p in _files(tmp_path)]
+    with pytest.raises(ValueError, match="add --by task"):
+        group_results(loaded, by=["algo"])
+    assert len(group_results(loaded[:2], by=["algo"])) == 1
+
+
+def test_seeds_are_aggregated_with_a_ci(tmp_path):
+    groups = group_results([load_results(p) for p in _files(tmp_path)])
+    tqc = next(g for g in groups if g.key == ("tqc", "grasp"))
+    assert len(tqc.runs) == 2
+    assert "[" in render([tqc], "markdown")  # a CI for two seeds
+
+
+def test_score_cli_prints_three_tables(tmp_path, capsys):
+    assert main(["score", *map(str, _files(tmp_path)), "--format", "markdown"]) == 0
+    out = capsys.readouterr().out
+    for title in ("Table II", "Table III", "Table IV"):
+        assert title in out
+
+
+def test_score_cli_rejects_a_bad_file_naming_it(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"schema_version": 1}')
+    assert main(["score", str(bad)]) == 2
+    assert "bad.json: field 'run': missing" in capsys.readouterr().out
+
+
+def test_unknown_format_lists_valid_ones(tmp_path, capsys):
+    assert main(["score", str(_files(tmp_path)[0]), "--format", "xml"]) == 2
+    assert "valid formats: table, markdown" in capsys.readouterr().out
