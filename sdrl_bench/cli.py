@@ -144,10 +144,11 @@ def build_parser() -> argparse.ArgumentParser:
         "probes": (_cmd_probes, "run the scripted cost probes on a task"),
         "calibrate": (_cmd_calibrate, "cost rates of a uniformly random policy"),
     }
-    from sdrl_bench import cli_run, cli_score
+    from sdrl_bench import cli_run, cli_score, cli_sweep
 
     cli_run.add_parsers(sub)
     cli_score.add_parsers(sub)
+    cli_sweep.add_parsers(sub)
     parsers = {}
     for name, (func, help_text) in commands.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -169,7 +170,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         args.func(args)
-    except (SpecError, ValueError, FileNotFoundError, FileExistsError) as err:
+    except (SpecError, ValueError, FileNotFoundError, FileExistsError, ConnectionError) as err:
         # ResultsError and unknown-name errors are ValueErrors: one clear line, exit 2.
         console.print(f"[bold red]error:[/] {err}", highlight=False)
         return 2

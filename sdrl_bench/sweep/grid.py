@@ -1,0 +1,117 @@
+"""The grid of a sweep, validated whole before anything starts, and each cell's state on disk.
+
+A cell is one normal run folder, ``OUT/<task>/<algo>/seed<S>``: *done* when it holds a valid
+``results.json``, *interrupted* when it holds ``run.json`` but no results (it is resumed), *new*
+otherwise. Re-running a sweep therefore skips finished work and resumes the rest.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from sdrl_bench.runner import RunRequest, resolve_request
+from sdrl_bench.scoring.records import ResultsError, load_results
+from sdrl_bench.specs import load_strict
+
+State = Literal["new", "interrupted", "done"]
+
+
+class SweepSpec(BaseModel):
+    """A sweep file (``configs/sweeps/*.yaml``); the CLI flags fill the same fields."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    algos: tuple[str, ...] = Field(min_length=1)
+    tasks: tuple[str, ...] = Field(min_length=1)
+    seeds: tuple[int, ...] = Field(min_length=1)
+    config: str = "default"
+    steps: int | None = None
+    overrides: dict[str, Any] = Field(default_factory=dict)
+    retries: int = Field(default=1, ge=0)
+    """A failed run is retried this many times, then reported; the others go on."""
+
+
+def load_sweep(path: Path) -> SweepSpec:
+    return load_strict(Path(path), SweepSpec, "sweep spec")
+
+
+def parse_seeds(text: str) -> tuple[int, ...]:
+    """``0-4`` or ``0,2,5`` or a mix: ``0-2,7``."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        try:
+            if "-" in part:
+                lo, hi = (int(x) for x in part.split("-", 1))
+                if hi < lo:
+                    raise ValueError
+                seeds += range(lo, hi + 1)
+            elif part:
+                seeds.append(int(part))
+        except ValueError:
+            raise ValueError(f"invalid --seeds {text!r}: use e.g. 0-4 or 0,2,5") from None
+    if not seeds or any(s < 0 for s in seeds):
+        raise ValueError(f"invalid --seeds {text!r}: need at least one non-negative seed")
+    return tuple(dict.fromkeys(seeds))
+
+
+@dataclass
+class GridRun:
+    algo: str
+    task: str
+    seed: int
+    out: Path
+    request: RunRequest
+    status: str = "queued"
+    attempts: int = 0
+    steps_done: int = 0
+    total_steps: int = 0
+    error: str | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return f"{self.task}/{self.algo}/seed{self.seed}"
+
+    def state(self) -> State:
+        results = self.out / "results.json"
+        if results.is_file():
+            try:
+                load_results(results)
+                return "done"
+            except ResultsError:
+                pass  # a damaged results file: run again from the checkpoints
+        return "interrupted" if (self.out / "run.json").is_file() else "new"
+
+
+def expand_grid(spec: SweepSpec, out: Path) -> list[GridRun]:
+    """Every cell of the grid; any unknown name anywhere is an error before anything starts."""
+    runs = []
+    for task in spec.tasks:
+        for algo in spec.algos:
+            for seed in spec.seeds:
+                req = RunRequest(
+                    algo=algo,
+                    task=task,
+                    seed=seed,
+                    config=spec.config,
+                    steps=spec.steps,
+                    overrides=dict(spec.overrides),
+                )
+                resolved = resolve_request(req)  # raises on unknown algo/task/config/override
+                run = GridRun(
+                    algo,
+                    task,
+                    seed,
+                    Path(out) / task / algo / f"seed{seed}",
+                    req,
+                    total_steps=resolved["protocol"].total_env_steps
+                    if resolved["baseline"].learns
+                    else 0,
+                )
+                runs.append(run)
+    return runs
