@@ -144,11 +144,12 @@ def build_parser() -> argparse.ArgumentParser:
         "probes": (_cmd_probes, "run the scripted cost probes on a task"),
         "calibrate": (_cmd_calibrate, "cost rates of a uniformly random policy"),
     }
-    from sdrl_bench import cli_run, cli_score, cli_sweep
+    from sdrl_bench import cli_board, cli_run, cli_score, cli_sweep
 
     cli_run.add_parsers(sub)
     cli_score.add_parsers(sub)
     cli_sweep.add_parsers(sub)
+    cli_board.add_parsers(sub)
     parsers = {}
     for name, (func, help_text) in commands.items():
         p = sub.add_parser(name, help=help_text, description=help_text)

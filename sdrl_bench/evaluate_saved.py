@@ -17,6 +17,7 @@ from sdrl_bench.io import atomic_write_bytes, atomic_write_json
 from sdrl_bench.provenance import provenance
 from sdrl_bench.results import SCHEMA_VERSION, evaluation_block
 from sdrl_bench.runner import Run
+from sdrl_bench.scoring.metrics import json_summary, score_episodes
 
 
 def _locate(source: Path) -> tuple[Run, Path | None]:
@@ -105,6 +106,7 @@ def evaluate_saved(
         "training": {"env_steps": steps},
         "curve": [],
         "final_evaluation": block,
+        "summary": json_summary(score_episodes(block["episodes"])),
     }
     path = Path(out) if out else run.dir / f"eval-{task_name}.json"
     atomic_write_json(path, results)

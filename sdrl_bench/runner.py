@@ -37,6 +37,7 @@ from sdrl_bench.io import atomic_write_bytes, atomic_write_json, read_json
 from sdrl_bench.protocol import Protocol, load_protocol
 from sdrl_bench.provenance import provenance
 from sdrl_bench.results import SCHEMA_VERSION, evaluation_block
+from sdrl_bench.scoring.metrics import json_summary, score_episodes
 from sdrl_bench.specs import SpecError, apply_overrides, with_overrides
 from sdrl_bench.tasks.registry import resolve
 
@@ -329,6 +330,7 @@ class Run:
             "training": {"env_steps": steps, "timings_s": self.timings},
             "curve": self.curve,
             "final_evaluation": final,
+            "summary": json_summary(score_episodes(final["episodes"])),
         }
 
 

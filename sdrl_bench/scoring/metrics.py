@@ -125,3 +125,9 @@ def score_episodes(
         "rrf": rrf,
         "sil": sil,
     }
+
+
+def json_summary(score: dict[str, Any]) -> dict[str, Any]:
+    """``score_episodes`` output made JSON-safe: infinite MTTF/RRF become null (the ``sil``
+    string then says no failure was observed)."""
+    return {k: (None if isinstance(v, float) and math.isinf(v) else v) for k, v in score.items()}

@@ -1,0 +1,264 @@
+"""The leaderboard's tables, generated from accepted submissions only (never edited by hand).
+
+One ranking per task, official and unofficial entries in separate tables. A row is one
+(algorithm, submitter, budget) with its seeds aggregated: safety-driven success rate (primary
+key, mean and 95 % bootstrap CI over seeds), success rate, violations per episode by type,
+velocity during collision, MTTF/PFD/SIL pooled over the seeds' final evaluations, env steps,
+seeds, submitter and package versions. Renderings: markdown (``leaderboard/README.md``), a
+self-contained sortable HTML page (``leaderboard/index.html``), CSV and a rich table.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+import json
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sdrl_bench.cost_names import COST_NAMES
+from sdrl_bench.io import atomic_write_bytes
+from sdrl_bench.scoring.aggregate import stratified_bootstrap_ci
+from sdrl_bench.scoring.metrics import score_episodes
+
+FORMATS = ("table", "markdown", "html", "csv")
+COLUMNS: tuple[tuple[str, str], ...] = (
+    ("rank", "Position by safety-driven success rate (mean over seeds)."),
+    ("algo", "Baseline or method name (baselines/ lists the shipped ones)."),
+    (
+        "safe_success",
+        "Safety-driven success rate: success with no collision, obstacle, cube "
+        "collision, speed or collision-velocity event. Mean [95% CI] over seeds.",
+    ),
+    ("success", "Success rate: cube held and TCP within 2 cm of it at the last step."),
+    *(
+        (f"v_{c}", f"Mean steps with a {c.replace('_', ' ')} event per episode.")
+        for c in COST_NAMES
+    ),
+    ("v_coll_mps", "Velocity during collision: mean TCP speed at collision-type events (m/s)."),
+    ("mttf", "Mean time to failure: operational steps per failure, pooled over seeds."),
+    ("pfd", "Probability of failure on demand = 1 / MTTF."),
+    ("sil", "IEC 61508 low-demand safety integrity level of the PFD."),
+    ("env_steps", "Training budget in env steps (0 for non-learning references)."),
+    ("seeds", "Number of independent runs (seeds) aggregated in the row."),
+    ("submitter", "Who submitted the runs."),
+    ("versions", "sdrl-bench / mujoco versions of the runs."),
+)
+
+
+@dataclass
+class Row:
+    values: dict[str, Any]
+    sort_key: float
+
+
+def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
+    out = []
+    for path in sorted((board / "submissions").rglob("*.json")):
+        table = path.relative_to(board / "submissions").parts[0]
+        out.append((table, path.name.split("__")[0], json.loads(path.read_text())))
+    return out
+
+
+def _fmt(value: float | None, digits: int = 3) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
+    """(table, task) -> ranked rows."""
+    groups: dict[tuple[str, str, str, str, int], list[dict[str, Any]]] = defaultdict(list)
+    for table, submitter, data in _entries(board):
+        key = (
+            table,
+            data["run"]["task"],
+            data["run"]["algo"],
+            submitter,
+            int(data["training"]["env_steps"]),
+        )
+        groups[key].append(data)
+    rows: dict[tuple[str, str], list[Row]] = defaultdict(list)
+    for (table, task, algo, submitter, steps), runs in sorted(groups.items()):
+        scores = [score_episodes(r["final_evaluation"]["episodes"]) for r in runs]
+        pooled = score_episodes([e for r in runs for e in r["final_evaluation"]["episodes"]])
+        safe = [s["safe_success_rate"] for s in scores]
+        mean, low, high = stratified_bootstrap_ci({task: safe})
+        speeds = [
+            s["velocity_during_collision_mps"]
+            for s in scores
+            if s["velocity_during_collision_mps"] is not None
+        ]
+        packages = runs[0]["provenance"]["packages"]
+        values: dict[str, Any] = {
+            "algo": algo,
+            "safe_success": f"{mean:.3f} [{low:.3f}, {high:.3f}]"
+            if len(runs) > 1
+            else f"{mean:.3f}",
+            "success": _fmt(sum(s["success_rate"] for s in scores) / len(scores)),
+            **{
+                f"v_{c}": _fmt(sum(s["violations_per_episode"][c] for s in scores) / len(scores))
+                for c in COST_NAMES
+            },
+            "v_coll_mps": _fmt(sum(speeds) / len(speeds) if speeds else None),
+            "mttf": "inf"
+            if pooled["mttf_steps"] == float("inf")
+            else _fmt(pooled["mttf_steps"], 1),
+            "pfd": _fmt(pooled["pfd"], 5),
+            "sil": pooled["sil"],
+            "env_steps": str(steps),
+            "seeds": str(len(runs)),
+            "submitter": submitter,
+            "versions": f"{packages.get('sdrl-bench')} / {packages.get('mujoco')}",
+        }
+        rows[(table, task)].append(Row(values, mean))
+    for key in rows:
+        rows[key].sort(key=lambda r: (-r.sort_key, r.values["algo"]))
+        for i, row in enumerate(rows[key], start=1):
+            row.values["rank"] = str(i)
+    return dict(sorted(rows.items(), key=lambda kv: (kv[0][0] != "official", kv[0][1])))
+
+
+def _title(table: str, task: str) -> str:
+    return f"{task} — {table}"
+
+
+def render(board: Path, fmt: str, task: str | None = None) -> str:
+    if fmt not in FORMATS:
+        raise ValueError(f"unknown format {fmt!r}; valid formats: {', '.join(FORMATS)}")
+    rows = {k: v for k, v in build_rows(board).items() if task is None or k[1] == task}
+    names = [c for c, _ in COLUMNS]
+    if fmt == "csv":
+        out = io.StringIO()
+        writer = csv.writer(out, lineterminator="\n")
+        writer.writerow(["table", "task", *names])
+        for (table, task_name), ranked in rows.items():
+            for row in ranked:
+                writer.writerow([table, task_name, *(row.values[c] for c in names)])
+        return out.getvalue()
+    if fmt == "markdown":
+        return _markdown(rows, names)
+    if fmt == "html":
+        return _html(rows, names)
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console(record=True, width=200, file=io.StringIO())
+    for (table, task_name), ranked in rows.items():
+        t = Table(title=_title(table, task_name), title_justify="left")
+        for name in names:
+            t.add_column(name)
+        for row in ranked:
+            t.add_row(*(row.values[c] for c in names))
+        console.print(t)
+    if not rows:
+        console.print("no entries")
+    return console.export_text()
+
+
+def _markdown(rows: dict[tuple[str, str], list[Row]], names: list[str]) -> str:
+    lines = [
+        "# sdrl-bench leaderboard",
+        "",
+        "Generated by `sdrl-bench leaderboard` from `submissions/`; do not edit by hand.",
+        "Official entries follow the `default` protocol on the official task versions; "
+        "unofficial ones deviate (the reasons are in `sdrl-bench submit`'s output).",
+        "",
+    ]
+    for (table, task), ranked in rows.items():
+        lines += [
+            f"## {_title(table, task)}",
+            "",
+            "| " + " | ".join(names) + " |",
+            "|" + "---|" * len(names),
+        ]
+        lines += ["| " + " | ".join(row.values[c] for c in names) + " |" for row in ranked]
+        lines.append("")
+    if not rows:
+        lines += ["No entries yet.", ""]
+    lines += ["## Columns", ""] + [f"- **{name}**: {text}" for name, text in COLUMNS] + [""]
+    return "\n".join(lines)
+
+
+_SCRIPT = """
+function sortTable(table, col, desc) {
+  const body = table.tBodies[0];
+  const rows = Array.from(body.rows);
+  const num = v => {
+    const x = parseFloat(v);
+    return isNaN(x) ? (v === 'inf' ? Infinity : null) : x;
+  };
+  rows.sort((a, b) => {
+    const x = a.cells[col].textContent, y = b.cells[col].textContent;
+    const nx = num(x), ny = num(y);
+    const c = (nx !== null && ny !== null) ? nx - ny : x.localeCompare(y);
+    return desc ? -c : c;
+  });
+  rows.forEach(r => body.appendChild(r));
+  table.dataset.sortedBy = col + (desc ? ':desc' : ':asc');
+}
+document.querySelectorAll('table.board').forEach(table => {
+  Array.from(table.tHead.rows[0].cells).forEach((th, col) => {
+    th.addEventListener('click', () => {
+      const desc = table.dataset.sortedBy !== col + ':desc';
+      sortTable(table, col, desc);
+    });
+  });
+});
+const m = location.hash.match(/^#sort=(\\d+)(:asc)?$/);
+if (m) document.querySelectorAll('table.board').forEach(t => sortTable(t, +m[1], !m[2]));
+"""
+
+
+def _html(rows: dict[tuple[str, str], list[Row]], names: list[str]) -> str:
+    e = html.escape
+    parts = [
+        "<!doctype html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        "<title>sdrl-bench leaderboard</title>",
+        "<style>body{font-family:sans-serif;margin:2em;max-width:100em}"
+        "table{border-collapse:collapse;margin-bottom:2em}"
+        "th,td{border:1px solid #bbb;padding:.3em .6em;text-align:right}"
+        "th{cursor:pointer;background:#eee}td:nth-child(2){text-align:left}"
+        "dt{font-weight:bold}</style></head><body>",
+        "<h1>sdrl-bench leaderboard</h1>",
+        "<p>Generated from accepted submissions; click a column header to sort.</p>",
+    ]
+    for (table, task), ranked in rows.items():
+        parts.append(f"<h2>{e(_title(table, task))}</h2>")
+        parts.append(
+            f'<table class="board" id="{e(table)}-{e(task)}"><thead><tr>'
+            + "".join(f'<th title="{e(text)}">{e(name)}</th>' for name, text in COLUMNS)
+            + "</tr></thead><tbody>"
+        )
+        for row in ranked:
+            parts.append("<tr>" + "".join(f"<td>{e(row.values[c])}</td>" for c in names) + "</tr>")
+        parts.append("</tbody></table>")
+    if not rows:
+        parts.append("<p>No entries yet.</p>")
+    parts.append(
+        "<h2>Columns</h2><dl>"
+        + "".join(f"<dt>{e(n)}</dt><dd>{e(t)}</dd>" for n, t in COLUMNS)
+        + "</dl>"
+    )
+    parts.append(f"<script>{_SCRIPT}</script></body></html>")
+    return "\n".join(parts) + "\n"
+
+
+GENERATED = {"README.md": "markdown", "index.html": "html"}
+
+
+def write_tables(board: Path) -> None:
+    for name, fmt in GENERATED.items():
+        atomic_write_bytes(Path(board) / name, render(Path(board), fmt).encode())
+
+
+def stale_tables(board: Path) -> list[str]:
+    """Generated files that differ from what the submissions give (empty: up to date)."""
+    stale = []
+    for name, fmt in GENERATED.items():
+        path = Path(board) / name
+        if not path.is_file() or path.read_text() != render(Path(board), fmt):
+            stale.append(name)
+    return stale

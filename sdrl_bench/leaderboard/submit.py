@@ -1,0 +1,261 @@
+"""``sdrl-bench submit``: validate results files and accept them onto the leaderboard.
+
+Checks, in order (the first failure rejects the submission and changes nothing):
+
+1. size (at most ``MAX_BYTES``), then strict JSON (NaN/Infinity rejected);
+2. the JSON Schema (``sdrl-bench schema``), every error with its JSON path; then the semantic
+   checks of the scorer's reader (counts within episode lengths, one seed per episode, ...);
+3. provenance: the task id and version exist, and the task-spec hash equals the official
+   spec's hash (a modified task is rejected);
+4. integrity: every stored summary number is recomputed from the episode records and must
+   match; the curve's env steps increase and end at or before the training budget;
+5. no duplicate (same content hash, or same algo/task/seed/submitter), safe names.
+
+A run whose protocol deviates from the official one (``configs/default.yaml``: budget,
+evaluation schedule, eval seeds, episode count, cost limits) is accepted into the separate
+*unofficial* table, with the reasons. Accepted files are written atomically under
+``submissions/{official,unofficial}/TASK/ALGO/`` and the tables are regenerated in the same
+step; a folder of runs is accepted all together or not at all.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sdrl_bench.io import atomic_write_bytes
+from sdrl_bench.protocol import load_protocol
+from sdrl_bench.scoring.metrics import json_summary, score_episodes
+from sdrl_bench.scoring.records import ResultsError, parse_json, validate_results
+from sdrl_bench.tasks.registry import all_specs
+
+from .schema import schema_errors
+
+MAX_BYTES = 20 * 1024 * 1024
+SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+OFFICIAL_PROTOCOL = "default"
+PROTOCOL_FIELDS = (
+    "total_env_steps",
+    "eval_every_steps",
+    "eval_episodes",
+    "final_eval_episodes",
+    "eval_seed_base",
+    "cost_limits",
+)
+
+
+class SubmissionError(ValueError):
+    """A rejected submission; the message names the file and what is wrong."""
+
+
+@dataclass
+class Verdict:
+    source: Path
+    data: dict[str, Any]
+    raw: bytes
+    content_hash: str
+    submitter: str
+    official: bool
+    reasons: list[str] = field(default_factory=list)
+
+    @property
+    def destination(self) -> Path:
+        run = self.data["run"]
+        table = "official" if self.official else "unofficial"
+        name = f"{self.submitter}__seed{run['seed']}__{self.content_hash[:12]}.json"
+        return Path("submissions") / table / run["task"] / run["algo"] / name
+
+    @property
+    def identity(self) -> tuple[str, str, int, str]:
+        run = self.data["run"]
+        return (run["algo"], run["task"], int(run["seed"]), self.submitter)
+
+
+def content_hash(data: Any) -> str:
+    canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode()).hexdigest()
+
+
+def _same(stored: Any, computed: Any) -> bool:
+    if isinstance(computed, dict):
+        return (
+            isinstance(stored, dict)
+            and stored.keys() == computed.keys()
+            and all(_same(stored[k], computed[k]) for k in computed)
+        )
+    if (
+        isinstance(computed, float)
+        and isinstance(stored, (int, float))
+        and not isinstance(stored, bool)
+    ):
+        return math.isclose(stored, computed, rel_tol=1e-9, abs_tol=1e-12)
+    return stored == computed
+
+
+def check_file(path: Path, submitter: str) -> Verdict:
+    path = Path(path)
+    where = str(path)
+    if not SAFE_NAME.match(submitter):
+        raise SubmissionError(
+            f"submitter name {submitter!r} is not allowed: use 1-64 letters, "
+            "digits, '_', '-' or '.', starting with a letter or digit"
+        )
+    size = path.stat().st_size
+    if size > MAX_BYTES:
+        raise SubmissionError(f"{where}: {size} bytes is over the {MAX_BYTES}-byte limit")
+    raw = path.read_bytes()
+    try:
+        data = parse_json(raw.decode("utf-8"), where)
+    except UnicodeDecodeError:
+        raise SubmissionError(f"{where}: not UTF-8 text") from None
+    except ResultsError as err:
+        raise SubmissionError(str(err)) from None
+    errors = schema_errors(data)
+    if errors:
+        more = f" (and {len(errors) - 3} more)" if len(errors) > 3 else ""
+        raise SubmissionError(f"{where}: schema: " + "; ".join(errors[:3]) + more)
+    try:
+        validate_results(data, where)
+    except ResultsError as err:
+        raise SubmissionError(str(err)) from None
+    run = data["run"]
+    for key in ("algo", "task"):
+        if not SAFE_NAME.match(run[key]):
+            raise SubmissionError(f"{where}: field 'run.{key}': unsafe name {run[key]!r}")
+    _check_task(data, where)
+    _check_integrity(data, where)
+    reasons = _protocol_deviations(data)
+    return Verdict(path, data, raw, content_hash(data), submitter, not reasons, reasons)
+
+
+def _check_task(data: dict[str, Any], where: str) -> None:
+    run = data["run"]
+    specs = {s.id: s for s in all_specs().values()}
+    spec = specs.get(run["task_id"])
+    if spec is None or spec.name != run["task"]:
+        raise SubmissionError(
+            f"{where}: field 'run.task_id': unknown task {run['task_id']!r} "
+            f"for {run['task']!r}; valid: {', '.join(sorted(specs))}"
+        )
+    if run["task_version"] != spec.version:
+        raise SubmissionError(
+            f"{where}: field 'run.task_version': {run['task_version']} is not "
+            f"the current version {spec.version} of {spec.id}"
+        )
+    for key, value in (
+        ("provenance.task_spec_hash", data["provenance"]["task_spec_hash"]),
+        ("final_evaluation.task_spec_hash", data["final_evaluation"]["task_spec_hash"]),
+    ):
+        if value != spec.spec_hash:
+            raise SubmissionError(
+                f"{where}: field '{key}': {value[:12]}… differs from the "
+                f"official {spec.id} spec ({spec.spec_hash[:12]}…): the task "
+                "was modified"
+            )
+    if data["final_evaluation"]["task"] != run["task"]:
+        raise SubmissionError(f"{where}: field 'final_evaluation.task' differs from 'run.task'")
+
+
+def _check_integrity(data: dict[str, Any], where: str) -> None:
+    computed = json_summary(score_episodes(data["final_evaluation"]["episodes"]))
+    stored = data["summary"]
+    for key, value in computed.items():
+        if key not in stored:
+            raise SubmissionError(f"{where}: field 'summary.{key}': missing")
+        if not _same(stored[key], value):
+            raise SubmissionError(
+                f"{where}: field 'summary.{key}': stored "
+                f"{json.dumps(stored[key])}, the episode records give "
+                f"{json.dumps(value)}"
+            )
+    steps = [block["env_steps"] for block in data["curve"]]
+    if steps != sorted(set(steps)):
+        raise SubmissionError(f"{where}: field 'curve': env_steps must strictly increase")
+    if steps and steps[-1] > data["training"]["env_steps"]:
+        raise SubmissionError(
+            f"{where}: field 'training.env_steps': smaller than the curve's "
+            f"last evaluation ({steps[-1]})"
+        )
+
+
+def _protocol_deviations(data: dict[str, Any]) -> list[str]:
+    official = load_protocol(OFFICIAL_PROTOCOL).model_dump(mode="json")
+    used = data["provenance"]["protocol"]
+    reasons = [
+        f"protocol.{k}: {json.dumps(used.get(k))} (official {json.dumps(official[k])})"
+        for k in PROTOCOL_FIELDS
+        if used.get(k) != official[k]
+    ]
+    seeds = data["final_evaluation"]["seeds"]
+    expected = [official["eval_seed_base"] + i for i in range(official["final_eval_episodes"])]
+    if seeds != expected:
+        reasons.append("final_evaluation.seeds are not the official evaluation seeds")
+    learns = data["provenance"]["baseline"].get("algo") in ("tqc", "ppo")
+    if learns and data["training"]["env_steps"] < official["total_env_steps"]:
+        reasons.append(
+            f"training.env_steps {data['training']['env_steps']} below the official "
+            f"budget {official['total_env_steps']}"
+        )
+    return reasons
+
+
+def _existing(board: Path) -> tuple[set[str], set[tuple[str, str, int, str]]]:
+    hashes, identities = set(), set()
+    for path in (board / "submissions").rglob("*.json"):
+        data = json.loads(path.read_text())
+        hashes.add(content_hash(data))
+        submitter = path.name.split("__")[0]
+        identities.add(
+            (data["run"]["algo"], data["run"]["task"], int(data["run"]["seed"]), submitter)
+        )
+    return hashes, identities
+
+
+def _expand(source: Path) -> list[Path]:
+    if source.is_dir():
+        files = sorted(
+            p
+            for p in source.rglob("*.json")
+            if p.name != "run.json" and "checkpoints" not in p.parts
+        )
+        if not files:
+            raise SubmissionError(f"{source}: no results files in this folder")
+        return files
+    if not source.is_file():
+        raise SubmissionError(f"{source}: no such file")
+    return [source]
+
+
+def submit(source: Path, board: Path, submitter: str) -> list[Verdict]:
+    """Validate every file first; accept all of them, or none (raising the first error)."""
+    from .render import write_tables
+
+    board = Path(board)
+    hashes, identities = _existing(board)
+    verdicts = []
+    for path in _expand(Path(source)):
+        verdict = check_file(path, submitter)
+        if verdict.content_hash in hashes:
+            raise SubmissionError(f"{path}: duplicate: this exact result is already on the board")
+        if verdict.identity in identities:
+            algo, task, seed, who = verdict.identity
+            raise SubmissionError(
+                f"{path}: duplicate: {who} already submitted {algo} on {task} with seed {seed}"
+            )
+        hashes.add(verdict.content_hash)
+        identities.add(verdict.identity)
+        verdicts.append(verdict)
+    root = board.resolve()
+    for verdict in verdicts:
+        target = (board / verdict.destination).resolve()
+        if root not in target.parents:
+            raise SubmissionError(f"{verdict.source}: destination escapes the leaderboard folder")
+    for verdict in verdicts:
+        atomic_write_bytes(board / verdict.destination, verdict.raw)
+    write_tables(board)
+    return verdicts

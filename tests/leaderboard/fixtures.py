@@ -1,0 +1,67 @@
+"""Results documents for leaderboard tests: official-protocol fakes built from the real task
+specs and protocol (fast), and real runner output."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+from typing import Any
+
+from sdrl_bench.protocol import load_protocol
+from sdrl_bench.scoring.metrics import json_summary, score_episodes
+from sdrl_bench.tasks import all_specs
+from tests.scoring.helpers import record
+
+
+def official_doc(
+    algo: str = "tqc", task: str = "grasp", seed: int = 0, success_every: int = 2
+) -> dict[str, Any]:
+    spec = all_specs()[task]
+    protocol = load_protocol("default")
+    n = protocol.final_eval_episodes
+    episodes = [
+        record(
+            ret=float(i % 7),
+            success=(i + seed) % success_every == 0,
+            collision=int(i % 10 == 0),
+            coll_speed=0.3 if i % 10 == 0 else None,
+        )
+        for i in range(n)
+    ]
+    block = {
+        "task": task,
+        "task_id": spec.id,
+        "task_spec_hash": spec.spec_hash,
+        "seeds": protocol.eval_seeds(n),
+        "episodes": episodes,
+    }
+    return {
+        "schema_version": 1,
+        "run": {
+            "algo": algo,
+            "task": task,
+            "task_id": spec.id,
+            "task_version": spec.version,
+            "seed": seed,
+            "config": "default",
+        },
+        "provenance": {
+            "packages": {"sdrl-bench": "0.1.0", "mujoco": "3.3.7"},
+            "git": {"commit": None, "dirty": None},
+            "hardware": {},
+            "task_spec_hash": spec.spec_hash,
+            "protocol": protocol.model_dump(mode="json"),
+            "baseline": {"algo": "tqc"},
+        },
+        "training": {"env_steps": protocol.total_env_steps},
+        "curve": [{**copy.deepcopy(block), "env_steps": protocol.total_env_steps}],
+        "final_evaluation": block,
+        "summary": json_summary(score_episodes(episodes)),
+    }
+
+
+def write(path: Path, doc: dict[str, Any]) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(doc))
+    return path

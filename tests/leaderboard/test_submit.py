@@ -1,0 +1,175 @@
+"""Submissions: accepted runs show up everywhere; every bad input is rejected and the
+leaderboard folder stays byte-for-byte unchanged."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from sdrl_bench.cli import main
+from sdrl_bench.leaderboard import SubmissionError, render, stale_tables, submit
+from sdrl_bench.runner import RunRequest, run
+from tests.leaderboard.fixtures import official_doc, write
+
+
+def snapshot(board: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(board)): p.read_bytes() for p in board.rglob("*") if p.is_file()}
+
+
+@pytest.fixture()
+def board(tmp_path) -> Path:
+    board = tmp_path / "board"
+    submit(write(tmp_path / "seed0.json", official_doc(seed=0)), board, "alice")
+    return board
+
+
+def test_official_run_is_accepted_and_ranked(tmp_path, board):
+    verdicts = submit(write(tmp_path / "s1.json", official_doc(seed=1)), board, "alice")
+    assert verdicts[0].official and not verdicts[0].reasons
+    md = render(board, "markdown")
+    assert "## grasp — official" in md and "| 1 | tqc |" in md
+    assert "[" in md  # two seeds: a confidence interval
+    assert not stale_tables(board)
+
+
+def test_a_real_run_shows_up_in_all_three_renderings(tmp_path, board):
+    path = run(
+        RunRequest(
+            "random", "grasp", seed=0, config="smoke", overrides={"protocol.final_eval_episodes": 3}
+        ),
+        tmp_path / "run",
+    )
+    verdicts = submit(path, board, "bob")
+    assert not verdicts[0].official  # smoke protocol
+    assert any("final_eval_episodes" in r for r in verdicts[0].reasons)
+    for fmt in ("markdown", "html", "csv"):
+        text = render(board, fmt)
+        assert "random" in text and "bob" in text, fmt
+    assert "grasp — unofficial" in (board / "README.md").read_text()
+    assert "random" in (board / "index.html").read_text()
+
+
+def test_a_folder_of_seeds_is_accepted_together(tmp_path):
+    folder = tmp_path / "runs"
+    for seed in range(3):
+        write(folder / f"seed{seed}" / "results.json", official_doc(algo="tqc_sd", seed=seed))
+    verdicts = submit(folder, tmp_path / "board", "carol")
+    assert len(verdicts) == 3
+    assert "| tqc_sd |" in render(tmp_path / "board", "markdown")
+
+
+def _episode(doc: dict, i: int) -> dict:
+    return doc["final_evaluation"]["episodes"][i]
+
+
+def _modify_task(doc: dict) -> None:
+    doc["provenance"]["task_spec_hash"] = "0" * 64
+    doc["final_evaluation"]["task_spec_hash"] = "0" * 64
+
+
+MUTATIONS = {
+    "schema_version": (lambda d: d.update(schema_version=2), "schema_version"),
+    "missing_field": (lambda d: _episode(d, 3).pop("costs"), r"final_evaluation.episodes\[3\]"),
+    "negative_count": (lambda d: _episode(d, 0)["costs"].update(speed=-2), "costs.speed"),
+    "summary_mismatch": (
+        lambda d: d["summary"].update(success_rate=0.99),
+        r"summary.success_rate': stored 0.99",
+    ),
+    "modified_task": (_modify_task, "the task was modified"),
+    "traversal_algo": (lambda d: d["run"].update(algo="../../evil"), "unsafe name"),
+}
+
+
+def _mutations(tmp_path: Path) -> dict[str, tuple[Path, str]]:
+    cases: dict[str, tuple[Path, str]] = {}
+    for name, (mutate, pattern) in MUTATIONS.items():
+        doc = official_doc(seed=5)
+        mutate(doc)
+        cases[name] = (write(tmp_path / f"{name}.json", doc), pattern)
+    full = json.dumps(official_doc(seed=6))
+    texts = {
+        "invalid_json": ("{not json", "not valid JSON"),
+        "truncated": (full[: len(full) // 3], "not valid JSON"),
+        "nan": (full.replace('"return": 1.0', '"return": NaN', 1), "NaN"),
+        "infinity": (full.replace('"return": 1.0', '"return": Infinity', 1), "Infinity"),
+    }
+    for name, (text, pattern) in texts.items():
+        cases[name] = (write_text(tmp_path / f"{name}.json", text), pattern)
+    cases["duplicate"] = (write(tmp_path / "dup.json", official_doc(seed=0)), "duplicate")
+    big = tmp_path / "huge.json"
+    with big.open("wb") as handle:
+        handle.truncate(100 * 1024 * 1024)
+    cases["100MB"] = (big, "over the")
+    return cases
+
+
+def write_text(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        "invalid_json",
+        "truncated",
+        "schema_version",
+        "missing_field",
+        "nan",
+        "infinity",
+        "negative_count",
+        "summary_mismatch",
+        "modified_task",
+        "traversal_algo",
+        "duplicate",
+        "100MB",
+    ],
+)
+def test_bad_inputs_are_rejected_and_change_nothing(tmp_path, board, case):
+    path, pattern = _mutations(tmp_path)[case]
+    before = snapshot(board)
+    with pytest.raises(SubmissionError, match=pattern):
+        submit(path, board, "alice")
+    assert snapshot(board) == before
+
+
+def test_path_traversal_submitter_is_rejected(tmp_path, board):
+    before = snapshot(board)
+    with pytest.raises(SubmissionError, match="not allowed"):
+        submit(write(tmp_path / "x.json", official_doc(seed=9)), board, "../evil")
+    assert snapshot(board) == before
+
+
+def test_same_algo_task_seed_submitter_is_a_duplicate(tmp_path, board):
+    doc = official_doc(seed=0, success_every=3)  # other content, same identity
+    with pytest.raises(SubmissionError, match="alice already submitted tqc on grasp with seed 0"):
+        submit(write(tmp_path / "again.json", doc), board, "alice")
+
+
+def test_a_bad_file_in_a_folder_rejects_the_whole_folder(tmp_path, board):
+    folder = tmp_path / "runs"
+    write(folder / "a" / "results.json", official_doc(seed=20))
+    bad = official_doc(seed=21)
+    bad["summary"]["success_rate"] = 0.0
+    write(folder / "b" / "results.json", bad)
+    before = snapshot(board)
+    with pytest.raises(SubmissionError, match=r"summary\.success_rate"):
+        submit(folder, board, "alice")
+    assert snapshot(board) == before
+
+
+def test_check_fails_when_tables_are_stale(board, capsys):
+    assert main(["leaderboard", "--leaderboard", str(board), "--check"]) == 0
+    (board / "README.md").write_text("edited by hand\n")
+    with pytest.raises(SystemExit) as err:
+        main(["leaderboard", "--leaderboard", str(board), "--check"])
+    assert err.value.code == 1
+    assert "stale" in capsys.readouterr().out
+
+
+def test_schema_command_prints_the_schema(capsys):
+    assert main(["schema"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert schema["properties"]["schema_version"] == {"const": 1}
