@@ -3,11 +3,7 @@ runs are reproducible, never overwrite, and survive a kill."""
 
 from __future__ import annotations
 
-import os
-import signal
-import subprocess
 import sys
-import time
 
 import pytest
 
@@ -16,6 +12,7 @@ from sdrl_bench.io import read_json
 from sdrl_bench.runner import Run, RunRequest, run
 from sdrl_bench.scoring.records import load_results
 from sdrl_bench.specs import SpecError
+from tests.processes import kill_after_checkpoint
 
 FAST = {
     "protocol.eval_every_steps": 150,
@@ -144,19 +141,9 @@ def test_kill_and_resume_complete_the_run_without_lost_or_duplicated_evaluations
     ]
     for key, value in small("tqc_lag").items():
         cmd += ["--set", f"{key}={value}"]
-    proc = subprocess.Popen(
-        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
-    )
+    killed_at = kill_after_checkpoint(cmd, out, min_steps=300)
     pointer = out / "checkpoints" / "latest.json"
-    deadline = time.time() + 240
-    while time.time() < deadline:
-        if pointer.is_file() and read_json(pointer)["num_timesteps"] >= 300:
-            break
-        time.sleep(0.2)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
     assert not (out / "results.json").exists(), "the run finished before it could be killed"
-    killed_at = read_json(pointer)["num_timesteps"]
     state = read_json(out / "checkpoints" / read_json(pointer)["dir"] / "state.json")
     resumed = Run.resume(out)
     path = resumed.execute()

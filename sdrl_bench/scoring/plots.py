@@ -40,6 +40,13 @@ def _pyplot():  # type: ignore[no-untyped-def]
     return plt
 
 
+def _save(plt: Any, fig: Any, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def _groups(results: Sequence[Results]) -> dict[tuple[str, str], list[Results]]:
     groups: dict[tuple[str, str], list[Results]] = defaultdict(list)
     for r in results:
@@ -72,11 +79,7 @@ def plot_curves(results: Sequence[Results], out: Path) -> list[Path]:
         ax.grid(alpha=0.3)
         if ax.lines:
             ax.legend(fontsize=8)
-        path = out / f"curve_{metric}.png"
-        fig.tight_layout()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        written.append(path)
+        written.append(_save(plt, fig, out / f"curve_{metric}.png"))
     return written
 
 
@@ -95,11 +98,7 @@ def plot_violations(results: Sequence[Results], out: Path) -> Path:
     ax.set_title("Violations per episode by type (final evaluation)")
     ax.grid(axis="y", alpha=0.3)
     ax.legend(fontsize=8)
-    path = out / "violations.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, out / "violations.png")
 
 
 def plot_collision_profiles(
@@ -131,11 +130,7 @@ def plot_collision_profiles(
     ax.set_title(f"TCP speed around collisions ({drawn} episodes)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    path = out / "collision_speed_profile.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, out / "collision_speed_profile.png")
 
 
 def plot_all(results: Sequence[Results], out: Path) -> list[Path]:

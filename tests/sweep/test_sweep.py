@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import signal
-import subprocess
 import sys
 import time
 
@@ -16,6 +13,7 @@ from sdrl_bench.scoring.records import load_results
 from sdrl_bench.specs import SpecError
 from sdrl_bench.sweep import SweepSpec, parse_seeds, run_sweep
 from sdrl_bench.sweep.backends import LocalBackend, RayBackend, make_backend
+from tests.processes import kill_after_checkpoint
 from tests.test_runner import FAST, SMALL_TQC
 
 GRID_OVERRIDES = {**FAST, **SMALL_TQC}
@@ -104,15 +102,7 @@ def test_a_run_killed_mid_way_is_resumed_by_the_next_sweep(tmp_path):
     ]
     for key, value in GRID_OVERRIDES.items():
         cmd += ["--set", f"{key}={value}"]
-    proc = subprocess.Popen(
-        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
-    )
-    pointer = cell / "checkpoints" / "latest.json"
-    deadline = time.time() + 240
-    while time.time() < deadline and not pointer.is_file():
-        time.sleep(0.2)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    kill_after_checkpoint(cmd, cell)
     assert not (cell / "results.json").exists()
     result = run_sweep(tiny(algos=("tqc",), seeds=(0,), steps=600), out, LocalBackend(1))
     assert [r.status for r in result.runs] == ["done"]
