@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+
+# Headless rendering (``eval --video``): choose the GL backend before MuJoCo is imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
 from collections.abc import Callable, Sequence
 
 from rich.table import Table
