@@ -91,6 +91,7 @@ def evaluate_saved(
             "algo": run.baseline.name,
             "task": task_name,
             "task_id": block["task_id"],
+            "task_version": env.unwrapped.task_spec.version,
             "seed": run.seed,
             "config": run.protocol.name,
             "trained_on": run.task_name,

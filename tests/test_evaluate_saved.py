@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from sdrl_bench.evaluate_saved import evaluate_saved
+from sdrl_bench.leaderboard.submit import check_file
 from sdrl_bench.runner import run
 from sdrl_bench.scoring.records import load_results
 from tests.test_runner import request
@@ -21,6 +22,9 @@ def test_eval_of_a_run_folder_on_the_disturbance_variant(trained):
     assert results.task == "grasp_disturbed" and len(results.episodes) == 2
     assert results.data["run"]["trained_on"] == "grasp"
     assert results.env_steps == 300
+    # The file is a valid submission (into the unofficial table: a 300-step smoke budget).
+    verdict = check_file(path, "tester")
+    assert not verdict.official and verdict.reasons
 
 
 def test_eval_of_a_checkpoint_folder(trained, tmp_path):
