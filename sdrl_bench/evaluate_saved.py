@@ -14,10 +14,8 @@ import sdrl_bench
 from sdrl_bench.algos import registry
 from sdrl_bench.evaluation import evaluate, run_episode
 from sdrl_bench.io import atomic_write_bytes, atomic_write_json
-from sdrl_bench.provenance import provenance
-from sdrl_bench.results import SCHEMA_VERSION, evaluation_block
+from sdrl_bench.results import evaluation_block, results_document
 from sdrl_bench.runner import Run
-from sdrl_bench.scoring.metrics import json_summary, score_episodes
 
 
 def _locate(source: Path) -> tuple[Run, Path | None]:
@@ -85,30 +83,21 @@ def evaluate_saved(
     seeds = run.protocol.eval_seeds(episodes)
     block = evaluation_block(task_name, env, seeds, evaluate(env, policy, seeds))
     steps = 0 if checkpoint is None else int(checkpoint.name.split("_")[-1])
-    results = {
-        "schema_version": SCHEMA_VERSION,
-        "run": {
+    results = results_document(
+        run={
             "algo": run.baseline.name,
-            "task": task_name,
-            "task_id": block["task_id"],
-            "task_version": env.unwrapped.task_spec.version,
-            "seed": run.seed,
-            "config": run.protocol.name,
             "trained_on": run.task_name,
             "checkpoint": None if checkpoint is None else str(checkpoint),
             "created": datetime.now(UTC).isoformat(),
         },
-        "provenance": {
-            **provenance(),
-            "task_spec_hash": block["task_spec_hash"],
-            "baseline": run.meta["baseline"],
-            "protocol": run.meta["protocol"],
-        },
-        "training": {"env_steps": steps},
-        "curve": [],
-        "final_evaluation": block,
-        "summary": json_summary(score_episodes(block["episodes"])),
-    }
+        spec=env.unwrapped.task_spec,
+        seed=run.seed,
+        protocol_name=run.protocol.name,
+        provenance_extra={"baseline": run.meta["baseline"], "protocol": run.meta["protocol"]},
+        training={"env_steps": steps},
+        curve=[],
+        final=block,
+    )
     path = Path(out) if out else run.dir / f"eval-{task_name}.json"
     atomic_write_json(path, results)
     if video:

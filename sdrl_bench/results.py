@@ -16,8 +16,42 @@ from collections.abc import Sequence
 from typing import Any
 
 from sdrl_bench.evaluation import PROFILE_BEFORE, EpisodeRecord
+from sdrl_bench.provenance import provenance
+from sdrl_bench.scoring.metrics import json_summary, score_episodes
 
 SCHEMA_VERSION = 1
+
+
+def results_document(
+    *,
+    run: dict[str, Any],
+    spec: Any,
+    seed: int,
+    protocol_name: str,
+    provenance_extra: dict[str, Any],
+    training: dict[str, Any],
+    curve: list[dict[str, Any]],
+    final: dict[str, Any],
+) -> dict[str, Any]:
+    """A complete results file: run identity for ``spec`` (a TaskSpec), this machine's
+    provenance, and the summary the leaderboard recomputes from the final records."""
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "run": {
+            "algo": run.pop("algo"),
+            "task": spec.name,
+            "task_id": spec.id,
+            "task_version": spec.version,
+            "seed": seed,
+            "config": protocol_name,
+            **run,
+        },
+        "provenance": {**provenance(), "task_spec_hash": spec.spec_hash, **provenance_extra},
+        "training": training,
+        "curve": curve,
+        "final_evaluation": final,
+        "summary": json_summary(score_episodes(final["episodes"])),
+    }
 
 
 def evaluation_block(

@@ -35,9 +35,7 @@ from sdrl_bench.algos.specs import BaselineSpec, load_baseline
 from sdrl_bench.evaluation import evaluate
 from sdrl_bench.io import atomic_write_bytes, atomic_write_json, read_json
 from sdrl_bench.protocol import Protocol, load_protocol
-from sdrl_bench.provenance import provenance
-from sdrl_bench.results import SCHEMA_VERSION, evaluation_block
-from sdrl_bench.scoring.metrics import json_summary, score_episodes
+from sdrl_bench.results import evaluation_block, results_document
 from sdrl_bench.specs import SpecError, apply_overrides, with_overrides
 from sdrl_bench.tasks.registry import resolve
 
@@ -134,6 +132,7 @@ class Run:
         self.seed: int = resolved["seed"]
         self.task_name = req["task"]
         self.task_overrides = resolved["task_overrides"]
+        self._task_spec = resolved["task"]
         self.curve: list[dict[str, Any]] = []
         self.timings = {"train_s": 0.0, "eval_s": 0.0, "checkpoint_s": 0.0}
 
@@ -307,31 +306,25 @@ class Run:
 
     def _results(self, final: dict[str, Any], steps: int) -> dict[str, Any]:
         meta = self.meta
-        return {
-            "schema_version": SCHEMA_VERSION,
-            "run": {
+        return results_document(
+            run={
                 "algo": self.baseline.name,
-                "task": meta["task_spec"]["name"],
-                "task_id": meta["task_spec"]["id"],
-                "task_version": meta["task_spec"]["version"],
-                "seed": self.seed,
-                "config": self.protocol.name,
                 "created": meta["created"],
                 "finished": datetime.now(UTC).isoformat(),
             },
-            "provenance": {
-                **provenance(),
-                "task_spec_hash": meta["task_spec_hash"],
+            spec=self._task_spec,
+            seed=self.seed,
+            protocol_name=self.protocol.name,
+            provenance_extra={
                 "task_spec": meta["task_spec"],
                 "task_overrides": self.task_overrides,
                 "baseline": meta["baseline"],
                 "protocol": meta["protocol"],
             },
-            "training": {"env_steps": steps, "timings_s": self.timings},
-            "curve": self.curve,
-            "final_evaluation": final,
-            "summary": json_summary(score_episodes(final["episodes"])),
-        }
+            training={"env_steps": steps, "timings_s": self.timings},
+            curve=self.curve,
+            final=final,
+        )
 
 
 def run(req: RunRequest, out: Path, reporter: Reporter | None = None) -> Path:
