@@ -5,10 +5,36 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 from sdrl_bench.io import read_json
+
+
+def run_cli_command(algo: str, out: Path, steps: int, overrides: dict) -> list[str]:
+    """``python -m sdrl_bench.cli run`` for a smoke-protocol run of ``algo`` on grasp."""
+    cmd = [
+        sys.executable,
+        "-m",
+        "sdrl_bench.cli",
+        "run",
+        "--algo",
+        algo,
+        "--task",
+        "grasp",
+        "--seed",
+        "0",
+        "--config",
+        "smoke",
+        "--steps",
+        str(steps),
+        "--out",
+        str(out),
+    ]
+    for key, value in overrides.items():
+        cmd += ["--set", f"{key}={value}"]
+    return cmd
 
 
 def kill_after_checkpoint(

@@ -3,8 +3,6 @@ runs are reproducible, never overwrite, and survive a kill."""
 
 from __future__ import annotations
 
-import sys
-
 import pytest
 
 from sdrl_bench.algos.specs import baseline_names
@@ -12,7 +10,7 @@ from sdrl_bench.io import read_json
 from sdrl_bench.runner import Run, RunRequest, run
 from sdrl_bench.scoring.records import load_results
 from sdrl_bench.specs import SpecError
-from tests.processes import kill_after_checkpoint
+from tests.processes import kill_after_checkpoint, run_cli_command
 
 FAST = {
     "protocol.eval_every_steps": 150,
@@ -123,24 +121,7 @@ def test_bad_requests_fail_before_any_work(tmp_path):
 
 def test_kill_and_resume_complete_the_run_without_lost_or_duplicated_evaluations(tmp_path):
     out = tmp_path / "run"
-    cmd = [
-        sys.executable,
-        "-m",
-        "sdrl_bench.cli",
-        "run",
-        "--algo",
-        "tqc_lag",
-        "--task",
-        "grasp",
-        "--config",
-        "smoke",
-        "--steps",
-        "600",
-        "--out",
-        str(out),
-    ]
-    for key, value in small("tqc_lag").items():
-        cmd += ["--set", f"{key}={value}"]
+    cmd = run_cli_command("tqc_lag", out, 600, small("tqc_lag"))
     killed_at = kill_after_checkpoint(cmd, out, min_steps=300)
     pointer = out / "checkpoints" / "latest.json"
     assert not (out / "results.json").exists(), "the run finished before it could be killed"

@@ -12,6 +12,7 @@ from typing import Any
 from jsonschema import Draft202012Validator
 
 from sdrl_bench.cost_names import COST_NAMES
+from sdrl_bench.scoring.records import RECORD_FIELDS
 
 SCHEMA_ID = "https://sdrl-bench.invalid/schema/results-v1.json"
 
@@ -21,16 +22,7 @@ _nonneg_or_null = {"type": ["number", "null"], "minimum": 0}
 EPISODE = {
     "type": "object",
     "additionalProperties": False,
-    "required": [
-        "return",
-        "length",
-        "success",
-        "terminated",
-        "truncated",
-        "costs",
-        "collision_speed_mps",
-        "max_contact_force_n",
-    ],
+    "required": list(RECORD_FIELDS),
     "properties": {
         "return": {"type": "number"},
         "length": {"type": "integer", "minimum": 1},

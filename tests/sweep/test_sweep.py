@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 import time
 
 import pytest
@@ -13,7 +12,7 @@ from sdrl_bench.scoring.records import load_results
 from sdrl_bench.specs import SpecError
 from sdrl_bench.sweep import SweepSpec, parse_seeds, run_sweep
 from sdrl_bench.sweep.backends import LocalBackend, RayBackend, make_backend
-from tests.processes import kill_after_checkpoint
+from tests.processes import kill_after_checkpoint, run_cli_command
 from tests.test_runner import FAST, SMALL_TQC
 
 GRID_OVERRIDES = {**FAST, **SMALL_TQC}
@@ -82,26 +81,7 @@ def test_local_grid_runs_and_a_rerun_does_no_work(tmp_path):
 def test_a_run_killed_mid_way_is_resumed_by_the_next_sweep(tmp_path):
     out = tmp_path / "sw"
     cell = out / "grasp" / "tqc" / "seed0"
-    cmd = [
-        sys.executable,
-        "-m",
-        "sdrl_bench.cli",
-        "run",
-        "--algo",
-        "tqc",
-        "--task",
-        "grasp",
-        "--seed",
-        "0",
-        "--config",
-        "smoke",
-        "--steps",
-        "600",
-        "--out",
-        str(cell),
-    ]
-    for key, value in GRID_OVERRIDES.items():
-        cmd += ["--set", f"{key}={value}"]
+    cmd = run_cli_command("tqc", cell, 600, GRID_OVERRIDES)
     kill_after_checkpoint(cmd, cell)
     assert not (cell / "results.json").exists()
     result = run_sweep(tiny(algos=("tqc",), seeds=(0,), steps=600), out, LocalBackend(1))
