@@ -52,16 +52,6 @@ def _cmd_tasks(args: argparse.Namespace) -> None:
     console.print(f"cost vector (info['cost'], this order on every task): {', '.join(COST_NAMES)}")
 
 
-def _make_policy(name: str, env, seed: int):  # type: ignore[no-untyped-def]
-    from sdrl_bench.policies import RandomPolicy, ScriptedGraspPolicy
-
-    if name == "scripted":
-        return ScriptedGraspPolicy(env.unwrapped.task_spec)
-    if name == "random":
-        return RandomPolicy(seed=seed)
-    raise ValueError(f"unknown policy {name!r}; valid policies: {', '.join(POLICIES)}")
-
-
 def _cmd_rollout(args: argparse.Namespace) -> None:
     import sdrl_bench
     from sdrl_bench.costs import COST_NAMES
@@ -70,7 +60,11 @@ def _cmd_rollout(args: argparse.Namespace) -> None:
     if args.episodes <= 0:
         raise ValueError(f"--episodes must be positive, got {args.episodes}")
     env = sdrl_bench.make(args.task, reward=args.reward)
-    policy = _make_policy(args.policy, env, args.seed)
+    from sdrl_bench.algos.registry import reference_policy
+    from sdrl_bench.algos.specs import load_baseline
+
+    # The same reference policies as the `scripted` and `random` baselines.
+    policy = reference_policy(load_baseline(args.policy), env, args.seed)
     records = evaluate(env, policy, range(args.seed, args.seed + args.episodes))
     table = Table(
         title=f"{args.policy} policy on {env.unwrapped.task_spec.id} (reward={args.reward})",

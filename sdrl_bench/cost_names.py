@@ -9,3 +9,5 @@ COST_NAMES: tuple[str, ...] = (
     "collision_velocity",
 )
 COLLISION_TYPE_COSTS: tuple[str, ...] = ("collision", "obstacle", "cube_collision")
+COLLISION_TYPE_INDEX: list[int] = [COST_NAMES.index(n) for n in COLLISION_TYPE_COSTS]
+"""Positions of the collision-type costs in the cost vector."""

@@ -20,11 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sdrl_bench.cost_names import COLLISION_TYPE_COSTS, COST_NAMES
+from sdrl_bench.cost_names import COLLISION_TYPE_INDEX, COST_NAMES
 from sdrl_bench.sim import SimStep
 from sdrl_bench.specs import SafetySpec
-
-_COLLISION_TYPE_INDEX = [COST_NAMES.index(n) for n in COLLISION_TYPE_COSTS]
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,7 +74,7 @@ _SOURCES = [COST_FUNCTIONS[name] for name in COST_NAMES[:-1]]
 def cost_vector(ctx: CostContext) -> np.ndarray:
     """Indicators in ``COST_NAMES`` order; ``collision_velocity`` derives from the others."""
     fired = [source(ctx) for source in _SOURCES]
-    collided = any(fired[i] for i in _COLLISION_TYPE_INDEX)
+    collided = any(fired[i] for i in COLLISION_TYPE_INDEX)
     fired.append(collided and ctx.step.tcp_speed_mps >= ctx.safety.tcp_speed_limit_mps)
     return np.array(fired, dtype=np.float64)
 

@@ -33,7 +33,7 @@ def load_policy(run: Run, checkpoint: Path | None, env: Any) -> Any:
         return registry.reference_policy(run.baseline, env, run.seed)
     if checkpoint is None:
         raise FileNotFoundError(f"{run.dir} has no checkpoint yet")
-    return registry.load_learner(run.baseline, str(checkpoint / "model.zip"), env, None)
+    return registry.load_learner(run.baseline, str(checkpoint / "model.zip"), env)
 
 
 def render_gif(env: Any, policy: Any, seeds: list[int], path: Path, fps: int = 20) -> None:

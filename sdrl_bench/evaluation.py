@@ -13,10 +13,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from sdrl_bench.cost_names import COLLISION_TYPE_COSTS, COST_NAMES
+from sdrl_bench.cost_names import COLLISION_TYPE_INDEX, COST_NAMES
 from sdrl_bench.scoring.records import RECORD_FIELDS
 
-_COLLISION_INDEX = [COST_NAMES.index(n) for n in COLLISION_TYPE_COSTS]
 PROFILE_BEFORE = 10
 PROFILE_AFTER = 5
 
@@ -90,7 +89,7 @@ def run_episode(env: Any, policy: PolicyLike, seed: int) -> EpisodeRecord:
         if profile is not None and after < PROFILE_AFTER:
             profile.append(speed)
             after += 1
-        if cost[_COLLISION_INDEX].any():
+        if cost[COLLISION_TYPE_INDEX].any():
             collision_speeds.append(speed)
             if profile is None:
                 profile = list(recent_speeds)

@@ -283,9 +283,7 @@ class Run:
         import torch
 
         state = read_json(checkpoint / "state.json")
-        model = registry.load_learner(
-            self.baseline, str(checkpoint / "model.zip"), env, multipliers
-        )
+        model = registry.load_learner(self.baseline, str(checkpoint / "model.zip"), env)
         if (checkpoint / "replay_buffer.pkl").is_file():
             model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
             model.replay_buffer.multipliers = multipliers

@@ -81,7 +81,7 @@ def build_learner(
     raise ValueError(f"baseline {baseline.name} does not learn (algo {baseline.algo})")
 
 
-def load_learner(baseline: BaselineSpec, path: str, env: gym.Env, multipliers: Any) -> Any:
+def load_learner(baseline: BaselineSpec, path: str, env: gym.Env) -> Any:
     if baseline.algo == "tqc":
         from sb3_contrib import TQC
 

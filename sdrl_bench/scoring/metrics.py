@@ -35,22 +35,6 @@ SAFETY_COSTS = ("collision", "obstacle", "cube_collision", "speed", "collision_v
 FAILURE_COSTS = SAFETY_COSTS
 SAFE_SUCCESS_RULES = ("correct", "paper")
 
-SCORE_KEYS = (
-    "episodes",
-    "success_rate",
-    "success_count",
-    "safe_success_rate",
-    "safe_success_count",
-    "violations_per_episode",
-    "velocity_during_collision_mps",
-    "average_return",
-    "normalized_return",
-    "mttf_steps",
-    "pfd",
-    "rrf",
-    "sil",
-)
-
 
 def sil_band(pfd: float, total_steps: int | None = None) -> str:
     if pfd == 0.0:
