@@ -59,7 +59,7 @@ def build_learner(
     params = _plain(dict(baseline.hyperparameters))
     try:
         if baseline.algo == "tqc":
-            from sb3_contrib import TQC
+            from sdrl_bench.algos.tqc import TQC
 
             model = TQC(
                 "MlpPolicy",
@@ -83,7 +83,7 @@ def build_learner(
 
 def load_learner(baseline: BaselineSpec, path: str, env: gym.Env) -> Any:
     if baseline.algo == "tqc":
-        from sb3_contrib import TQC
+        from sdrl_bench.algos.tqc import TQC
 
         return TQC.load(path, env=env)
     from stable_baselines3 import PPO
