@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 from typing import Any
 
@@ -25,8 +26,23 @@ def parse_sets(items: list[str]) -> dict[str, Any]:
     return out
 
 
+def format_stats(stats: dict[str, Any]) -> str:
+    """Steps/s, last evaluation's success rate, episode cost and the nonzero multipliers."""
+    parts = [f"{stats['steps_per_s']:.1f} steps/s"]
+    if stats.get("eval_success_rate") is not None:
+        parts.append(f"eval success {stats['eval_success_rate']:.2f}")
+    if stats.get("episode_cost") is not None:
+        parts.append(f"ep cost {stats['episode_cost']:.2f}")
+    if stats.get("lambda") is not None:
+        lam = ", ".join(
+            f"{n[:4]}={v:.2f}" for n, v in zip(COST_NAMES, stats["lambda"], strict=True) if v
+        )
+        parts.append(f"λ [{lam}]")
+    return " | ".join(parts)
+
+
 class ProgressReporter:
-    """Steps, steps/s, ETA, last evaluation's success rate, episode cost and multipliers."""
+    """A live bar on a terminal: steps, ETA and ``format_stats``."""
 
     def __init__(self, console: Console, total: int, label: str) -> None:
         self.progress = Progress(
@@ -49,17 +65,37 @@ class ProgressReporter:
         self.progress.stop()
 
     def __call__(self, steps: int, stats: dict[str, Any]) -> None:
-        parts = [f"{stats['steps_per_s']:.1f} steps/s"]
-        if stats.get("eval_success_rate") is not None:
-            parts.append(f"eval success {stats['eval_success_rate']:.2f}")
-        if stats.get("episode_cost") is not None:
-            parts.append(f"ep cost {stats['episode_cost']:.2f}")
-        if stats.get("lambda") is not None:
-            lam = ", ".join(
-                f"{n[:4]}={v:.2f}" for n, v in zip(COST_NAMES, stats["lambda"], strict=True) if v
-            )
-            parts.append(f"λ [{lam}]")
-        self.progress.update(self.task, completed=steps, stats=" | ".join(parts))
+        self.progress.update(self.task, completed=steps, stats=format_stats(stats))
+
+
+class LineReporter:
+    """Plain progress lines for logs (``nohup``, CI, pipes), where a live bar shows nothing
+    until the end: one line per ``every_s`` seconds and one after each evaluation."""
+
+    def __init__(self, console: Console, total: int, label: str, every_s: float = 60.0) -> None:
+        self.console, self.total, self.label, self.every_s = console, total, label, every_s
+        self._last_print = float("-inf")
+        self._last_eval: Any = None
+
+    def __enter__(self) -> LineReporter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+    def __call__(self, steps: int, stats: dict[str, Any]) -> None:
+        now = time.monotonic()
+        evaluated = stats.get("evaluations") != self._last_eval
+        if not evaluated and now - self._last_print < self.every_s:
+            return
+        self._last_print, self._last_eval = now, stats.get("evaluations")
+        rate = stats["steps_per_s"]
+        eta = f", ETA {(self.total - steps) / rate / 3600:.1f} h" if rate > 0 else ""
+        self.console.print(
+            f"{self.label}: {steps}/{self.total} env steps{eta} | {format_stats(stats)}",
+            highlight=False,
+            soft_wrap=True,
+        )
 
 
 def cmd_run(args: argparse.Namespace) -> None:
@@ -86,7 +122,8 @@ def cmd_run(args: argparse.Namespace) -> None:
         run = Run.start(req, out)
     label = f"{run.baseline.name} on {run.task_name} (seed {run.seed})"
     console.print(f"run folder: {run.dir}")
-    with ProgressReporter(console, run.protocol.total_env_steps, label) as reporter:
+    display = ProgressReporter if console.is_terminal else LineReporter
+    with display(console, run.protocol.total_env_steps, label) as reporter:
         run.reporter = reporter
         path = run.execute()
     console.print(f"results: {path}")

@@ -272,6 +272,7 @@ class Run:
             self.curve.append(block)
             success = float(np.mean([e["success"] for e in block["episodes"]]))
             callback.extra["eval_success_rate"] = success
+            callback.extra["evaluations"] = len(self.curve)
             if self.reporter is not None:
                 self.reporter(int(model.num_timesteps), callback.stats())
             self._save_checkpoint(model, callback, multipliers)
