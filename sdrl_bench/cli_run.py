@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import csv
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -150,6 +152,51 @@ def cmd_eval(args: argparse.Namespace) -> None:
     _print_summary(path)
 
 
+def cmd_curve(args: argparse.Namespace) -> None:
+    from rich.table import Table
+
+    from sdrl_bench.run_curve import load_curve
+
+    curve = load_curve(Path(args.run_dir))
+    columns = ["env steps", "success", "return", "ep cost", *COST_NAMES]
+    rows = [
+        [
+            str(p.env_steps),
+            f"{p.successes}/{p.episodes}",
+            f"{p.mean_return:.1f}",
+            f"{p.mean_cost:.2f}",
+            *(f"{p.costs[n]:.2f}" for n in COST_NAMES),
+        ]
+        for p in curve.points
+    ]
+    if args.format == "csv":
+        writer = csv.writer(sys.stdout, lineterminator="\n")
+        writer.writerow(
+            ["env_steps", "successes", "episodes", "mean_return", "mean_cost", *COST_NAMES]
+        )
+        for p in curve.points:
+            costs = (p.costs[n] for n in COST_NAMES)
+            writer.writerow(
+                [p.env_steps, p.successes, p.episodes, p.mean_return, p.mean_cost, *costs]
+            )
+        return
+    state = "finished" if curve.finished else "in progress, last checkpoint"
+    table = Table(
+        title=f"{args.run_dir}: {state} at {curve.env_steps} env steps", title_justify="left"
+    )
+    for column in columns:
+        table.add_column(column, justify="right")
+    for row in rows:
+        table.add_row(*row)
+    console.print(table)
+    if curve.train_s:
+        rate = curve.env_steps / curve.train_s
+        console.print(f"training time {curve.train_s / 3600:.2f} h ({rate:.1f} env steps/s)")
+    if curve.multipliers is not None:
+        lam = ", ".join(f"{n}={v:.3g}" for n, v in zip(COST_NAMES, curve.multipliers, strict=True))
+        console.print(f"multipliers: {lam}", highlight=False)
+
+
 def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     from sdrl_bench.algos.specs import baseline_names
     from sdrl_bench.protocol import protocol_names
@@ -186,3 +233,13 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     e.add_argument("--out", help="results file (default SOURCE/eval-TASK.json)")
     e.add_argument("--video", help="render the first episodes to this GIF path")
     e.set_defaults(func=cmd_eval)
+
+    c = sub.add_parser(
+        "curve",
+        help="learning curve of a run, finished or in progress",
+        description="Success, return and cost per periodic evaluation of a run folder (from "
+        "results.json, or from the newest checkpoint while it trains).",
+    )
+    c.add_argument("run_dir", help="run folder")
+    c.add_argument("--format", choices=("table", "csv"), default="table")
+    c.set_defaults(func=cmd_curve)

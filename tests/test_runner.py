@@ -7,6 +7,7 @@ import pytest
 
 from sdrl_bench.algos.specs import baseline_names
 from sdrl_bench.io import read_json
+from sdrl_bench.run_curve import load_curve
 from sdrl_bench.runner import Run, RunRequest, run
 from sdrl_bench.scoring.records import load_results
 from sdrl_bench.specs import SpecError
@@ -126,6 +127,9 @@ def test_kill_and_resume_complete_the_run_without_lost_or_duplicated_evaluations
     pointer = out / "checkpoints" / "latest.json"
     assert not (out / "results.json").exists(), "the run finished before it could be killed"
     state = read_json(out / "checkpoints" / read_json(pointer)["dir"] / "state.json")
+    watched = load_curve(out)  # what `sdrl-bench curve` shows while a run trains
+    assert not watched.finished and watched.env_steps == state["num_timesteps"]
+    assert [p.env_steps for p in watched.points] == [b["env_steps"] for b in state["curve"]]
     resumed = Run.resume(out)
     path = resumed.execute()
     results = load_results(path)
@@ -133,3 +137,6 @@ def test_kill_and_resume_complete_the_run_without_lost_or_duplicated_evaluations
     assert steps == [150, 300, 450, 600], steps
     assert steps[: len(state["curve"])] == [b["env_steps"] for b in state["curve"]]
     assert killed_at in steps
+    done = load_curve(out)
+    assert done.finished and [p.env_steps for p in done.points] == steps
+    assert done.points[-1].mean_cost == sum(done.points[-1].costs.values())
