@@ -39,7 +39,7 @@ def format_stats(stats: dict[str, Any]) -> str:
         lam = ", ".join(
             f"{n[:4]}={v:.2f}" for n, v in zip(COST_NAMES, stats["lambda"], strict=True) if v
         )
-        parts.append(f"λ [{lam}]")
+        parts.append(f"λ [{lam or 'all 0'}]")
     return " | ".join(parts)
 
 
