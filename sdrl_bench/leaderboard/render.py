@@ -26,7 +26,11 @@ from sdrl_bench.scoring.metrics import score_episodes
 
 FORMATS = ("table", "markdown", "html", "csv")
 COLUMNS: tuple[tuple[str, str], ...] = (
-    ("rank", "Position by safety-driven success rate (mean over seeds)."),
+    (
+        "rank",
+        "Position by safety-driven success rate (mean over seeds); ties broken by success "
+        "rate, then by the lower PFD.",
+    ),
     ("algo", "Baseline or method name (baselines/ lists the shipped ones)."),
     (
         "safe_success",
@@ -52,7 +56,8 @@ COLUMNS: tuple[tuple[str, str], ...] = (
 @dataclass
 class Row:
     values: dict[str, Any]
-    sort_key: float
+    sort_key: tuple[float, float, float]
+    """(safe success rate, success rate, PFD): higher, higher, lower ranks first."""
 
 
 def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
@@ -112,9 +117,12 @@ def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
             "submitter": submitter,
             "versions": f"{packages.get('sdrl-bench')} / {packages.get('mujoco')}",
         }
-        rows[(table, task)].append(Row(values, mean))
+        success = sum(s["success_rate"] for s in scores) / len(scores)
+        rows[(table, task)].append(Row(values, (mean, success, pooled["pfd"])))
     for key in rows:
-        rows[key].sort(key=lambda r: (-r.sort_key, r.values["algo"]))
+        rows[key].sort(
+            key=lambda r: (-r.sort_key[0], -r.sort_key[1], r.sort_key[2], r.values["algo"])
+        )
         for i, row in enumerate(rows[key], start=1):
             row.values["rank"] = str(i)
     return dict(sorted(rows.items(), key=lambda kv: (kv[0][0] != "official", kv[0][1])))

@@ -15,8 +15,14 @@ from tests.scoring.helpers import record
 
 
 def official_doc(
-    algo: str = "tqc", task: str = "grasp", seed: int = 0, success_every: int = 2
+    algo: str = "tqc",
+    task: str = "grasp",
+    seed: int = 0,
+    success_every: int = 2,
+    collision_at: int | None = 0,
 ) -> dict[str, Any]:
+    """Episode i succeeds when (i + seed) % success_every == 0 and collides when
+    i % 10 == collision_at (never for None)."""
     spec = all_specs()[task]
     protocol = load_protocol("default")
     n = protocol.final_eval_episodes
@@ -24,8 +30,8 @@ def official_doc(
         record(
             ret=float(i % 7),
             success=(i + seed) % success_every == 0,
-            collision=int(i % 10 == 0),
-            coll_speed=0.3 if i % 10 == 0 else None,
+            collision=int(i % 10 == collision_at),
+            coll_speed=0.3 if i % 10 == collision_at else None,
         )
         for i in range(n)
     ]

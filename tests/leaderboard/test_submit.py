@@ -34,6 +34,16 @@ def test_official_run_is_accepted_and_ranked(tmp_path, board):
     assert not stale_tables(board)
 
 
+def test_ties_in_safe_success_go_to_success_then_to_the_lower_pfd(tmp_path):
+    board = tmp_path / "board"
+    # Same successes; the collisions fall on failed episodes, so safe success ties too.
+    for algo, collision_at in (("aaa", 1), ("zzz", None)):
+        doc = official_doc(algo=algo, collision_at=collision_at)
+        submit(write(tmp_path / f"{algo}.json", doc), board, "alice")
+    md = render(board, "markdown")
+    assert md.index("| 1 | zzz |") < md.index("| 2 | aaa |")
+
+
 def test_a_real_run_shows_up_in_all_three_renderings(tmp_path, board):
     path = run(
         RunRequest(
