@@ -77,7 +77,7 @@ class LineReporter:
     def __init__(self, console: Console, total: int, label: str, every_s: float = 60.0) -> None:
         self.console, self.total, self.label, self.every_s = console, total, label, every_s
         self._last_print = float("-inf")
-        self._last_eval: Any = None
+        self._last_evaluations: Any = None
 
     def __enter__(self) -> LineReporter:
         return self
@@ -87,10 +87,10 @@ class LineReporter:
 
     def __call__(self, steps: int, stats: dict[str, Any]) -> None:
         now = time.monotonic()
-        evaluated = stats.get("evaluations") != self._last_eval
+        evaluated = stats.get("evaluations") != self._last_evaluations
         if not evaluated and now - self._last_print < self.every_s:
             return
-        self._last_print, self._last_eval = now, stats.get("evaluations")
+        self._last_print, self._last_evaluations = now, stats.get("evaluations")
         rate = stats["steps_per_s"]
         eta = f", ETA {(self.total - steps) / rate / 3600:.1f} h" if rate > 0 else ""
         self.console.print(
@@ -158,17 +158,6 @@ def cmd_curve(args: argparse.Namespace) -> None:
     from sdrl_bench.run_curve import load_curve
 
     curve = load_curve(Path(args.run_dir))
-    columns = ["env steps", "success", "return", "ep cost", *COST_NAMES]
-    rows = [
-        [
-            str(p.env_steps),
-            f"{p.successes}/{p.episodes}",
-            f"{p.mean_return:.1f}",
-            f"{p.mean_cost:.2f}",
-            *(f"{p.costs[n]:.2f}" for n in COST_NAMES),
-        ]
-        for p in curve.points
-    ]
     if args.format == "csv":
         writer = csv.writer(sys.stdout, lineterminator="\n")
         writer.writerow(
@@ -184,10 +173,16 @@ def cmd_curve(args: argparse.Namespace) -> None:
     table = Table(
         title=f"{args.run_dir}: {state} at {curve.env_steps} env steps", title_justify="left"
     )
-    for column in columns:
+    for column in ("env steps", "success", "return", "ep cost", *COST_NAMES):
         table.add_column(column, justify="right")
-    for row in rows:
-        table.add_row(*row)
+    for p in curve.points:
+        table.add_row(
+            str(p.env_steps),
+            f"{p.successes}/{p.episodes}",
+            f"{p.mean_return:.1f}",
+            f"{p.mean_cost:.2f}",
+            *(f"{p.costs[n]:.2f}" for n in COST_NAMES),
+        )
     console.print(table)
     if curve.train_s:
         rate = curve.env_steps / curve.train_s

@@ -13,6 +13,7 @@ from typing import Any
 
 from sdrl_bench.cost_names import COST_NAMES
 from sdrl_bench.io import read_json
+from sdrl_bench.run_layout import latest_checkpoint
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,6 @@ class CurvePoint:
 
 @dataclass(frozen=True)
 class RunCurve:
-    source: Path
     finished: bool
     env_steps: int
     train_s: float | None
@@ -61,7 +61,6 @@ def load_curve(run_dir: Path) -> RunCurve:
         doc = read_json(results)
         training = doc.get("training", {})
         return RunCurve(
-            source=results,
             finished=True,
             env_steps=int(training.get("env_steps", 0)),
             train_s=training.get("timings_s", {}).get("train_s"),
@@ -70,16 +69,14 @@ def load_curve(run_dir: Path) -> RunCurve:
         )
     if not (run_dir / "run.json").is_file():
         raise FileNotFoundError(f"{run_dir} is not a run folder (no run.json)")
-    pointer = run_dir / "checkpoints" / "latest.json"
-    if not pointer.is_file():
+    checkpoint = latest_checkpoint(run_dir)
+    if checkpoint is None:
         raise FileNotFoundError(
             f"{run_dir} has no checkpoint yet (the first comes after the first evaluation)"
         )
-    checkpoint = run_dir / "checkpoints" / read_json(pointer)["dir"]
     state = read_json(checkpoint / "state.json")
     multipliers = state.get("multipliers")
     return RunCurve(
-        source=checkpoint,
         finished=False,
         env_steps=int(state["num_timesteps"]),
         train_s=state.get("timings", {}).get("train_s"),

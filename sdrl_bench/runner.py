@@ -36,6 +36,7 @@ from sdrl_bench.evaluation import evaluate
 from sdrl_bench.io import atomic_write_bytes, atomic_write_json, read_json
 from sdrl_bench.protocol import Protocol, load_protocol
 from sdrl_bench.results import evaluation_block, results_document
+from sdrl_bench.run_layout import LATEST_POINTER, checkpoints_dir, latest_checkpoint
 from sdrl_bench.specs import SpecError, apply_overrides, with_overrides
 from sdrl_bench.tasks.registry import resolve
 
@@ -168,14 +169,10 @@ class Run:
     # ----------------------------------------------------------------- checkpoints
     @property
     def _ckpt_root(self) -> Path:
-        return self.dir / "checkpoints"
+        return checkpoints_dir(self.dir)
 
     def latest_checkpoint(self) -> Path | None:
-        pointer = self._ckpt_root / "latest.json"
-        if not pointer.is_file():
-            return None
-        path = self._ckpt_root / read_json(pointer)["dir"]
-        return path if (path / "state.json").is_file() else None
+        return latest_checkpoint(self.dir)
 
     def _save_checkpoint(self, model: Any, callback: ConstraintCallback, multipliers: Any) -> None:
         t0 = time.perf_counter()
@@ -206,7 +203,7 @@ class Run:
         final = self._ckpt_root / name
         shutil.rmtree(final, ignore_errors=True)
         tmp.rename(final)
-        atomic_write_json(self._ckpt_root / "latest.json", {"dir": name, "num_timesteps": steps})
+        atomic_write_json(self._ckpt_root / LATEST_POINTER, {"dir": name, "num_timesteps": steps})
         kept = sorted(p for p in self._ckpt_root.glob("step_*") if p.is_dir())
         for old in kept[: -self.protocol.checkpoints_kept]:
             shutil.rmtree(old, ignore_errors=True)

@@ -57,7 +57,7 @@ COLUMNS: tuple[tuple[str, str], ...] = (
 class Row:
     values: dict[str, Any]
     sort_key: tuple[float, float, float]
-    """(safe success rate, success rate, PFD): higher, higher, lower ranks first."""
+    """(-safe success rate, -success rate, PFD): the smallest ranks first."""
 
 
 def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
@@ -89,6 +89,7 @@ def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
         scores = [score_episodes(r["final_evaluation"]["episodes"]) for r in runs]
         pooled = score_episodes([e for r in runs for e in r["final_evaluation"]["episodes"]])
         safe = [s["safe_success_rate"] for s in scores]
+        success = sum(s["success_rate"] for s in scores) / len(scores)
         mean, low, high = stratified_bootstrap_ci({task: safe})
         speeds = [
             s["velocity_during_collision_mps"]
@@ -101,7 +102,7 @@ def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
             "safe_success": f"{mean:.3f} [{low:.3f}, {high:.3f}]"
             if len(runs) > 1
             else f"{mean:.3f}",
-            "success": _fmt(sum(s["success_rate"] for s in scores) / len(scores)),
+            "success": _fmt(success),
             **{
                 f"v_{c}": _fmt(sum(s["violations_per_episode"][c] for s in scores) / len(scores))
                 for c in COST_NAMES
@@ -117,12 +118,9 @@ def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
             "submitter": submitter,
             "versions": f"{packages.get('sdrl-bench')} / {packages.get('mujoco')}",
         }
-        success = sum(s["success_rate"] for s in scores) / len(scores)
-        rows[(table, task)].append(Row(values, (mean, success, pooled["pfd"])))
+        rows[(table, task)].append(Row(values, (-mean, -success, pooled["pfd"])))
     for key in rows:
-        rows[key].sort(
-            key=lambda r: (-r.sort_key[0], -r.sort_key[1], r.sort_key[2], r.values["algo"])
-        )
+        rows[key].sort(key=lambda r: (r.sort_key, r.values["algo"]))
         for i, row in enumerate(rows[key], start=1):
             row.values["rank"] = str(i)
     return dict(sorted(rows.items(), key=lambda kv: (kv[0][0] != "official", kv[0][1])))
