@@ -1,120 +1,280 @@
-"""Training throughput: ``sdrl-bench run`` against bare ``TQC.learn()``, stock and fused.
+"""Learner throughput: our TQC against stock sb3-contrib TQC and sbx's (JAX) TQC, same maths.
 
-Three measurements train the ``tqc`` baseline's hyperparameters on the same task for the same
-number of env steps, each in a fresh process (so none inherits another's memory or caches),
-in one run, the order rotated between rounds:
+Part 1, gradient steps per second on a filled replay buffer of the ``grasp`` task (5000 random
+transitions), batch 256, at the ``default`` learner size ([256, 256], 2 critics x 25 quantiles)
+and the authors' (3 x 512, 5 critics x 25 quantiles), for each ``--threads`` count. Each (size,
+threads) cell runs in a fresh process pinned to that many cores; inside it the learners are
+measured in interleaved rounds (the order rotated), and the median of the rounds is reported.
+sbx is measured when it is installed (``pip install -e ".[bench]"``), else its column says why
+not. Printed beside the rates: the FLOP count of one gradient step, this machine's measured
+matrix-product rate (a 256 x 512 by 512 x 512 product) and the bound they imply.
 
-- ``sb3``: stock ``sb3_contrib.TQC("MlpPolicy", env, ...)``, SB3's own replay buffer;
-- ``bare``: the same with ``sdrl_bench.algos.tqc.TQC`` (the fused quantile Huber loss);
-- ``runner``: ``sdrl-bench run``, training and checkpointing (evaluation excluded).
+Part 2, end to end: ``sdrl-bench run`` env steps per second (training and checkpointing,
+evaluation excluded) for ``tqc`` and ``tqc_lag`` at the default size, with our TQC and with
+stock sb3-contrib's TQC put in its place, each in a fresh process.
 
-Prints, median over rounds: the fused loss's speedup ``sb3_time / bare_time``, the runner's
-overhead ``runner_time / bare_time - 1`` (target <= 10 %), and end to end
-``sb3_time / runner_time``.
+Ratios are measured within one run; read them, not the absolute rates, on a shared machine.
 
-    python benchmarks/train_speed.py [--steps 800] [--rounds 3] [--small]
+    python benchmarks/train_speed.py [--rounds 5] [--threads 1,2] [--sizes default,paper,...]
+                                     [--e2e-steps 3000] [--skip-e2e]
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import multiprocessing
+import os
 import statistics
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
-import torch
+import numpy as np
 
-import sdrl_bench
-from sdrl_bench.algos.registry import _plain
-from sdrl_bench.algos.specs import load_baseline
-from sdrl_bench.runner import Run, RunRequest
+SIZES: dict[str, dict[str, Any]] = {
+    "default": {"net_arch": [256, 256], "n_critics": 2, "n_quantiles": 25},
+    "paper": {"net_arch": [512, 512, 512], "n_critics": 5, "n_quantiles": 25},
+    # The authors' widths with two critics: sbx's like-for-like comparison at that width.
+    "paper_2critics": {"net_arch": [512, 512, 512], "n_critics": 2, "n_quantiles": 25},
+}
+SBX_DIFFERS = {
+    "paper": "sbx builds 2 critics whatever n_critics says (qf1, qf2) and then keeps all 50 "
+    "quantiles (its cut at 5*25-2*5=115 exceeds them): not the same algorithm, see "
+    "paper_2critics"
+}
+BATCH = 256
+FILL = 5000
+COMMON = {
+    "learning_rate": 3e-4,
+    "buffer_size": 100_000,
+    "learning_starts": 0,
+    "batch_size": BATCH,
+    "tau": 0.005,
+    "gamma": 0.99,
+    "target_entropy": -4.0,
+    "top_quantiles_to_drop_per_net": 2,
+}
 
-SMALL = {"policy_kwargs": {"net_arch": [64, 64], "n_critics": 2, "n_quantiles": 25}}
+
+def flops_per_step(size: dict[str, Any], obs_dim: int, act_dim: int, batch: int = BATCH) -> float:
+    """Matrix-product FLOPs of one TQC gradient step (the rest is small in comparison):
+    actor forward on obs and next obs and its backward (weights and inputs), and per critic:
+    target forward, forward and backward (weights and inputs), forward for the actor loss and
+    its backward with respect to the inputs only, i.e. ``batch * 2 * (4 A + 6 C Q)`` with A and
+    Q the multiply-adds per sample of the actor and of one critic."""
+    hidden = list(size["net_arch"])
+
+    def macs(dims: list[int]) -> int:
+        return sum(a * b for a, b in itertools.pairwise(dims))
+
+    actor = macs([obs_dim, *hidden, 2 * act_dim])
+    critic = macs([obs_dim + act_dim, *hidden, size["n_quantiles"]])
+    return 2.0 * batch * (4 * actor + 6 * size["n_critics"] * critic)
 
 
-def _learn(tqc_class: type, task: str, steps: int, params: dict, seed: int) -> float:
-    env = sdrl_bench.make(task)
-    model = tqc_class("MlpPolicy", env, seed=seed, verbose=0, **params)
-    start = time.perf_counter()
-    model.learn(steps)
-    return time.perf_counter() - start
+def matmul_gflops(seconds: float = 1.0) -> float:
+    """This process's rate for a 256 x 512 by 512 x 512 float32 product (GFLOP/s)."""
+    import torch
+
+    a, b = torch.randn(256, 512), torch.randn(512, 512)
+    for _ in range(10):
+        a @ b
+    n, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        a @ b
+        n += 1
+    return 2 * 256 * 512 * 512 * n / (time.perf_counter() - start) / 1e9
 
 
-def sb3(task: str, steps: int, params: dict, seed: int) -> float:
-    from sb3_contrib import TQC
+def _transitions(n: int) -> dict[str, np.ndarray]:
+    import sdrl_bench
 
-    return _learn(TQC, task, steps, params, seed)
+    env = sdrl_bench.make("grasp")
+    rng = np.random.default_rng(0)
+    keys = ("obs", "next_obs", "action", "reward", "done")
+    out: dict[str, list] = {k: [] for k in keys}
+    obs, _ = env.reset(seed=0)
+    for i in range(n):
+        action = rng.uniform(-1, 1, 4).astype(np.float32)
+        next_obs, reward, terminated, truncated, _ = env.step(action)
+        for key, value in zip(keys, (obs, next_obs, action, reward, terminated), strict=True):
+            out[key].append(value)
+        obs = next_obs if not (terminated or truncated) else env.reset(seed=i + 1)[0]
+    return {k: np.asarray(v) for k, v in out.items()}
 
 
-def bare(task: str, steps: int, params: dict, seed: int) -> float:
+def _torch_learner(cls: type, env: Any, size: dict[str, Any], data: dict[str, np.ndarray]):
+    from stable_baselines3.common.logger import configure
+
+    model = cls("MlpPolicy", env, seed=0, verbose=0, policy_kwargs=size, **COMMON)
+    model.set_logger(configure(None, []))
+    for i in range(len(data["reward"])):
+        model.replay_buffer.add(
+            data["obs"][i : i + 1], data["next_obs"][i : i + 1], data["action"][i : i + 1],
+            data["reward"][i : i + 1], data["done"][i : i + 1], [{"cost": np.zeros(6)}],
+        )  # fmt: skip
+    return lambda n: model.train(gradient_steps=n, batch_size=BATCH)
+
+
+def _sbx_learner(env: Any, size: dict[str, Any], data: dict[str, np.ndarray]):
+    import sbx
+    from stable_baselines3.common.logger import configure
+
+    model = sbx.TQC("MlpPolicy", env, seed=0, verbose=0, policy_kwargs=size, **COMMON)
+    model.set_logger(configure(None, []))
+    model._setup_learn(total_timesteps=1)
+    for i in range(len(data["reward"])):
+        model.replay_buffer.add(
+            data["obs"][i : i + 1], data["next_obs"][i : i + 1], data["action"][i : i + 1],
+            data["reward"][i : i + 1], data["done"][i : i + 1], [{}],
+        )  # fmt: skip
+    return lambda n: model.train(gradient_steps=n, batch_size=BATCH)
+
+
+def _sbx_missing() -> str | None:
+    try:
+        import sbx  # noqa: F401
+    except ImportError as err:
+        return f"sbx not installed ({err.name}); pip install -e '.[bench]'"
+    return None
+
+
+def gradient_cell(size_name: str, threads: int, rounds: int, seconds: float) -> dict[str, Any]:
+    """One (size, threads) cell, run in its own process pinned to ``threads`` cores."""
+    cores = sorted(os.sched_getaffinity(0))[:threads]
+    os.sched_setaffinity(0, cores)
+    import torch
+
+    torch.set_num_threads(threads)
+    import sb3_contrib
+
+    import sdrl_bench
     from sdrl_bench.algos.tqc import TQC
 
-    return _learn(TQC, task, steps, params, seed)
+    env = sdrl_bench.make("grasp")
+    size = SIZES[size_name]
+    data = _transitions(FILL)
+    learners = {
+        "stock": _torch_learner(sb3_contrib.TQC, env, size, data),
+        "ours": _torch_learner(TQC, env, size, data),
+    }
+    missing = _sbx_missing()
+    if missing is None:
+        learners["sbx"] = _sbx_learner(env, size, data)
+    warm = {}
+    for name, train in learners.items():
+        start = time.perf_counter()
+        train(5)  # sbx: the jit compilation
+        warm[name] = time.perf_counter() - start
+    # Steps per round so a round takes about `seconds` for the slowest learner.
+    probe = {}
+    for name, train in learners.items():
+        start = time.perf_counter()
+        train(3)
+        probe[name] = 3 / (time.perf_counter() - start)
+    n = max(3, int(seconds * min(probe.values())))
+    rates: dict[str, list[float]] = {name: [] for name in learners}
+    names = list(learners)
+    for i in range(rounds):
+        for name in names[i % len(names) :] + names[: i % len(names)]:
+            start = time.perf_counter()
+            learners[name](n)
+            rates[name].append(n / (time.perf_counter() - start))
+    obs_dim = env.observation_space.shape[0]
+    return {
+        "size": size_name,
+        "threads": threads,
+        "rates": {k: statistics.median(v) for k, v in rates.items()},
+        "warmup_s": warm,
+        "sbx_missing": missing,
+        "flops": flops_per_step(size, obs_dim, 4),
+        "gflops": matmul_gflops(),
+    }
 
 
-def runner(task: str, steps: int, params: dict, seed: int) -> float:
-    overrides = {f"baseline.hyperparameters.{k}": v for k, v in params.items()}
-    overrides.update(
-        {
-            "protocol.eval_every_steps": steps // 2,
-            "protocol.eval_episodes": 1,
-            "protocol.final_eval_episodes": 1,
-            "protocol.torch_threads": torch.get_num_threads(),
-        }
-    )
+def e2e_cell(algo: str, learner: str, steps: int) -> float:
+    """``sdrl-bench run`` env steps/s (training + checkpointing) on one pinned core."""
+    os.sched_setaffinity(0, sorted(os.sched_getaffinity(0))[:1])
+    import torch
+
+    torch.set_num_threads(1)
+    if learner == "stock":
+        import sb3_contrib
+
+        import sdrl_bench.algos.tqc as ours
+
+        ours.TQC = sb3_contrib.TQC  # the registry imports the class at build time
+    from sdrl_bench.runner import Run, RunRequest
+
+    overrides = {
+        "baseline.hyperparameters.policy_kwargs": SIZES["default"],
+        "protocol.eval_every_steps": steps // 2,
+        "protocol.eval_episodes": 1,
+        "protocol.final_eval_episodes": 1,
+        "protocol.torch_threads": 1,
+    }
     with tempfile.TemporaryDirectory() as tmp:
-        run = Run.start(RunRequest("tqc", task, seed, "smoke", steps, overrides), Path(tmp) / "r")
+        req = RunRequest(algo, "grasp", 0, "smoke", steps, overrides)
+        run = Run.start(req, Path(tmp) / "run")
         run.execute()
-        return run.timings["train_s"] + run.timings["checkpoint_s"]
+        return steps / (run.timings["train_s"] + run.timings["checkpoint_s"])
 
 
-def _timed(name: str, task: str, steps: int, params: dict, seed: int, threads: int) -> float:
-    torch.set_num_threads(threads)
-    return MEASUREMENTS[name](task, steps, params, seed)
-
-
-MEASUREMENTS = {"sb3": sb3, "bare": bare, "runner": runner}
+def _in_fresh_process(func, *args):  # type: ignore[no-untyped-def]
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        return pool.apply(func, args)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", default="grasp")
-    parser.add_argument("--steps", type=int, default=800)
-    parser.add_argument("--rounds", type=int, default=3)
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--small", action="store_true", help="small nets, for a quick check")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--round-seconds", type=float, default=3.0)
+    parser.add_argument("--threads", default="1,2", help="comma-separated thread counts")
+    parser.add_argument("--sizes", default=",".join(SIZES), help=f"of {', '.join(SIZES)}")
+    parser.add_argument("--e2e-steps", type=int, default=3000)
+    parser.add_argument("--skip-e2e", action="store_true")
     args = parser.parse_args()
-    torch.set_num_threads(args.threads)
-    params = _plain(dict(load_baseline("tqc").hyperparameters))
-    if args.small:
-        params.update(SMALL)
-    ratios: dict[str, list[float]] = {"speedup": [], "overhead": [], "end_to_end": []}
-    ctx = multiprocessing.get_context("spawn")
-    names = list(MEASUREMENTS)
-    for i in range(args.rounds):
-        order = names[i % 3 :] + names[: i % 3]
-        times = {}
-        for name in order:
-            with ctx.Pool(1) as pool:
-                times[name] = pool.apply(
-                    _timed, (name, args.task, args.steps, params, i, args.threads)
-                )
-        ratios["speedup"].append(times["sb3"] / times["bare"])
-        ratios["overhead"].append(times["runner"] / times["bare"] - 1)
-        ratios["end_to_end"].append(times["sb3"] / times["runner"])
-        rates = ", ".join(f"{n} {args.steps / times[n]:.1f}" for n in names)
+    threads = [int(t) for t in args.threads.split(",")]
+    if max(threads) > len(os.sched_getaffinity(0)):
+        parser.error(f"--threads {max(threads)} exceeds the {len(os.sched_getaffinity(0))} cores")
+    print(f"gradient steps/s, batch {BATCH}, median of {args.rounds} interleaved rounds")
+    for size in args.sizes.split(","):
+        if size not in SIZES:
+            parser.error(f"unknown size {size!r}; valid: {', '.join(SIZES)}")
+        for t in threads:
+            cell = _in_fresh_process(gradient_cell, size, t, args.rounds, args.round_seconds)
+            r = cell["rates"]
+            bound = cell["gflops"] * 1e9 / cell["flops"]
+            line = (
+                f"  {size:7s} threads {t}: stock {r['stock']:6.1f}  ours {r['ours']:6.1f} "
+                f"({r['ours'] / r['stock']:.2f}x stock)"
+            )
+            if "sbx" in r:
+                flag = "*" if size in SBX_DIFFERS else ""
+                line += f"  sbx{flag} {r['sbx']:6.1f} (ours/sbx {r['ours'] / r['sbx']:.2f})"
+            else:
+                line += f"  sbx: skipped, {cell['sbx_missing']}"
+            line += (
+                f" | {cell['flops'] / 1e9:.2f} GFLOP/step, matmul {cell['gflops']:.0f} GFLOP/s,"
+                f" bound {bound:.0f} steps/s (ours at {r['ours'] / bound:.0%})"
+            )
+            print(line, flush=True)
+            warm = ", ".join(f"{k} {v:.1f} s" for k, v in cell["warmup_s"].items())
+            print(f"      first 5 steps (warm-up, sbx: jit): {warm}", flush=True)
+            if "sbx" in r and size in SBX_DIFFERS:
+                print(f"      * {SBX_DIFFERS[size]}", flush=True)
+    if args.skip_e2e:
+        return
+    print(f"end to end: sdrl-bench run, {args.e2e_steps} env steps, default size, one core")
+    for algo in ("tqc", "tqc_lag"):
+        stock = _in_fresh_process(e2e_cell, algo, "stock", args.e2e_steps)
+        ours = _in_fresh_process(e2e_cell, algo, "ours", args.e2e_steps)
         print(
-            f"round {i}: env steps/s {rates}; fused speedup {ratios['speedup'][-1]:.2f}x, "
-            f"runner overhead {ratios['overhead'][-1]:+.1%}"
+            f"  {algo:8s}: stock {stock:6.1f}  ours {ours:6.1f} env steps/s ({ours / stock:.2f}x)",
+            flush=True,
         )
-    med = {k: statistics.median(v) for k, v in ratios.items()}
-    print(
-        f"median of {args.rounds}: fused-loss speedup {med['speedup']:.2f}x (sb3 / bare), "
-        f"runner overhead {med['overhead']:+.1%} (runner / bare - 1, target <= 10 %), "
-        f"end to end {med['end_to_end']:.2f}x (sb3 / runner)"
-    )
 
 
 if __name__ == "__main__":

@@ -1,26 +1,57 @@
-"""sb3-contrib's TQC, trained with the fused quantile Huber loss of ``quantile_loss``.
+"""sb3-contrib's TQC with a faster gradient step: same algorithm, hyperparameters, saved format.
 
-Same algorithm, hyperparameters and saved format as ``sb3_contrib.TQC`` (a model saved by one
-loads in the other); only the critic loss is computed another way, about 1.45 times faster per
-gradient step on a CPU with the paper's networks (``benchmarks/train_speed.py``).
+``TQC.train`` below is sb3-contrib's ``TQC.train`` step for step (Kuznetsov et al. 2020: the
+entropy coefficient, the truncated quantile target, the quantile Huber critic loss, the
+actor loss, the Polyak update), with the work arranged for a CPU:
+
+- the critics run as one stacked ensemble (``critic_ensemble``): one batched matrix product per
+  layer for all critics instead of a Python loop over them;
+- the critic loss is the fused quantile Huber loss (``quantile_loss``: value and closed-form
+  gradient in a few in-place passes);
+- the actor update differentiates through the critics with their weights detached, so no
+  critic weight gradient is computed only to be thrown away (SB3 computes and discards them);
+- the actor's and the critics' parameters each live in one flat buffer (``flat_params``), so
+  each Adam step (torch's own functional Adam) and the Polyak update are a few kernels over one
+  tensor; the actor's squashed Gaussian is computed directly (sb3's formulas, without building
+  and validating a ``torch.distributions`` object twice per step); the losses are read once
+  per ``train`` call.
+
+RNG use (replay sampling through ``replay_buffer.sample``, the actor's two Gaussian draws) is
+the same as sb3-contrib's, so from identical weights and batches both give the same losses and
+parameters to float32 rounding (``tests/algos/test_tqc_equivalence.py``). A configuration the
+fast step does not cover (``fast_path_unsupported``: gSDE, a non-MLP extractor, another
+optimizer, ...) trains through sb3-contrib's own ``train`` with the fused loss, and the reason is
+logged once and kept in ``fast_path_reason``.
 """
 
 from __future__ import annotations
 
+import logging
+import math
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Any
 
 import sb3_contrib
+import torch as th
+from gymnasium import spaces
 from sb3_contrib.tqc import tqc as sb3_tqc_module
+from sb3_contrib.tqc.policies import LOG_STD_MAX, LOG_STD_MIN
+from stable_baselines3.common.preprocessing import is_image_space
 
+from sdrl_bench.algos import critic_ensemble, flat_params
+from sdrl_bench.algos.critic_ensemble import StackedCritic, polyak_update_
+from sdrl_bench.algos.flat_params import FlatAdam, FlatParams
 from sdrl_bench.algos.quantile_loss import quantile_huber_loss
+
+log = logging.getLogger(__name__)
 
 
 @contextmanager
 def fused_quantile_loss() -> Iterator[None]:
-    """Make sb3-contrib's TQC ``train`` use the fused loss while the block runs. ``train``
-    looks the loss up in its module's globals at each call: the only seam it offers short of
-    copying ``train``. The swap is undone on exit, so plain ``sb3_contrib.TQC`` is unaffected."""
+    """Make sb3-contrib's TQC ``train`` use the fused loss while the block runs (the fallback
+    path). ``train`` looks the loss up in its module's globals at each call; the swap is undone
+    on exit, so plain ``sb3_contrib.TQC`` is unaffected."""
     original = sb3_tqc_module.quantile_huber_loss
     sb3_tqc_module.quantile_huber_loss = quantile_huber_loss
     try:
@@ -29,9 +60,190 @@ def fused_quantile_loss() -> Iterator[None]:
         sb3_tqc_module.quantile_huber_loss = original
 
 
+def fast_path_unsupported(model: sb3_contrib.TQC) -> str | None:
+    """Why the stacked gradient step cannot train ``model``, or None if it can."""
+    if model.use_sde:
+        return "use_sde=True"
+    space = model.observation_space
+    if not isinstance(space, spaces.Box) or is_image_space(space):
+        return f"observation space {space} (only flat Box observations)"
+    extractor = type(model.actor.features_extractor).__name__
+    if extractor != "FlattenExtractor":
+        return f"features extractor {extractor} (only Flatten)"
+    if model.policy.share_features_extractor:
+        return "share_features_extractor=True"
+    if model.target_update_interval != 1:
+        return f"target_update_interval={model.target_update_interval}"
+    if model.batch_norm_stats:
+        return "batch-norm layers"
+    for reason in (
+        critic_ensemble.unsupported_reason(model.critic),
+        critic_ensemble.unsupported_reason(model.critic_target),
+        flat_params.unsupported_reason(model.critic.optimizer),
+        flat_params.unsupported_reason(model.actor.optimizer),
+    ):
+        if reason is not None:
+            return reason
+    return None
+
+
 class TQC(sb3_contrib.TQC):
-    """TQC whose gradient steps use the fused quantile Huber loss."""
+    """TQC with the stacked-ensemble gradient step (falls back to sb3-contrib's, with reason).
+
+    ``compile_loss`` (default True) computes the quantile Huber loss with a ``torch.compile``-d
+    kernel (``quantile_loss``); False keeps every kernel eager. All other arguments are
+    sb3-contrib's.
+    """
+
+    fast_path_reason: str | None = None
+    """Why this model trains through sb3-contrib's ``train``; None on the fast path."""
+
+    def __init__(self, *args: Any, compile_loss: bool = True, **kwargs: Any) -> None:
+        self.compile_loss = compile_loss
+        super().__init__(*args, **kwargs)
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        self._fast: _FastState | None = None
+        self.fast_path_reason = fast_path_unsupported(self)
+        if self.fast_path_reason is not None:
+            log.warning(
+                "TQC: the fast gradient step does not support %s; training with sb3-contrib's "
+                "train (same maths, slower)",
+                self.fast_path_reason,
+            )
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "_fast"]
+
+    def _bound(self) -> _FastState:
+        """The flat and stacked views, (re)built when a load or ``Module.to`` replaced them."""
+        if self._fast is None or not self._fast.is_bound():
+            self._fast = _FastState(self)
+        return self._fast
+
+    def _actor_sample(self, obs: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        """``actor.action_log_prob(obs)``: sb3's squashed Gaussian sample and its log-density,
+        with the same single standard-normal draw (``Normal.rsample``'s)."""
+        actor = self.actor
+        latent = actor.latent_pi(obs.flatten(1).float())
+        mean = actor.mu(latent)
+        log_std = th.clamp(actor.log_std(latent), LOG_STD_MIN, LOG_STD_MAX)
+        std = th.ones_like(mean) * log_std.exp()
+        gaussian = mean + th.empty_like(mean).normal_() * std
+        action = th.tanh(gaussian)
+        # Normal(mean, std).log_prob(gaussian), summed over action dims, minus the tanh term.
+        log_prob = -((gaussian - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI
+        log_prob = log_prob.sum(dim=1) - th.log(1 - action**2 + _TANH_EPS).sum(dim=1)
+        return action, log_prob
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
-        with fused_quantile_loss():
-            super().train(gradient_steps, batch_size)
+        if self.fast_path_reason is not None:
+            with fused_quantile_loss():
+                super().train(gradient_steps, batch_size)
+            return
+        fast = self._bound()
+        critic, target = fast.critic, fast.target
+        self.policy.set_training_mode(True)
+        optimizers = [self.actor.optimizer, self.critic.optimizer]
+        if self.ent_coef_optimizer is not None:
+            optimizers.append(self.ent_coef_optimizer)
+        self._update_learning_rate(optimizers)
+
+        n_target = (
+            self.critic.quantiles_total - self.top_quantiles_to_drop_per_net * critic.n_critics
+        )
+        actor_params = fast.actor.params
+        losses = th.zeros(gradient_steps, 4)  # ent_coef, ent_coef_loss, critic, actor
+        for step in range(gradient_steps):
+            data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
+            discounts = data.discounts if data.discounts is not None else self.gamma
+            actions_pi, log_prob = self._actor_sample(data.observations)
+            log_prob = log_prob.reshape(-1, 1)
+
+            if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
+                ent_coef = th.exp(self.log_ent_coef.detach())
+                # The gradient of -(log alpha * (log_prob + target).detach()).mean().
+                drive = (log_prob.detach() + self.target_entropy).mean()
+                self.log_ent_coef.grad = (-drive).reshape(self.log_ent_coef.shape)
+                losses[step, 1] = -(self.log_ent_coef.detach() * drive).squeeze()
+                self.ent_coef_optimizer.step()
+            else:
+                ent_coef = self.ent_coef_tensor
+            losses[step, 0] = ent_coef.squeeze()
+
+            with th.no_grad():
+                next_actions, next_log_prob = self._actor_sample(data.next_observations)
+                next_quantiles = target.forward(data.next_observations, next_actions)
+                # The n_target smallest quantiles. sb3-contrib sorts and cuts; the loss sums
+                # over target quantiles, so their order does not matter, and an unsorted
+                # selection is 2-3 times faster than a sort on a CPU.
+                next_quantiles, _ = th.topk(
+                    next_quantiles.reshape(batch_size, -1), n_target, largest=False, sorted=False
+                )
+                target_q = next_quantiles - ent_coef * next_log_prob.reshape(-1, 1)
+                target_q = data.rewards + (1 - data.dones) * discounts * target_q
+                target_q = target_q.unsqueeze(1)
+
+            leaves = [t.detach().requires_grad_() for t in critic.tensors]
+            current = critic.forward(data.observations, data.actions, leaves)
+            critic_loss = quantile_huber_loss(
+                current, target_q, sum_over_quantiles=False, compiled=self.compile_loss
+            )
+            grads = th.autograd.grad(critic_loss, leaves)
+            fast.critic_adam.step(th.cat([g.reshape(-1) for g in grads]))
+            losses[step, 2] = critic_loss.detach()
+
+            # Through the updated critics, with their weights detached: only the gradient
+            # with respect to the actions is computed.
+            frozen = [t.detach() for t in critic.tensors]
+            qf_pi = critic.forward(data.observations, actions_pi, frozen)
+            actor_loss = (ent_coef * log_prob - qf_pi.mean(dim=2).mean(dim=1, keepdim=True)).mean()
+            actor_grads = th.autograd.grad(actor_loss, actor_params, allow_unused=True)
+            fast.actor_adam.step(fast.actor.gather(list(actor_grads)))
+            losses[step, 3] = actor_loss.detach()
+
+            polyak_update_(target, critic, self.tau)
+
+        self._n_updates += gradient_steps
+        means = losses.mean(dim=0).tolist()
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/ent_coef", means[0])
+        self.logger.record("train/actor_loss", means[3])
+        self.logger.record("train/critic_loss", means[2])
+        if self.ent_coef_optimizer is not None:
+            self.logger.record("train/ent_coef_loss", means[1])
+
+
+_LOG_SQRT_2PI = math.log(math.sqrt(2 * math.pi))
+_TANH_EPS = 1e-6
+"""sb3's ``SquashedDiagGaussianDistribution`` epsilon."""
+
+
+class _FastState:
+    """The views the fast step works on: stacked critics, flat actor, their Adams."""
+
+    def __init__(self, model: TQC) -> None:
+        self.critic = StackedCritic(model.critic)
+        self.target = StackedCritic(model.critic_target)
+        self.critic_adam = FlatAdam(
+            model.critic.optimizer, self.critic.params, list(model.critic.parameters())
+        )
+        actor = model.actor
+        self.actor = FlatParams(
+            [
+                (module, name)
+                for module in actor.modules()
+                for name, _ in module.named_parameters(recurse=False)
+            ]
+        )
+        self.actor_adam = FlatAdam(actor.optimizer, self.actor, list(actor.parameters()))
+
+    def is_bound(self) -> bool:
+        return (
+            self.critic.is_bound()
+            and self.target.is_bound()
+            and self.actor.is_bound()
+            and self.critic_adam.is_bound()
+            and self.actor_adam.is_bound()
+        )

@@ -1,0 +1,201 @@
+"""Our TQC's fast gradient step is sb3-contrib's TQC step: same losses, same parameters.
+
+From identical weights, optimizer state and replay data, each of 20 gradient steps draws the
+same batch and the same Gaussian noise in both (the RNGs are re-seeded before each step), and
+the logged losses and every parameter (actor, critics, target critics, entropy coefficient)
+agree within float32 tolerance: relative 1e-5 for the losses and absolute 1e-5 for the
+parameters (measured: losses within 2e-7 relative, parameters within 7e-7 after 20
+steps, at both sizes). The batched ensemble sums in another
+order than sb3-contrib's per-critic loop, so bit-identity is not expected.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import sb3_contrib
+import torch
+from stable_baselines3.common.logger import configure
+
+from sdrl_bench.algos.tqc import TQC
+
+OBS_DIM, ACT_DIM = 23, 4  # the grasp task's spaces
+SIZES = {
+    "default": {"net_arch": [256, 256], "n_critics": 2, "n_quantiles": 25},
+    "paper": {"net_arch": [512, 512, 512], "n_critics": 5, "n_quantiles": 25},
+}
+STEPS = 20
+PARAM_ATOL = 1e-5
+LOSS_RTOL = 1e-5
+
+
+class SpacesOnly(gym.Env):
+    """The grasp task's observation and action spaces; the learner never steps it here."""
+
+    observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return np.zeros(OBS_DIM, np.float32), {}
+
+    def step(self, action):
+        return np.zeros(OBS_DIM, np.float32), 0.0, False, False, {"cost": np.zeros(6)}
+
+
+def _model(cls, policy_kwargs, **extra):
+    model = cls(
+        "MlpPolicy",
+        SpacesOnly(),
+        seed=0,
+        verbose=0,
+        learning_starts=0,
+        batch_size=64,
+        buffer_size=1000,
+        top_quantiles_to_drop_per_net=2,
+        policy_kwargs=policy_kwargs,
+        **extra,
+    )
+    model.set_logger(configure(None, []))
+    return model
+
+
+def _fill(models, n=600, seed=0):
+    rng = np.random.default_rng(seed)
+    obs = rng.normal(size=(n + 1, OBS_DIM)).astype(np.float32)
+    actions = rng.uniform(-1, 1, size=(n, ACT_DIM)).astype(np.float32)
+    rewards = rng.normal(size=n).astype(np.float32)
+    dones = rng.random(n) < 0.05
+    for i in range(n):
+        for model in models:
+            model.replay_buffer.add(
+                obs[i : i + 1], obs[i + 1 : i + 2], actions[i : i + 1],
+                rewards[i : i + 1], dones[i : i + 1], [{}],
+            )  # fmt: skip
+
+
+def _train_step(model, k):
+    torch.manual_seed(k)
+    np.random.seed(k)  # SB3's replay sampling draws from numpy's global RNG
+    model.train(gradient_steps=1, batch_size=64)
+    return {k: v for k, v in model.logger.name_to_value.items() if k.endswith(("loss", "coef"))}
+
+
+def _state(model):
+    state = {f"policy.{k}": v for k, v in model.policy.state_dict().items()}
+    state["log_ent_coef"] = model.log_ent_coef.detach()
+    return state
+
+
+@pytest.fixture(scope="module", params=list(SIZES))
+def pair(request):
+    stock = _model(sb3_contrib.TQC, SIZES[request.param])
+    ours = _model(TQC, SIZES[request.param])
+    ours.set_parameters(stock.get_parameters())
+    _fill([stock, ours])
+    return stock, ours
+
+
+def test_same_losses_and_parameters_as_sb3_contrib(pair):
+    stock, ours = pair
+    assert ours.fast_path_reason is None
+    for k in range(STEPS):
+        theirs, mine = _train_step(stock, k), _train_step(ours, k)
+        assert theirs.keys() == mine.keys() and {"train/critic_loss", "train/actor_loss"} <= set(
+            mine
+        )
+        for key, value in theirs.items():
+            assert mine[key] == pytest.approx(value, rel=LOSS_RTOL, abs=1e-7), (k, key)
+    theirs, mine = _state(stock), _state(ours)
+    assert theirs.keys() == mine.keys()
+    for key in theirs:
+        torch.testing.assert_close(mine[key], theirs[key], atol=PARAM_ATOL, rtol=0, msg=key)
+    for name in ("actor", "critic"):
+        a = getattr(stock, name).optimizer.state_dict()["state"]
+        b = getattr(ours, name).optimizer.state_dict()["state"]
+        assert a.keys() == b.keys()
+        for index in a:
+            assert float(b[index]["step"]) == float(a[index]["step"]) == STEPS
+            torch.testing.assert_close(b[index]["exp_avg"], a[index]["exp_avg"], atol=1e-6, rtol=0)
+
+
+def test_saved_model_loads_in_sb3_contrib_and_acts_the_same(pair, tmp_path):
+    _, ours = pair
+    ours.save(tmp_path / "ours.zip")
+    stock = sb3_contrib.TQC.load(tmp_path / "ours.zip")
+    obs = np.random.default_rng(1).normal(size=(32, OBS_DIM)).astype(np.float32)
+    mine, _ = ours.predict(obs, deterministic=True)
+    theirs, _ = stock.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(mine, theirs)
+    for name in ("actor", "critic"):
+        saved = getattr(stock, name).optimizer.state_dict()
+        live = getattr(ours, name).optimizer.state_dict()
+        for index, entry in live["state"].items():
+            torch.testing.assert_close(saved["state"][index]["exp_avg_sq"], entry["exp_avg_sq"])
+
+
+def test_training_continues_after_a_load_from_stock(tmp_path):
+    """A stock checkpoint (state in sb3-contrib's own tensors) loads into ours, which rebinds
+    its flat buffers to the loaded state and then steps exactly like stock from there."""
+    stock = _model(sb3_contrib.TQC, SIZES["default"])
+    _fill([stock])
+    for k in range(3):
+        _train_step(stock, k)
+    stock.save(tmp_path / "stock.zip")
+    stock.save_replay_buffer(tmp_path / "buffer.pkl")
+    ours = TQC.load(tmp_path / "stock.zip")
+    ours.load_replay_buffer(tmp_path / "buffer.pkl")
+    ours.set_logger(configure(None, []))
+    for k in range(3, 6):
+        theirs, mine = _train_step(stock, k), _train_step(ours, k)
+        assert mine["train/critic_loss"] == pytest.approx(theirs["train/critic_loss"], rel=1e-5)
+    for key, value in _state(stock).items():
+        torch.testing.assert_close(_state(ours)[key], value, atol=PARAM_ATOL, rtol=0, msg=key)
+
+
+def test_unsupported_configuration_falls_back_with_a_reason(caplog):
+    with caplog.at_level("WARNING", logger="sdrl_bench.algos.tqc"):
+        model = _model(TQC, {"net_arch": [16], "n_critics": 2, "n_quantiles": 5}, use_sde=True)
+    assert model.fast_path_reason == "use_sde=True"
+    assert "use_sde=True" in caplog.text
+    _fill([model], n=80)
+    _train_step(model, 0)  # sb3-contrib's own train, with the fused loss
+    assert np.isfinite(model.logger.name_to_value["train/critic_loss"])
+
+
+def test_other_activation_falls_back():
+    model = _model(
+        TQC, {"net_arch": [16], "n_critics": 2, "n_quantiles": 5, "activation_fn": torch.nn.Tanh}
+    )
+    assert model.fast_path_reason is not None and "Tanh" in model.fast_path_reason
+
+
+def test_flat_adam_is_torch_adam_bit_for_bit():
+    """FlatAdam over a flat buffer steps every parameter exactly as torch.optim.Adam does,
+    zero gradients included (its sqrt guard must change nothing)."""
+    from sdrl_bench.algos.flat_params import FlatAdam, FlatParams
+
+    torch.manual_seed(0)
+    reference = torch.nn.Sequential(torch.nn.Linear(7, 5), torch.nn.ReLU(), torch.nn.Linear(5, 3))
+    flat_net = torch.nn.Sequential(torch.nn.Linear(7, 5), torch.nn.ReLU(), torch.nn.Linear(5, 3))
+    flat_net.load_state_dict(reference.state_dict())
+    stock = torch.optim.Adam(reference.parameters(), lr=1e-2, weight_decay=1e-3)
+    opt = torch.optim.Adam(flat_net.parameters(), lr=1e-2, weight_decay=1e-3)
+    slots = [(m, n) for m in flat_net for n, _ in m.named_parameters(recurse=False)]
+    flat = FlatParams(slots)
+    adam = FlatAdam(opt, flat, list(flat_net.parameters()))
+    gen = torch.Generator().manual_seed(1)
+    for step in range(30):
+        grads = [torch.randn(p.shape, generator=gen) * 10.0 ** -(step % 8) for p in flat.params]
+        grads[1].zero_()  # a bias whose gradient is always zero: exp_avg_sq stays exactly 0
+        for p, g in zip(reference.parameters(), grads, strict=True):
+            p.grad = g.clone()
+        stock.step()
+        adam.step(flat.gather(grads))
+    for a, b in zip(reference.parameters(), flat_net.parameters(), strict=True):
+        assert torch.equal(a, b)
+    saved, live = stock.state_dict()["state"], opt.state_dict()["state"]
+    for index in saved:
+        assert torch.equal(saved[index]["exp_avg_sq"], live[index]["exp_avg_sq"])
+        assert float(saved[index]["step"]) == float(live[index]["step"]) == 30
