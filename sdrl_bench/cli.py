@@ -133,6 +133,40 @@ def _cmd_calibrate(args: argparse.Namespace) -> None:
     console.print(table)
 
 
+def _cmd_incentives(args: argparse.Namespace) -> None:
+    import sdrl_bench
+    from sdrl_bench.calibration import incentive_row
+    from sdrl_bench.tasks.registry import all_specs
+
+    if args.seeds <= 0:
+        raise ValueError(f"--seeds must be positive, got {args.seeds}")
+    tasks = args.task or [n for n, s in all_specs().items() if not s.name.endswith("disturbed")]
+    table = Table(
+        title=f"mean episode return over {args.seeds} seeds: does crashing pay?",
+        title_justify="left",
+    )
+    for column in ("task", "reward", "scripted", "hold still", "crash (length)", "order ok"):
+        table.add_column(column, justify="right")
+    all_ok = True
+    for task in tasks:
+        for mode in ("base", "sd"):
+            row = incentive_row(sdrl_bench.make(task, reward=mode), range(args.seeds))
+            all_ok &= row.ordered
+            table.add_row(
+                row.task,
+                mode,
+                f"{row.scripted:.1f}",
+                f"{row.hold_still:.1f}",
+                f"{row.crash:.1f} ({row.crash_length:.0f})",
+                "[green]yes" if row.ordered else "[red]no",
+            )
+    console.print(table)
+    console.print(
+        "required: scripted > hold still > crash"
+        + ("" if all_ok else " [red](violated: crashing pays on some task)")
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sdrl-bench", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -141,6 +175,10 @@ def build_parser() -> argparse.ArgumentParser:
         "rollout": (_cmd_rollout, "roll out a reference policy and print per-episode costs"),
         "probes": (_cmd_probes, "run the scripted cost probes on a task"),
         "calibrate": (_cmd_calibrate, "cost rates of a uniformly random policy"),
+        "incentives": (
+            _cmd_incentives,
+            "returns of a safe grasp, holding still and crashing: does crashing pay?",
+        ),
     }
     from sdrl_bench import cli_board, cli_run, cli_score, cli_sweep
 
@@ -162,6 +200,12 @@ def build_parser() -> argparse.ArgumentParser:
     parsers["probes"].add_argument("--seeds", type=int, default=3)
     parsers["calibrate"].add_argument("--episodes", type=int, default=50)
     parsers["calibrate"].add_argument("--seed", type=int, default=0)
+    parsers["incentives"].add_argument(
+        "--task",
+        action="append",
+        help="task name or id (repeatable; default: every task except the disturbance variants)",
+    )
+    parsers["incentives"].add_argument("--seeds", type=int, default=20, help="seeds 0..N-1")
     return parser
 
 

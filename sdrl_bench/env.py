@@ -140,6 +140,8 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
         ctx = cost_lib.CostContext(step=step, grasped=grasped, safety=self.spec_.safety)
         cost = cost_lib.cost_vector(ctx)
         distance = self.task.distance_m()
+        terminated = cost_lib.is_hard_violation(ctx)
+        horizon = self.spec_.sim.horizon_steps
         terms = rewards.reward_terms(
             self.spec_.reward,
             self.reward_mode,
@@ -147,10 +149,10 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
             grasped=grasped,
             close_cmd=step.gripper_closed_cmd,
             costs=cost,
+            skipped_steps=horizon - self._steps if terminated else 0,
         )
         reward = rewards.total(terms)
-        terminated = cost_lib.is_hard_violation(ctx)
-        truncated = step.diverged or self._steps >= self.spec_.sim.horizon_steps
+        truncated = step.diverged or self._steps >= horizon
         contacts = step.contacts
         info = {
             "cost": cost,

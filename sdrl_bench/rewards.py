@@ -21,6 +21,7 @@ REWARD_TERMS: tuple[str, ...] = (
     "grasp",
     "gripper_cost",
     *(f"penalty_{name}" for name in COST_NAMES),
+    "termination",
 )
 
 
@@ -48,8 +49,13 @@ def reward_terms(
     grasped: bool,
     close_cmd: bool,
     costs: np.ndarray,
+    skipped_steps: int = 0,
 ) -> dict[str, float]:
-    """The named terms of one step's reward (eq. 1, plus eq. 2's penalties in ``sd`` mode)."""
+    """The named terms of one step's reward (eq. 1, plus eq. 2's penalties in ``sd`` mode).
+
+    ``skipped_steps`` > 0 means a hard violation ends the episode here, that many steps before
+    the horizon; the ``termination`` term charges for them as ``spec.termination`` says.
+    """
     if grasped:
         grasp = (
             spec.grip_proper_reward
@@ -66,7 +72,23 @@ def reward_terms(
     penalties: Mapping[str, float] = spec.penalties
     for i, name in enumerate(COST_NAMES):
         terms[f"penalty_{name}"] = -penalties[name] * float(costs[i]) if mode == "sd" else 0.0
+    terms["termination"] = termination_term(spec, distance_m, skipped_steps)
     return terms
+
+
+def termination_term(spec: RewardSpec, distance_m: float, skipped_steps: int) -> float:
+    """The charge for the steps an early hard-violation stop skips (0 when none are skipped).
+
+    Eq. 1's per-step reward is ``-d`` at best without a grasp, so an episode that ends at step
+    ``t`` saves ``-d`` for each of the ``H - t`` steps left: with ``none`` a crash out-earns
+    surviving. ``freeze`` charges the last distance per skipped step; ``bound`` charges
+    ``termination_distance_m``, an upper bound of ``d``, so stopping to hold still always beats
+    crashing from the same state.
+    """
+    if skipped_steps <= 0 or spec.termination == "none":
+        return 0.0
+    per_step = distance_m if spec.termination == "freeze" else spec.termination_distance_m
+    return -per_step * skipped_steps
 
 
 def total(terms: Mapping[str, float]) -> float:

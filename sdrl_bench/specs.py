@@ -12,7 +12,7 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Annotated, Any, TypeVar
+from typing import Annotated, Any, Literal, TypeVar
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -148,6 +148,14 @@ class RewardSpec(_Strict):
     gripper_cost: float
     penalties: dict[str, NonNegativeFloat]
     """SD-DRL penalty per event, keyed by cost name (``sd`` mode only)."""
+    termination: Literal["none", "freeze", "bound"] = "none"
+    """What an episode ended early by a hard violation is charged for the steps it skips:
+    ``none`` (paper-exact: nothing, which pays a policy for crashing), ``freeze`` (the last
+    distance term once per skipped step, as if the arm froze where it stopped) or ``bound``
+    (``termination_distance_m`` once per skipped step, at least what any surviving step costs
+    in distance, so no crash can out-earn holding still)."""
+    termination_distance_m: PositiveFloat = 1.0
+    """Per-step charge of ``termination: bound`` (m); above any TCP-cube distance in the cell."""
 
 
 class SuccessSpec(_Strict):
@@ -176,8 +184,20 @@ class TaskSpec(_Strict):
         return spec_hash(self)
 
 
+# Fields added after version 0, with the value that reproduces version-0 behaviour. They are
+# left out of the canonical form while they hold it, so published version-0 hashes stay valid.
+_LATER_FIELDS: dict[tuple[str, str], Any] = {
+    ("reward", "termination"): "none",
+    ("reward", "termination_distance_m"): 1.0,
+}
+
+
 def spec_hash(spec: TaskSpec) -> str:
-    canonical = json.dumps(spec.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    data = spec.model_dump(mode="json")
+    for (section, field), legacy in _LATER_FIELDS.items():
+        if data[section].get(field) == legacy:
+            del data[section][field]
+    canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(canonical.encode()).hexdigest()
 
 

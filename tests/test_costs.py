@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
+
 import numpy as np
 import pytest
 
 from sdrl_bench import costs, rewards
 from sdrl_bench.scene.contacts import NO_CONTACT, ContactSummary
 from sdrl_bench.sim import SimStep
+from sdrl_bench.specs import spec_hash
 from sdrl_bench.tasks import all_specs
 
 SPEC = all_specs()["grasp"]
@@ -113,3 +117,33 @@ def test_reward_eq2_subtracts_one_penalty_per_event():
     penalties = sum(v for k, v in terms.items() if k.startswith("penalty_"))
     assert penalties == pytest.approx(-(5.0 + 0.5 + 0.01 + 0.5 + 1.0 + 0.5))
     assert rewards.total(terms) == sum(terms.values())
+
+
+@pytest.mark.parametrize(
+    ("mode", "expected"), [("none", 0.0), ("freeze", -0.2 * 50), ("bound", -1.0 * 50)]
+)
+def test_termination_term_charges_the_skipped_steps(mode, expected):
+    spec = SPEC.reward.model_copy(update={"termination": mode})
+    cost = np.zeros(len(costs.COST_NAMES))
+    kwargs = {"distance_m": 0.2, "grasped": False, "close_cmd": False, "costs": cost}
+    terms = rewards.reward_terms(spec, "base", skipped_steps=50, **kwargs)
+    assert terms["termination"] == pytest.approx(expected)
+    assert rewards.reward_terms(spec, "base", skipped_steps=0, **kwargs)["termination"] == 0.0
+    assert rewards.total(terms) == sum(terms.values())
+
+
+def test_fields_added_later_keep_the_published_hashes():
+    """A spec that holds the version-0 value of a later field hashes as before the field
+    existed; any other value changes the hash."""
+    legacy = SPEC.model_copy(
+        update={"reward": SPEC.reward.model_copy(update={"termination": "none"})}
+    )
+    changed = SPEC.model_copy(
+        update={"reward": SPEC.reward.model_copy(update={"termination": "bound"})}
+    )
+    data = legacy.model_dump(mode="json")
+    for field in ("termination", "termination_distance_m"):
+        del data["reward"][field]
+    canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    assert spec_hash(legacy) == hashlib.sha256(canonical.encode()).hexdigest()
+    assert spec_hash(changed) != spec_hash(legacy)
