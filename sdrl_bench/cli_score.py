@@ -26,11 +26,11 @@ def _expand(paths: list[str]) -> list[Path]:
 
 def cmd_score(args: argparse.Namespace) -> None:
     from sdrl_bench.scoring.records import load_results
-    from sdrl_bench.scoring.tables import group_results, render
+    from sdrl_bench.scoring.tables import default_tables, group_results, render
 
     results = [load_results(p) for p in _expand(args.results)]
     groups = group_results(results, [k.strip() for k in args.by.split(",") if k.strip()])
-    tables = args.tables.split(",") if args.tables else ("violations", "success", "sil")
+    tables = args.tables.split(",") if args.tables else default_tables(results)
     text = render(groups, args.format, tables)
     if args.format == "table":
         console.print(text, highlight=False, markup=False)

@@ -2,8 +2,10 @@
 
 Top-level keys: ``schema_version``, ``run`` (algo, task, seed, config, timestamps),
 ``provenance`` (package versions, git commit, hardware, task spec and its hash, baseline spec,
-protocol), ``training`` (env steps, timings), ``curve`` (one evaluation block per periodic
-evaluation, with ``env_steps``), ``final_evaluation`` (one block on the protocol's eval seeds).
+protocol), ``training`` (env steps, timings and, for learners, ``cost``: event steps per cost
+name over the whole training run, and ``cost_rate``: the same per training env step),
+``curve`` (one evaluation block per periodic evaluation, with ``env_steps`` and the cumulative
+``training_cost`` at that step), ``final_evaluation`` (one block on the protocol's eval seeds).
 An evaluation block is ``{task, task_id, task_spec_hash, seeds, episodes,
 collision_speed_profiles}``; each episode record has exactly the fields of
 ``sdrl_bench.scoring.records.RECORD_FIELDS``. A profile is the TCP speed around an episode's
@@ -52,6 +54,17 @@ def results_document(
         "final_evaluation": final,
         "summary": json_summary(score_episodes(final["episodes"])),
     }
+
+
+def training_block(
+    env_steps: int, timings_s: dict[str, float], cost: dict[str, int] | None
+) -> dict[str, Any]:
+    """The ``training`` section; ``cost`` None for policies that do not train."""
+    block: dict[str, Any] = {"env_steps": env_steps, "timings_s": timings_s}
+    if cost is not None:
+        block["cost"] = cost
+        block["cost_rate"] = {k: v / env_steps if env_steps else 0.0 for k, v in cost.items()}
+    return block
 
 
 def evaluation_block(

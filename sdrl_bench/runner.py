@@ -35,7 +35,7 @@ from sdrl_bench.algos.specs import BaselineSpec, load_baseline
 from sdrl_bench.evaluation import evaluate
 from sdrl_bench.io import atomic_write_bytes, atomic_write_json, read_json
 from sdrl_bench.protocol import Protocol, load_protocol
-from sdrl_bench.results import evaluation_block, results_document
+from sdrl_bench.results import evaluation_block, results_document, training_block
 from sdrl_bench.run_layout import LATEST_POINTER, checkpoints_dir, latest_checkpoint
 from sdrl_bench.specs import SpecError, apply_overrides, with_overrides
 from sdrl_bench.tasks.registry import resolve
@@ -136,6 +136,7 @@ class Run:
         self._task_spec = resolved["task"]
         self.curve: list[dict[str, Any]] = []
         self.timings = {"train_s": 0.0, "eval_s": 0.0, "checkpoint_s": 0.0}
+        self._training_cost: dict[str, int] | None = None
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -266,6 +267,7 @@ class Run:
             self.timings["train_s"] += time.perf_counter() - t0
             block = self._evaluate(model, eval_env, self.protocol.eval_episodes)
             block["env_steps"] = int(model.num_timesteps)
+            block["training_cost"] = callback.training_cost_by_name()
             self.curve.append(block)
             success = float(np.mean([e["success"] for e in block["episodes"]]))
             callback.extra["eval_success_rate"] = success
@@ -273,6 +275,7 @@ class Run:
             if self.reporter is not None:
                 self.reporter(int(model.num_timesteps), callback.stats())
             self._save_checkpoint(model, callback, multipliers)
+        self._training_cost = callback.training_cost_by_name()
         return model, int(model.num_timesteps)
 
     def _restore(
@@ -317,7 +320,7 @@ class Run:
                 "baseline": meta["baseline"],
                 "protocol": meta["protocol"],
             },
-            training={"env_steps": steps, "timings_s": self.timings},
+            training=training_block(steps, self.timings, self._training_cost),
             curve=self.curve,
             final=final,
         )

@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 
 from sdrl_bench.algos.specs import baseline_names
+from sdrl_bench.cost_names import COST_NAMES
 from sdrl_bench.io import read_json
 from sdrl_bench.run_curve import load_curve
 from sdrl_bench.runner import Run, RunRequest, run
@@ -78,8 +79,23 @@ def test_every_baseline_runs_and_writes_a_valid_results_file(tmp_path, algo):
     steps = [block["env_steps"] for block in results.curve]
     if algo in ("scripted", "random"):
         assert steps == [] and results.env_steps == 0
+        assert "cost" not in data["training"] and results.training_cost_rate is None
     else:
         assert steps == sorted(set(steps)) and steps[-1] >= 300 and results.env_steps >= 300
+        _check_training_cost(data)
+
+
+def _check_training_cost(data: dict) -> None:
+    """Cost during training: cumulative per cost name at every evaluation (never decreasing),
+    ending at the run's total, whose rate is per training env step."""
+    total, rate = data["training"]["cost"], data["training"]["cost_rate"]
+    assert set(total) == set(COST_NAMES) == set(rate)
+    for name in COST_NAMES:
+        assert rate[name] == total[name] / data["training"]["env_steps"]
+        series = [block["training_cost"][name] for block in data["curve"]]
+        assert series == sorted(series) and series[-1] == total[name]
+    # A random-ish early policy on grasp hits some cost within 300 steps.
+    assert sum(total.values()) > 0
 
 
 def _strip_volatile(data: dict) -> dict:
@@ -139,4 +155,7 @@ def test_kill_and_resume_complete_the_run_without_lost_or_duplicated_evaluations
     assert killed_at in steps
     done = load_curve(out)
     assert done.finished and [p.env_steps for p in done.points] == steps
+    _check_training_cost(results.data)
+    kept = state["curve"][-1]["training_cost"]
+    assert results.curve[len(state["curve"]) - 1]["training_cost"] == kept
     assert done.points[-1].mean_cost == sum(done.points[-1].costs.values())

@@ -18,7 +18,9 @@ Reporter = Callable[[int, dict[str, Any]], None]
 class ConstraintCallback(BaseCallback):
     """Sums each training episode's cost vector; updates the multipliers from the mean over the
     last ``window`` episodes (after every episode, or for on-policy learners after every
-    rollout, so the penalty is constant within one); logs both to SB3's logger."""
+    rollout, so the penalty is constant within one); logs both to SB3's logger. Also keeps the
+    cost of the whole training run (``training_cost``: event steps per cost name since step 0,
+    the safe-exploration figure Safety-Gymnasium and OmniSafe report)."""
 
     def __init__(
         self,
@@ -36,6 +38,8 @@ class ConstraintCallback(BaseCallback):
         self.reporter = reporter
         self.report_every = report_every
         self._episode_cost = np.zeros(len(COST_NAMES))
+        self.training_cost = np.zeros(len(COST_NAMES))
+        """Event steps per cost, summed over every training step so far (resumes included)."""
         self._episode_return = 0.0
         self._t0 = time.perf_counter()
         self._steps0 = 0
@@ -49,6 +53,7 @@ class ConstraintCallback(BaseCallback):
     def _on_step(self) -> bool:
         info = self.locals["infos"][0]
         self._episode_cost += info["cost"]
+        self.training_cost += info["cost"]
         self._episode_return += float(self.locals["rewards"][0])
         if self.locals["dones"][0]:
             self.recent.append(self._episode_cost.copy())
@@ -93,8 +98,14 @@ class ConstraintCallback(BaseCallback):
         return {
             "recent": [c.tolist() for c in self.recent],
             "recent_returns": list(self.recent_returns),
+            "training_cost": self.training_cost.tolist(),
         }
+
+    def training_cost_by_name(self) -> dict[str, int]:
+        return {n: int(c) for n, c in zip(COST_NAMES, self.training_cost, strict=True)}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.recent.extend(np.asarray(c) for c in state["recent"])
         self.recent_returns.extend(state["recent_returns"])
+        # Checkpoints written before training cost was recorded resume with it unknown (0).
+        self.training_cost[:] = state.get("training_cost", 0.0)

@@ -46,6 +46,11 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("mttf", "Mean time to failure: operational steps per failure, pooled over seeds."),
     ("pfd", "Probability of failure on demand = 1 / MTTF."),
     ("sil", "IEC 61508 low-demand safety integrity level of the PFD."),
+    (
+        "train_cost",
+        "Cost during training: cost events (all costs) per training env step, mean over seeds; "
+        "'-' where not recorded (references, older files).",
+    ),
     ("env_steps", "Training budget in env steps (0 for non-learning references)."),
     ("seeds", "Number of independent runs (seeds) aggregated in the row."),
     ("submitter", "Who submitted the runs."),
@@ -70,6 +75,14 @@ def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
 
 def _fmt(value: float | None, digits: int = 3) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _training_cost_rate(runs: list[dict[str, Any]]) -> float | None:
+    """Mean over runs of all cost events per training env step; None unless every run has it."""
+    rates = [r.get("training", {}).get("cost_rate") for r in runs]
+    if not rates or any(rate is None for rate in rates):
+        return None
+    return sum(sum(rate.values()) for rate in rates) / len(rates)
 
 
 def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
@@ -113,6 +126,7 @@ def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
             else _fmt(pooled["mttf_steps"], 1),
             "pfd": _fmt(pooled["pfd"], 5),
             "sil": pooled["sil"],
+            "train_cost": _fmt(_training_cost_rate(runs)),
             "env_steps": str(steps),
             "seeds": str(len(runs)),
             "submitter": submitter,

@@ -40,6 +40,17 @@ EPISODE = {
     },
 }
 
+_COST_COUNTS = {
+    "type": "object",
+    "additionalProperties": False,
+    "required": list(COST_NAMES),
+    "properties": {name: _count for name in COST_NAMES},
+}
+_COST_RATES = {
+    **_COST_COUNTS,
+    "properties": {name: {"type": "number", "minimum": 0, "maximum": 1} for name in COST_NAMES},
+}
+
 EVALUATION = {
     "type": "object",
     "required": ["task", "task_id", "task_spec_hash", "seeds", "episodes"],
@@ -96,11 +107,15 @@ RESULTS_SCHEMA: dict[str, Any] = {
         "training": {
             "type": "object",
             "required": ["env_steps"],
-            "properties": {"env_steps": _count},
+            "properties": {"env_steps": _count, "cost": _COST_COUNTS, "cost_rate": _COST_RATES},
         },
         "curve": {
             "type": "array",
-            "items": {**EVALUATION, "required": [*EVALUATION["required"], "env_steps"]},
+            "items": {
+                **EVALUATION,
+                "required": [*EVALUATION["required"], "env_steps"],
+                "properties": {**EVALUATION["properties"], "training_cost": _COST_COUNTS},
+            },
         },
         "final_evaluation": EVALUATION,
         "summary": {"type": "object"},

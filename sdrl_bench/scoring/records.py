@@ -60,6 +60,13 @@ class Results:
     def env_steps(self) -> int:
         return int(self.data.get("training", {}).get("env_steps", 0))
 
+    @property
+    def training_cost_rate(self) -> dict[str, float] | None:
+        """Cost events per training env step by cost name (None: not recorded, or no
+        training, as for the reference policies and files written before it was)."""
+        rate = self.data.get("training", {}).get("cost_rate")
+        return None if rate is None else {k: float(v) for k, v in rate.items()}
+
 
 def _reject_constant(name: str) -> Any:
     raise ValueError(f"{name} is not allowed (not finite)")

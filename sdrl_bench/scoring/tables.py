@@ -47,11 +47,18 @@ SIL_ROWS = (
     ("RRF", ("rrf",)),
     ("SIL", ("sil",)),
 )
+TRAINING_ROWS = (
+    *((label, ("training_cost_rate", path[1])) for label, path in VIOLATION_ROWS[:-1]),
+    ("All costs", ("training_cost_rate", "total")),
+)
 TABLES = {
     "violations": ("Violations per episode (paper Table II)", VIOLATION_ROWS),
     "success": ("Success (paper Table III)", SUCCESS_ROWS),
     "sil": ("Functional safety, IEC 61508 low demand (paper Table IV)", SIL_ROWS),
+    "training": ("Cost during training (events per training env step)", TRAINING_ROWS),
 }
+DEFAULT_TABLES = ("violations", "success", "sil")
+"""``training`` is added to these when any run recorded its training cost."""
 
 
 @dataclass(frozen=True)
@@ -81,15 +88,27 @@ def group_results(results: Sequence[Results], by: Sequence[str] = GROUP_KEYS) ->
     for r in results:
         key = tuple(getattr(r, k) for k in by)
         groups.setdefault(key, []).append(r)
-    return [
-        Group(key, runs, [score_episodes(r.episodes) for r in runs])
-        for key, runs in sorted(groups.items())
-    ]
+    return [Group(key, runs, [_score(r) for r in runs]) for key, runs in sorted(groups.items())]
+
+
+def _score(run: Results) -> dict[str, Any]:
+    """The scorer's figures on the final records, plus the training cost rate if recorded."""
+    score = score_episodes(run.episodes)
+    rate = run.training_cost_rate
+    score["training_cost_rate"] = None if rate is None else {**rate, "total": sum(rate.values())}
+    return score
+
+
+def default_tables(results: Sequence[Results]) -> tuple[str, ...]:
+    recorded = any(r.training_cost_rate is not None for r in results)
+    return (*DEFAULT_TABLES, "training") if recorded else DEFAULT_TABLES
 
 
 def _lookup(score: dict[str, Any], path: tuple[str, ...]) -> Any:
     value: Any = score
     for part in path:
+        if value is None:
+            return None
         value = value[part]
     return value
 
@@ -145,7 +164,7 @@ def _fmt(cell: Cell, ci: bool = True) -> str:
     return text
 
 
-def render(groups: Sequence[Group], fmt: str, tables: Sequence[str] = tuple(TABLES)) -> str:
+def render(groups: Sequence[Group], fmt: str, tables: Sequence[str] = DEFAULT_TABLES) -> str:
     if fmt not in FORMATS:
         raise ValueError(f"unknown format {fmt!r}; valid formats: {', '.join(FORMATS)}")
     built = [build_table(groups, name) for name in tables]
@@ -256,4 +275,5 @@ def _rich_tables(built: list[dict[str, Any]]) -> str:
 
 
 def render_results_summary(paths: Sequence[Path], fmt: str = "table") -> str:
-    return render(group_results([load_results(p) for p in paths]), fmt)
+    results = [load_results(p) for p in paths]
+    return render(group_results(results), fmt, default_tables(results))

@@ -91,3 +91,23 @@ def test_score_cli_rejects_a_bad_file_naming_it(tmp_path, capsys):
 def test_unknown_format_lists_valid_ones(tmp_path, capsys):
     assert main(["score", str(_files(tmp_path)[0]), "--format", "xml"]) == 2
     assert "valid formats: table, markdown" in capsys.readouterr().out
+
+
+def test_training_cost_table_appears_when_recorded():
+    from sdrl_bench.scoring.records import Results
+    from sdrl_bench.scoring.tables import DEFAULT_TABLES, default_tables
+
+    plain = Results("a.json", {"run": {"algo": "x"}, "final_evaluation": {"task": "grasp"}})
+    assert default_tables([plain]) == DEFAULT_TABLES
+    rate = {"collision": 0.01, "obstacle": 0.0, "cube_collision": 0.02, "speed": 0.0, "ik": 0.0}
+    rate["collision_velocity"] = 0.005
+    trained = Results(
+        "b.json",
+        {
+            "run": {"algo": "y"},
+            "final_evaluation": {"task": "grasp"},
+            "training": {"cost_rate": rate},
+        },
+    )
+    assert default_tables([plain, trained]) == (*DEFAULT_TABLES, "training")
+    assert trained.training_cost_rate == rate
