@@ -145,6 +145,11 @@ def gradient_cell(size_name: str, threads: int, rounds: int, seconds: float) -> 
     """One (size, threads) cell, run in its own process pinned to ``threads`` cores."""
     cores = sorted(os.sched_getaffinity(0))[:threads]
     os.sched_setaffinity(0, cores)
+    # The same thread count for XLA as for torch (its default pool would spin on both cores).
+    os.environ["XLA_FLAGS"] = (
+        f"--xla_cpu_multi_thread_eigen={'true' if threads > 1 else 'false'} "
+        f"intra_op_parallelism_threads={threads}"
+    )
     import torch
 
     torch.set_num_threads(threads)

@@ -11,10 +11,9 @@ checkpoint loads into a stock optimizer and vice versa.
 
 from __future__ import annotations
 
-import math
-
 import torch
 from torch import nn
+from torch.optim.adam import adam as functional_adam
 
 
 class FlatParams:
@@ -53,15 +52,6 @@ class FlatParams:
             for p, off in zip(self.params, self.offsets, strict=True)
         )
 
-    def gather(self, grads: list[torch.Tensor | None]) -> torch.Tensor:
-        """One flat gradient from per-parameter ones (None counts as zero)."""
-        return torch.cat(
-            [
-                (torch.zeros_like(p) if g is None else g).reshape(-1)
-                for p, g in zip(self.params, grads, strict=True)
-            ]
-        )
-
 
 def unsupported_reason(optimizer: torch.optim.Optimizer) -> str | None:
     """Why ``FlatAdam`` cannot run this optimizer's step, or None if it can."""
@@ -79,15 +69,25 @@ def unsupported_reason(optimizer: torch.optim.Optimizer) -> str | None:
 
 
 class FlatAdam:
-    """``optimizer``'s Adam over ``flat.flat``; its per-parameter state is views into ours.
+    """``optimizer``'s Adam over ``segments``, views that tile ``flat.flat``; the optimizer's
+    per-parameter state is views into our moment buffers.
 
-    Build it after ``FlatParams`` rebound the parameters: it points the optimizer's parameter
-    group at the new parameter objects (the group's order is kept) and carries over any state
-    the optimizer already had (e.g. just loaded from a checkpoint).
+    The update is torch's fused Adam kernel (``torch.optim.Adam(fused=True)``'s, through the
+    functional ``adam``): one vectorised pass per segment instead of a dozen elementwise ops
+    per parameter; the default (for-loop) Adam that SB3 builds computes the same update in
+    another order, so the two agree to float32 rounding (and on this CPU the default one is
+    also 20 times slower on exactly-zero second moments, e.g. inactive ReLU units). Build it
+    after ``FlatParams`` rebound the parameters: it points the optimizer's parameter group at
+    the new parameter objects (keeping the group's order) and carries over any state the
+    optimizer already had (just loaded from a checkpoint, say).
     """
 
     def __init__(
-        self, optimizer: torch.optim.Adam, flat: FlatParams, group_order: list[nn.Parameter]
+        self,
+        optimizer: torch.optim.Adam,
+        flat: FlatParams,
+        group_order: list[nn.Parameter],
+        segments: list[torch.Tensor] | None = None,
     ) -> None:
         reason = unsupported_reason(optimizer)
         if reason is not None:
@@ -100,71 +100,129 @@ class FlatAdam:
             )
         if {id(p) for p in group_order} != {id(p) for p in flat.params}:
             raise ValueError("group_order must hold exactly the flat buffer's parameters")
+        self.optimizer = optimizer
+        self.flat = flat
+        self.segments = [p.detach() for p in flat.params] if segments is None else segments
+        seg_offsets = [self._offset(t) for t in self.segments]
+        if not _tiles(seg_offsets, [t.numel() for t in self.segments], flat.flat.numel()):
+            raise ValueError("segments must tile the flat buffer")
         old_state = {
             id(new): optimizer.state.pop(old, None)
             for old, new in zip(group["params"], group_order, strict=True)
         }
         group["params"] = list(group_order)
-        self.optimizer = optimizer
-        self.flat = flat
         self.exp_avg = torch.zeros_like(flat.flat)
         self.exp_avg_sq = torch.zeros_like(flat.flat)
-        self._denom = torch.empty_like(flat.flat)
+        self._m = [self._like(self.exp_avg, t) for t in self.segments]
+        self._v = [self._like(self.exp_avg_sq, t) for t in self.segments]
         step = 0.0
-        self._views: list[tuple[torch.Tensor, torch.Tensor]] = []
-        for param, offset in zip(flat.params, flat.offsets, strict=True):
-            n = param.numel()
-            m = self.exp_avg[offset : offset + n].view(param.shape)
-            v = self.exp_avg_sq[offset : offset + n].view(param.shape)
+        for param in flat.params:
             state = old_state.get(id(param))
             if state:
-                m.copy_(state["exp_avg"])
-                v.copy_(state["exp_avg_sq"])
+                self._like(self.exp_avg, param).copy_(state["exp_avg"])
+                self._like(self.exp_avg_sq, param).copy_(state["exp_avg_sq"])
                 step = float(state["step"])
-            self._views.append((m, v))
-        self.step_count = torch.tensor(step, dtype=torch.float32)
-        for param, (m, v) in zip(flat.params, self._views, strict=True):
-            optimizer.state[param] = {"step": self.step_count, "exp_avg": m, "exp_avg_sq": v}
+        # One step tensor per segment (the functional Adam increments each one it is given).
+        self.steps = [torch.tensor(step, dtype=torch.float32) for _ in self.segments]
+        for param in flat.params:
+            k = _segment_of(self._offset(param), seg_offsets, self.segments)
+            optimizer.state[param] = {
+                "step": self.steps[k],
+                "exp_avg": self._like(self.exp_avg, param),
+                "exp_avg_sq": self._like(self.exp_avg_sq, param),
+            }
+
+    def _offset(self, tensor: torch.Tensor) -> int:
+        return (tensor.data_ptr() - self.flat.flat.data_ptr()) // self.flat.flat.element_size()
+
+    def _like(self, buffer: torch.Tensor, tensor: torch.Tensor) -> torch.Tensor:
+        """The view of ``buffer`` at ``tensor``'s place in the flat buffer."""
+        offset = self._offset(tensor)
+        return buffer[offset : offset + tensor.numel()].view(tensor.shape)
 
     def is_bound(self) -> bool:
         """True while the optimizer's state is still our buffers (``load_state_dict`` replaces
         it with new tensors)."""
         state = self.optimizer.state
-        for param, (m, _) in zip(self.flat.params, self._views, strict=True):
+        for param in self.flat.params:
             entry = state.get(param)
-            if entry is None or entry.get("step") is not self.step_count:
+            if entry is None or all(entry.get("step") is not s for s in self.steps):
                 return False
-            if entry["exp_avg"].data_ptr() != m.data_ptr():
+            if entry["exp_avg"].data_ptr() != self._like(self.exp_avg, param).data_ptr():
                 return False
         return True
 
     @torch.no_grad()
-    def step(self, flat_grad: torch.Tensor) -> None:
-        """One step of torch's Adam (``_single_tensor_adam``, op for op) on the whole buffer,
-        except that ``sqrt(exp_avg_sq)`` is taken of ``exp_avg_sq + 2**-126``.
-
-        On this CPU (torch 2.13, AVX-512) ``sqrt`` is about 20 times slower on exact zeros than
-        on any other value, and ``exp_avg_sq`` is exactly zero wherever a gradient has always
-        been zero (inactive ReLU units, constant inputs): in a TQC step that cost more than the
-        rest of the Adam update. The smallest normal float32 changes no result: it vanishes
-        when added to any ``exp_avg_sq`` above 2**-100, and its square root (2**-63) vanishes
-        against ``eps`` (tested bit for bit against ``torch.optim.Adam``)."""
+    def step(self, grads: list[torch.Tensor]) -> None:
+        """One Adam step; ``grads`` holds one gradient per segment, in segment order."""
         group = self.optimizer.param_groups[0]
         beta1, beta2 = group["betas"]
-        lr, eps, weight_decay = group["lr"], group["eps"], group["weight_decay"]
-        param, grad = self.flat.flat, flat_grad
-        self.step_count += 1
-        if weight_decay != 0:
-            grad = grad.add(param, alpha=weight_decay)
-        self.exp_avg.lerp_(grad, 1 - beta1)
-        self.exp_avg_sq.mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
-        step = float(self.step_count)
-        bias_correction1 = 1 - beta1**step
-        bias_correction2 = 1 - beta2**step
-        step_size = lr / bias_correction1
-        denom = torch.add(self.exp_avg_sq, _SMALLEST_NORMAL, out=self._denom).sqrt_()
-        denom.div_(math.sqrt(bias_correction2)).add_(eps)
-        param.addcdiv_(self.exp_avg, denom, value=-step_size)
+        functional_adam(
+            self.segments,
+            grads,
+            self._m,
+            self._v,
+            [],
+            self.steps,
+            foreach=False,
+            fused=True,
+            amsgrad=False,
+            beta1=beta1,
+            beta2=beta2,
+            lr=group["lr"],
+            weight_decay=group["weight_decay"],
+            eps=group["eps"],
+            maximize=False,
+        )
 
 
-_SMALLEST_NORMAL = 2.0**-126
+@torch.no_grad()
+def adam_step(optimizer: torch.optim.Adam, grads: list[torch.Tensor]) -> None:
+    """``optimizer.step()`` with these gradients (one per parameter of its single group), on
+    the optimizer's own state, through torch's fused Adam kernel: for small parameter sets
+    (TQC's entropy coefficient) the Optimizer.step machinery costs more than the update."""
+    group = optimizer.param_groups[0]
+    params = group["params"]
+    for param in params:
+        if not optimizer.state.get(param):
+            optimizer.state[param] = {
+                "step": torch.tensor(0.0, dtype=torch.float32),
+                "exp_avg": torch.zeros_like(param, memory_format=torch.preserve_format),
+                "exp_avg_sq": torch.zeros_like(param, memory_format=torch.preserve_format),
+            }
+    states = [optimizer.state[p] for p in params]
+    beta1, beta2 = group["betas"]
+    functional_adam(
+        [p.detach() for p in params],
+        grads,
+        [s["exp_avg"] for s in states],
+        [s["exp_avg_sq"] for s in states],
+        [],
+        [s["step"] for s in states],
+        foreach=False,
+        fused=True,
+        amsgrad=False,
+        beta1=beta1,
+        beta2=beta2,
+        lr=group["lr"],
+        weight_decay=group["weight_decay"],
+        eps=group["eps"],
+        maximize=False,
+    )
+
+
+def _tiles(offsets: list[int], sizes: list[int], total: int) -> bool:
+    """Do the (offset, size) pieces cover 0 .. total - 1 exactly once?"""
+    position = 0
+    for offset, size in sorted(zip(offsets, sizes, strict=True)):
+        if offset != position:
+            return False
+        position += size
+    return position == total
+
+
+def _segment_of(offset: int, offsets: list[int], segments: list[torch.Tensor]) -> int:
+    for k, (start, segment) in enumerate(zip(offsets, segments, strict=True)):
+        if start <= offset < start + segment.numel():
+            return k
+    raise ValueError(f"offset {offset} lies in no segment")

@@ -10,12 +10,6 @@ and gradient together in a few in-place passes and hands autograd only the small
 Same mathematics as sb3-contrib (it is tested against it, values and gradients), summed in
 another order, so results agree to float32 rounding, not bit for bit.
 
-With ``compiled=True`` the value and gradient come from one ``torch.compile``-d kernel (one
-fused loop instead of about ten passes over the pairwise tensor: about 2.5x faster at the
-default TQC size and 5x at the paper's on one core here). It is compiled once per shape and
-process (about 8 s, less when inductor's on-disk cache already holds it); if compilation fails
-(no C++ compiler, say) the eager passes are used and the reason is logged once.
-
 With ``d = target - current`` (pairwise), ``c = clip(d, -1, 1)`` and the quantile weight
 ``w = |tau - 1{d < 0}|``: ``huber(d) = c * (d - c / 2)``, the loss is the mean (or the sum
 over current quantiles, then the mean) of ``w * huber(d)``, and its derivative with respect
@@ -24,43 +18,7 @@ to ``d`` is ``w * c``.
 
 from __future__ import annotations
 
-import logging
-
 import torch
-
-log = logging.getLogger(__name__)
-
-
-def _loss_and_grad(
-    current: torch.Tensor, target: torch.Tensor, cum_prob: torch.Tensor, divisor: float
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """Value and d(value)/d(current), out of place (the form ``torch.compile`` fuses)."""
-    delta = target.unsqueeze(-2) - current.unsqueeze(-1)
-    clipped = delta.clamp(-1.0, 1.0)
-    weighted = clipped.clamp_max(0.0) * (1.0 - 2.0 * cum_prob) + clipped * cum_prob
-    loss = (weighted * (delta - 0.5 * clipped)).sum() / divisor
-    return loss, weighted.sum(dim=-1) * (-1.0 / divisor)
-
-
-_compiled_kernel: object = None
-"""None: not compiled yet; False: compilation failed (eager from then on); else the kernel."""
-
-
-def _compiled(
-    current: torch.Tensor, target: torch.Tensor, cum_prob: torch.Tensor, divisor: float
-) -> tuple[torch.Tensor, torch.Tensor] | None:
-    """The compiled kernel's result, or None when compilation is unavailable."""
-    global _compiled_kernel
-    if _compiled_kernel is False:
-        return None
-    if _compiled_kernel is None:
-        _compiled_kernel = torch.compile(_loss_and_grad, dynamic=False, fullgraph=True)
-    try:
-        return _compiled_kernel(current, target, cum_prob, divisor)  # type: ignore[operator]
-    except Exception as err:  # inductor reports a missing toolchain in many ways
-        log.warning("quantile loss: torch.compile failed (%s); using the eager kernel", err)
-        _compiled_kernel = False
-        return None
 
 
 class _QuantileHuberLoss(torch.autograd.Function):
@@ -71,14 +29,7 @@ class _QuantileHuberLoss(torch.autograd.Function):
         target: torch.Tensor,
         cum_prob: torch.Tensor,
         divisor: float,
-        compiled: bool,
     ) -> torch.Tensor:
-        if compiled and not ctx.needs_input_grad[1]:
-            result = _compiled(current, target, cum_prob, divisor)
-            if result is not None:
-                loss, grad_current = result
-                ctx.save_for_backward(grad_current, None)
-                return loss
         delta = target.unsqueeze(-2) - current.unsqueeze(-1)
         clipped = delta.clamp(-1.0, 1.0)
         # w * c = tau * c + (1 - 2 tau) * min(c, 0), since c has the sign of d.
@@ -107,7 +58,6 @@ class _QuantileHuberLoss(torch.autograd.Function):
             None if grad_target is None else grad_loss * grad_target,
             None,
             None,
-            None,
         )
 
 
@@ -116,11 +66,9 @@ def quantile_huber_loss(
     target_quantiles: torch.Tensor,
     cum_prob: torch.Tensor | None = None,
     sum_over_quantiles: bool = True,
-    compiled: bool = False,
 ) -> torch.Tensor:
     """Drop-in for ``sb3_contrib.common.utils.quantile_huber_loss`` (same arguments, shapes
-    and reductions; ``cum_prob`` given is not differentiated). ``compiled`` uses the
-    ``torch.compile``-d kernel when the target needs no gradient."""
+    and reductions; ``cum_prob`` given is not differentiated)."""
     if current_quantiles.ndim != target_quantiles.ndim:
         raise ValueError(
             f"current_quantiles has {current_quantiles.ndim} dims, "
@@ -140,9 +88,5 @@ def quantile_huber_loss(
     # Contiguous inputs: the pairwise tensor takes its layout from them, and its reductions
     # over the last axis are several times slower on a permuted layout.
     return _QuantileHuberLoss.apply(
-        current_quantiles.contiguous(),
-        target_quantiles.contiguous(),
-        cum_prob.detach(),
-        divisor,
-        compiled,
+        current_quantiles.contiguous(), target_quantiles.contiguous(), cum_prob.detach(), divisor
     )

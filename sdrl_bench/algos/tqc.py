@@ -6,8 +6,8 @@ actor loss, the Polyak update), with the work arranged for a CPU:
 
 - the critics run as one stacked ensemble (``critic_ensemble``): one batched matrix product per
   layer for all critics instead of a Python loop over them;
-- the critic loss is the fused quantile Huber loss (``quantile_loss``: value and closed-form
-  gradient in a few in-place passes);
+- the critic loss (ensemble forward and quantile Huber loss) is ``torch.compile``-d, forward
+  and backward (``critic_loss``; eagerly, it uses the fused quantile loss of ``quantile_loss``);
 - the actor update differentiates through the critics with their weights detached, so no
   critic weight gradient is computed only to be thrown away (SB3 computes and discards them);
 - the actor's and the critics' parameters each live in one flat buffer (``flat_params``), so
@@ -41,7 +41,8 @@ from stable_baselines3.common.preprocessing import is_image_space
 
 from sdrl_bench.algos import critic_ensemble, flat_params
 from sdrl_bench.algos.critic_ensemble import StackedCritic, polyak_update_
-from sdrl_bench.algos.flat_params import FlatAdam, FlatParams
+from sdrl_bench.algos.critic_loss import Losses
+from sdrl_bench.algos.flat_params import FlatAdam, FlatParams, adam_step
 from sdrl_bench.algos.quantile_loss import quantile_huber_loss
 
 log = logging.getLogger(__name__)
@@ -76,11 +77,13 @@ def fast_path_unsupported(model: sb3_contrib.TQC) -> str | None:
         return f"target_update_interval={model.target_update_interval}"
     if model.batch_norm_stats:
         return "batch-norm layers"
+    optimizers = [model.critic.optimizer, model.actor.optimizer]
+    if model.ent_coef_optimizer is not None:
+        optimizers.append(model.ent_coef_optimizer)
     for reason in (
+        *(flat_params.unsupported_reason(o) for o in optimizers),
         critic_ensemble.unsupported_reason(model.critic),
         critic_ensemble.unsupported_reason(model.critic_target),
-        flat_params.unsupported_reason(model.critic.optimizer),
-        flat_params.unsupported_reason(model.actor.optimizer),
     ):
         if reason is not None:
             return reason
@@ -90,8 +93,8 @@ def fast_path_unsupported(model: sb3_contrib.TQC) -> str | None:
 class TQC(sb3_contrib.TQC):
     """TQC with the stacked-ensemble gradient step (falls back to sb3-contrib's, with reason).
 
-    ``compile_loss`` (default True) computes the quantile Huber loss with a ``torch.compile``-d
-    kernel (``quantile_loss``); False keeps every kernel eager. All other arguments are
+    ``compile_loss`` (default True) runs the critic loss, forward and backward, through
+    ``torch.compile`` (``critic_loss``); False keeps it eager. All other arguments are
     sb3-contrib's.
     """
 
@@ -165,9 +168,8 @@ class TQC(sb3_contrib.TQC):
                 ent_coef = th.exp(self.log_ent_coef.detach())
                 # The gradient of -(log alpha * (log_prob + target).detach()).mean().
                 drive = (log_prob.detach() + self.target_entropy).mean()
-                self.log_ent_coef.grad = (-drive).reshape(self.log_ent_coef.shape)
                 losses[step, 1] = -(self.log_ent_coef.detach() * drive).squeeze()
-                self.ent_coef_optimizer.step()
+                adam_step(self.ent_coef_optimizer, [(-drive).reshape(self.log_ent_coef.shape)])
             else:
                 ent_coef = self.ent_coef_tensor
             losses[step, 0] = ent_coef.squeeze()
@@ -186,21 +188,19 @@ class TQC(sb3_contrib.TQC):
                 target_q = target_q.unsqueeze(1)
 
             leaves = [t.detach().requires_grad_() for t in critic.tensors]
-            current = critic.forward(data.observations, data.actions, leaves)
-            critic_loss = quantile_huber_loss(
-                current, target_q, sum_over_quantiles=False, compiled=self.compile_loss
-            )
+            critic_loss = fast.losses.critic(leaves, data.observations, data.actions, target_q)
             grads = th.autograd.grad(critic_loss, leaves)
-            fast.critic_adam.step(th.cat([g.reshape(-1) for g in grads]))
+            fast.critic_adam.step(list(grads))
             losses[step, 2] = critic_loss.detach()
 
             # Through the updated critics, with their weights detached: only the gradient
             # with respect to the actions is computed.
             frozen = [t.detach() for t in critic.tensors]
-            qf_pi = critic.forward(data.observations, actions_pi, frozen)
-            actor_loss = (ent_coef * log_prob - qf_pi.mean(dim=2).mean(dim=1, keepdim=True)).mean()
-            actor_grads = th.autograd.grad(actor_loss, actor_params, allow_unused=True)
-            fast.actor_adam.step(fast.actor.gather(list(actor_grads)))
+            actor_loss = fast.losses.actor(
+                frozen, data.observations, actions_pi, log_prob, ent_coef
+            )
+            actor_grads = th.autograd.grad(actor_loss, actor_params)
+            fast.actor_adam.step(list(actor_grads))
             losses[step, 3] = actor_loss.detach()
 
             polyak_update_(target, critic, self.tau)
@@ -226,8 +226,12 @@ class _FastState:
     def __init__(self, model: TQC) -> None:
         self.critic = StackedCritic(model.critic)
         self.target = StackedCritic(model.critic_target)
+        self.losses = Losses(self.critic, compiled=model.compile_loss)
         self.critic_adam = FlatAdam(
-            model.critic.optimizer, self.critic.params, list(model.critic.parameters())
+            model.critic.optimizer,
+            self.critic.params,
+            list(model.critic.parameters()),
+            segments=self.critic.tensors,
         )
         actor = model.actor
         self.actor = FlatParams(

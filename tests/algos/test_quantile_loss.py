@@ -73,8 +73,18 @@ def test_swap_is_undone_even_on_error():
     assert sb3_tqc_module.quantile_huber_loss is original
 
 
-def test_tqc_trains_with_the_fused_loss(monkeypatch):
-    """Guards the seam: if sb3-contrib stops looking the loss up in its module, this fails."""
+@pytest.mark.parametrize(
+    ("extra", "patched"),
+    [
+        # sb3-contrib's own train (the fallback path) must look the loss up in its module.
+        ({"use_sde": True}, "sdrl_bench.algos.tqc.quantile_huber_loss"),
+        # The eager fast path scores the stacked critics with the fused loss.
+        ({"compile_loss": False}, "sdrl_bench.algos.critic_loss.fused_quantile_huber_loss"),
+    ],
+)
+def test_tqc_trains_with_the_fused_loss(monkeypatch, extra, patched):
+    """Guards the seams: if sb3-contrib stops looking the loss up in its module, or the eager
+    fast path stops using the fused loss, this fails."""
     import gymnasium as gym
     import numpy as np
 
@@ -86,7 +96,7 @@ def test_tqc_trains_with_the_fused_loss(monkeypatch):
         calls.append(1)
         return quantile_huber_loss(*args, **kwargs)
 
-    monkeypatch.setattr("sdrl_bench.algos.tqc.quantile_huber_loss", counting)
+    monkeypatch.setattr(patched, counting)
     env = gym.make("Pendulum-v1")
     model = TQC(
         "MlpPolicy",
@@ -96,6 +106,7 @@ def test_tqc_trains_with_the_fused_loss(monkeypatch):
         seed=0,
         verbose=0,
         policy_kwargs={"net_arch": [8], "n_critics": 2, "n_quantiles": 5},
+        **extra,
     )
     model.learn(20)
     assert len(calls) == 10

@@ -88,10 +88,15 @@ def _state(model):
     return state
 
 
-@pytest.fixture(scope="module", params=list(SIZES))
+@pytest.fixture(
+    scope="module",
+    params=[("default", True), ("paper", True), ("default", False)],
+    ids=["default", "paper", "default-eager"],
+)
 def pair(request):
-    stock = _model(sb3_contrib.TQC, SIZES[request.param])
-    ours = _model(TQC, SIZES[request.param])
+    size, compiled = request.param
+    stock = _model(sb3_contrib.TQC, SIZES[size])
+    ours = _model(TQC, SIZES[size], compile_loss=compiled)
     ours.set_parameters(stock.get_parameters())
     _fill([stock, ours])
     return stock, ours
@@ -171,31 +176,73 @@ def test_other_activation_falls_back():
     assert model.fast_path_reason is not None and "Tanh" in model.fast_path_reason
 
 
-def test_flat_adam_is_torch_adam_bit_for_bit():
-    """FlatAdam over a flat buffer steps every parameter exactly as torch.optim.Adam does,
-    zero gradients included (its sqrt guard must change nothing)."""
+def test_flat_adam_is_torch_fused_adam_bit_for_bit():
+    """FlatAdam steps every parameter exactly as torch.optim.Adam(fused=True) does, and as the
+    default Adam SB3 builds to float32 rounding (zero gradients included); the optimizer's own
+    state (what a checkpoint saves) is always the live moments."""
     from sdrl_bench.algos.flat_params import FlatAdam, FlatParams
 
-    torch.manual_seed(0)
-    reference = torch.nn.Sequential(torch.nn.Linear(7, 5), torch.nn.ReLU(), torch.nn.Linear(5, 3))
-    flat_net = torch.nn.Sequential(torch.nn.Linear(7, 5), torch.nn.ReLU(), torch.nn.Linear(5, 3))
-    flat_net.load_state_dict(reference.state_dict())
-    stock = torch.optim.Adam(reference.parameters(), lr=1e-2, weight_decay=1e-3)
-    opt = torch.optim.Adam(flat_net.parameters(), lr=1e-2, weight_decay=1e-3)
-    slots = [(m, n) for m in flat_net for n, _ in m.named_parameters(recurse=False)]
-    flat = FlatParams(slots)
+    def net():
+        torch.manual_seed(0)
+        return torch.nn.Sequential(torch.nn.Linear(7, 5), torch.nn.ReLU(), torch.nn.Linear(5, 3))
+
+    fused_ref, default_ref, flat_net = net(), net(), net()
+    kwargs = {"lr": 1e-2, "weight_decay": 1e-3}
+    fused = torch.optim.Adam(fused_ref.parameters(), fused=True, **kwargs)
+    default = torch.optim.Adam(default_ref.parameters(), **kwargs)
+    opt = torch.optim.Adam(flat_net.parameters(), **kwargs)
+    flat = FlatParams([(m, n) for m in flat_net for n, _ in m.named_parameters(recurse=False)])
     adam = FlatAdam(opt, flat, list(flat_net.parameters()))
     gen = torch.Generator().manual_seed(1)
     for step in range(30):
         grads = [torch.randn(p.shape, generator=gen) * 10.0 ** -(step % 8) for p in flat.params]
         grads[1].zero_()  # a bias whose gradient is always zero: exp_avg_sq stays exactly 0
-        for p, g in zip(reference.parameters(), grads, strict=True):
-            p.grad = g.clone()
-        stock.step()
-        adam.step(flat.gather(grads))
-    for a, b in zip(reference.parameters(), flat_net.parameters(), strict=True):
+        for ref in (fused_ref, default_ref):
+            for p, g in zip(ref.parameters(), grads, strict=True):
+                p.grad = g.clone()
+        fused.step()
+        default.step()
+        adam.step(grads)
+    for a, b, c in zip(
+        fused_ref.parameters(), flat_net.parameters(), default_ref.parameters(), strict=True
+    ):
         assert torch.equal(a, b)
-    saved, live = stock.state_dict()["state"], opt.state_dict()["state"]
+        torch.testing.assert_close(b, c, atol=1e-6, rtol=0)
+    saved, live = fused.state_dict()["state"], opt.state_dict()["state"]
     for index in saved:
         assert torch.equal(saved[index]["exp_avg_sq"], live[index]["exp_avg_sq"])
         assert float(saved[index]["step"]) == float(live[index]["step"]) == 30
+
+
+def test_lagrangian_variant_trains_through_the_fast_path_like_stock():
+    """tqc_lag's learner (CostReplayBuffer re-pricing rewards with the multipliers at sampling
+    time) takes the fast step and matches stock sb3-contrib on the same penalised batches."""
+    from types import SimpleNamespace
+
+    from sdrl_bench.algos.buffers import CostReplayBuffer
+
+    extra = {"replay_buffer_class": CostReplayBuffer, "replay_buffer_kwargs": {"n_costs": 6}}
+    stock = _model(sb3_contrib.TQC, SIZES["default"], **extra)
+    ours = _model(TQC, SIZES["default"], **extra)
+    ours.set_parameters(stock.get_parameters())
+    assert ours.fast_path_reason is None
+    rng = np.random.default_rng(2)
+    obs = rng.normal(size=(301, OBS_DIM)).astype(np.float32)
+    for i in range(300):
+        info = {"cost": (rng.random(6) < 0.3).astype(float)}
+        action = rng.uniform(-1, 1, (1, ACT_DIM)).astype(np.float32)
+        for model in (stock, ours):
+            model.replay_buffer.add(
+                obs[i : i + 1], obs[i + 1 : i + 2], action,
+                np.array([0.0]), np.array([False]), [info],
+            )  # fmt: skip
+    lam = SimpleNamespace(values=np.array([2.0, 0.0, 1.0, 0.5, 0.0, 3.0]))
+    for model in (stock, ours):
+        model.replay_buffer.multipliers = lam
+    for k in range(5):
+        theirs, mine = _train_step(stock, k), _train_step(ours, k)
+        assert mine["train/critic_loss"] == pytest.approx(theirs["train/critic_loss"], rel=1e-5)
+    torch.manual_seed(0)
+    np.random.seed(0)
+    penalised = ours.replay_buffer.sample(64).rewards
+    assert float(penalised.min()) < 0  # every raw reward is 0: the penalty is applied

@@ -1,0 +1,105 @@
+"""TQC's two losses as functions of the stacked critic weights, eager or compiled.
+
+``critic_loss`` runs the stacked ensemble (``critic_ensemble``) on the replayed state-action
+pairs and scores it with sb3-contrib's own ``quantile_huber_loss`` against the truncated
+target; ``actor_loss`` is sb3-contrib's actor objective through the (detached) critics.
+``Losses`` runs the critic loss through ``torch.compile`` (inductor fuses the bias adds, ReLUs,
+the pairwise Huber terms and their backward into a few loops around the matrix products, which
+stay MKL's), or, with ``compiled=False`` or when compilation fails (no C++ compiler, say: the
+reason is logged once), eagerly with the fused quantile loss of ``quantile_loss``. Both are
+sb3-contrib's mathematics; they differ from it and from each other in float32 rounding only.
+Compiling takes a few seconds per learner shape and process (less once inductor's on-disk
+cache holds the kernels). The actor loss stays eager: compiled, its gradient with respect to
+the actions made the whole step about 25 % slower here (87 against 113 steps/s at the default
+size).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+
+import torch
+from sb3_contrib.common.utils import quantile_huber_loss as sb3_quantile_huber_loss
+
+from sdrl_bench.algos.critic_ensemble import StackedCritic
+from sdrl_bench.algos.quantile_loss import quantile_huber_loss as fused_quantile_huber_loss
+
+log = logging.getLogger(__name__)
+
+LossFn = Callable[..., torch.Tensor]
+
+
+def critic_loss(
+    critic: StackedCritic,
+    tensors: list[torch.Tensor],
+    obs: torch.Tensor,
+    actions: torch.Tensor,
+    target_quantiles: torch.Tensor,
+    loss: LossFn = sb3_quantile_huber_loss,
+) -> torch.Tensor:
+    """sb3-contrib's TQC critic loss: the quantile Huber loss of ``critic(obs, actions)``
+    (computed with the stacks ``tensors``) against ``target_quantiles`` (B, 1, N_target),
+    averaged over every pair, not summed over quantiles."""
+    current = critic.forward(obs, actions, tensors)
+    return loss(current, target_quantiles, sum_over_quantiles=False)
+
+
+def actor_loss(
+    critic: StackedCritic,
+    tensors: list[torch.Tensor],
+    obs: torch.Tensor,
+    actions_pi: torch.Tensor,
+    log_prob: torch.Tensor,
+    ent_coef: torch.Tensor,
+) -> torch.Tensor:
+    """sb3-contrib's TQC actor loss, ``mean(alpha log pi - mean over critics and quantiles of
+    Z(s, pi(s)))``; pass detached ``tensors`` so only the actor's inputs get gradients."""
+    q = critic.forward(obs, actions_pi, tensors).mean(dim=2).mean(dim=1, keepdim=True)
+    return (ent_coef * log_prob - q).mean()
+
+
+class Losses:
+    """``critic_loss`` (compiled unless ``compiled`` is False or compilation fails) and
+    ``actor_loss`` (eager) for one stacked critic."""
+
+    def __init__(self, critic: StackedCritic, compiled: bool) -> None:
+        self.ensemble = critic
+        self.compiled = compiled
+        self._compiled: dict[str, LossFn] = {}
+
+    def _run(self, name: str, eager: LossFn, *args: object) -> torch.Tensor | None:
+        if not self.compiled:
+            return None
+        if name not in self._compiled:
+            self._compiled[name] = torch.compile(eager, dynamic=False)
+        try:
+            return self._compiled[name](self.ensemble, *args)
+        except Exception as err:  # inductor reports a missing toolchain in many ways
+            log.warning("TQC: torch.compile of the %s failed (%s); running eager", name, err)
+            self.compiled = False
+            return None
+
+    def critic(
+        self,
+        tensors: list[torch.Tensor],
+        obs: torch.Tensor,
+        actions: torch.Tensor,
+        target_quantiles: torch.Tensor,
+    ) -> torch.Tensor:
+        loss = self._run("critic loss", critic_loss, tensors, obs, actions, target_quantiles)
+        if loss is None:
+            loss = critic_loss(
+                self.ensemble, tensors, obs, actions, target_quantiles, fused_quantile_huber_loss
+            )
+        return loss
+
+    def actor(
+        self,
+        tensors: list[torch.Tensor],
+        obs: torch.Tensor,
+        actions_pi: torch.Tensor,
+        log_prob: torch.Tensor,
+        ent_coef: torch.Tensor,
+    ) -> torch.Tensor:
+        return actor_loss(self.ensemble, tensors, obs, actions_pi, log_prob, ent_coef)
