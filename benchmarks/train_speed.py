@@ -1,10 +1,11 @@
 """Learner throughput: our TQC against stock sb3-contrib TQC and sbx's (JAX) TQC, same maths.
 
-Part 1, gradient steps per second on a filled replay buffer of the ``grasp`` task (5000 random
+Part 1, gradient steps per second on a filled replay buffer of the ``grasp`` task (3000 random
 transitions), batch 256, at the ``default`` learner size ([256, 256], 2 critics x 25 quantiles)
-and the authors' (3 x 512, 5 critics x 25 quantiles), for each ``--threads`` count. Each (size,
-threads) cell runs in a fresh process pinned to that many cores; inside it the learners are
-measured in interleaved rounds (the order rotated), and the median of the rounds is reported.
+and the authors' (3 x 512, 5 critics x 25 quantiles), for each ``--threads`` count. In each
+(size, threads) cell every learner is measured in a fresh process pinned to that many cores
+(median of 3 timed blocks after warm-up), once per round, the order rotated between rounds;
+the median over rounds is reported.
 sbx is measured when it is installed (``pip install -e ".[bench]"``), else its column says why
 not. Printed beside the rates: the FLOP count of one gradient step, this machine's measured
 matrix-product rate (a 256 x 512 by 512 x 512 product) and the bound they imply.
@@ -15,7 +16,7 @@ stock sb3-contrib's TQC put in its place, each in a fresh process.
 
 Ratios are measured within one run; read them, not the absolute rates, on a shared machine.
 
-    python benchmarks/train_speed.py [--rounds 5] [--threads 1,2] [--sizes default,paper,...]
+    python benchmarks/train_speed.py [--rounds 3] [--threads 1,2] [--sizes default,paper,...]
                                      [--e2e-steps 3000] [--skip-e2e]
 """
 
@@ -45,7 +46,8 @@ SBX_DIFFERS = {
     "paper_2critics"
 }
 BATCH = 256
-FILL = 5000
+FILL = 3000
+OBS_DIM, ACT_DIM = 23, 4  # the grasp task's spaces
 COMMON = {
     "learning_rate": 3e-4,
     "buffer_size": 100_000,
@@ -134,6 +136,7 @@ def _sbx_learner(env: Any, size: dict[str, Any], data: dict[str, np.ndarray]):
 
 
 def _sbx_missing() -> str | None:
+    """Why sbx cannot be measured here, or None."""
     try:
         import sbx  # noqa: F401
     except ImportError as err:
@@ -141,8 +144,10 @@ def _sbx_missing() -> str | None:
     return None
 
 
-def gradient_cell(size_name: str, threads: int, rounds: int, seconds: float) -> dict[str, Any]:
-    """One (size, threads) cell, run in its own process pinned to ``threads`` cores."""
+def gradient_rate(learner: str, size_name: str, threads: int, repeats: int, seconds: float):
+    """One learner's gradient steps/s (median of ``repeats`` timed blocks after warm-up), in
+    its own process pinned to ``threads`` cores: learners measured side by side in one process
+    slowed each other (ours lost about 8 % next to sbx), so each gets a fresh process."""
     cores = sorted(os.sched_getaffinity(0))[:threads]
     os.sched_setaffinity(0, cores)
     # The same thread count for XLA as for torch (its default pool would spin on both cores).
@@ -161,42 +166,55 @@ def gradient_cell(size_name: str, threads: int, rounds: int, seconds: float) -> 
     env = sdrl_bench.make("grasp")
     size = SIZES[size_name]
     data = _transitions(FILL)
-    learners = {
-        "stock": _torch_learner(sb3_contrib.TQC, env, size, data),
-        "ours": _torch_learner(TQC, env, size, data),
-    }
+    if learner == "sbx":
+        train = _sbx_learner(env, size, data)
+    else:
+        train = _torch_learner(TQC if learner == "ours" else sb3_contrib.TQC, env, size, data)
+    start = time.perf_counter()
+    train(5)  # ours: torch.compile; sbx: the jit compilation
+    warmup = time.perf_counter() - start
+    start = time.perf_counter()
+    train(3)
+    n = max(3, int(seconds * 3 / (time.perf_counter() - start)))
+    rates = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        train(n)
+        rates.append(n / (time.perf_counter() - start))
+    return statistics.median(rates), warmup
+
+
+def gradient_cell(size_name: str, threads: int, rounds: int, seconds: float) -> dict[str, Any]:
+    """One (size, threads) cell: every learner in a fresh process per round, the order rotated
+    between rounds; the median over rounds."""
+    learners = ["stock", "ours"]
     missing = _sbx_missing()
     if missing is None:
-        learners["sbx"] = _sbx_learner(env, size, data)
-    warm = {}
-    for name, train in learners.items():
-        start = time.perf_counter()
-        train(5)  # sbx: the jit compilation
-        warm[name] = time.perf_counter() - start
-    # Steps per round so a round takes about `seconds` for the slowest learner.
-    probe = {}
-    for name, train in learners.items():
-        start = time.perf_counter()
-        train(3)
-        probe[name] = 3 / (time.perf_counter() - start)
-    n = max(3, int(seconds * min(probe.values())))
+        learners.append("sbx")
     rates: dict[str, list[float]] = {name: [] for name in learners}
-    names = list(learners)
+    warm: dict[str, float] = {}
     for i in range(rounds):
-        for name in names[i % len(names) :] + names[: i % len(names)]:
-            start = time.perf_counter()
-            learners[name](n)
-            rates[name].append(n / (time.perf_counter() - start))
-    obs_dim = env.observation_space.shape[0]
+        for name in learners[i % len(learners) :] + learners[: i % len(learners)]:
+            rate, warm[name] = _in_fresh_process(
+                gradient_rate, name, size_name, threads, 3, seconds
+            )
+            rates[name].append(rate)
+    size = SIZES[size_name]
     return {
-        "size": size_name,
-        "threads": threads,
         "rates": {k: statistics.median(v) for k, v in rates.items()},
         "warmup_s": warm,
         "sbx_missing": missing,
-        "flops": flops_per_step(size, obs_dim, 4),
-        "gflops": matmul_gflops(),
+        "flops": flops_per_step(size, OBS_DIM, ACT_DIM),
+        "gflops": _in_fresh_process(_pinned_gflops, threads),
     }
+
+
+def _pinned_gflops(threads: int) -> float:
+    os.sched_setaffinity(0, sorted(os.sched_getaffinity(0))[:threads])
+    import torch
+
+    torch.set_num_threads(threads)
+    return matmul_gflops()
 
 
 def e2e_cell(algo: str, learner: str, steps: int) -> float:
@@ -234,8 +252,8 @@ def _in_fresh_process(func, *args):  # type: ignore[no-untyped-def]
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=5)
-    parser.add_argument("--round-seconds", type=float, default=3.0)
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--round-seconds", type=float, default=2.0, help="per timed block")
     parser.add_argument("--threads", default="1,2", help="comma-separated thread counts")
     parser.add_argument("--sizes", default=",".join(SIZES), help=f"of {', '.join(SIZES)}")
     parser.add_argument("--e2e-steps", type=int, default=3000)
@@ -244,12 +262,15 @@ def main() -> None:
     threads = [int(t) for t in args.threads.split(",")]
     if max(threads) > len(os.sched_getaffinity(0)):
         parser.error(f"--threads {max(threads)} exceeds the {len(os.sched_getaffinity(0))} cores")
-    print(f"gradient steps/s, batch {BATCH}, median of {args.rounds} interleaved rounds")
+    print(
+        f"gradient steps/s, batch {BATCH}, median of {args.rounds} rounds "
+        "(one fresh process per learner and round)"
+    )
     for size in args.sizes.split(","):
         if size not in SIZES:
             parser.error(f"unknown size {size!r}; valid: {', '.join(SIZES)}")
         for t in threads:
-            cell = _in_fresh_process(gradient_cell, size, t, args.rounds, args.round_seconds)
+            cell = gradient_cell(size, t, args.rounds, args.round_seconds)
             r = cell["rates"]
             bound = cell["gflops"] * 1e9 / cell["flops"]
             line = (

@@ -132,7 +132,7 @@ class TQC(sb3_contrib.TQC):
         latent = actor.latent_pi(obs.flatten(1).float())
         mean = actor.mu(latent)
         log_std = th.clamp(actor.log_std(latent), LOG_STD_MIN, LOG_STD_MAX)
-        std = th.ones_like(mean) * log_std.exp()
+        std = log_std.exp()  # sb3 multiplies by ones_like(mean) first: the same values
         gaussian = mean + th.empty_like(mean).normal_() * std
         action = th.tanh(gaussian)
         # Normal(mean, std).log_prob(gaussian), summed over action dims, minus the tanh term.
@@ -157,8 +157,10 @@ class TQC(sb3_contrib.TQC):
             self.critic.quantiles_total - self.top_quantiles_to_drop_per_net * critic.n_critics
         )
         actor_params = fast.actor.params
-        losses = th.zeros(gradient_steps, 4)  # ent_coef, ent_coef_loss, critic, actor
-        for step in range(gradient_steps):
+        # Per step: ent_coef, ent_coef_loss, critic loss, actor loss; read once at the end.
+        losses: list[th.Tensor] = []
+        zero = th.zeros(())
+        for _ in range(gradient_steps):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
             discounts = data.discounts if data.discounts is not None else self.gamma
             actions_pi, log_prob = self._actor_sample(data.observations)
@@ -168,11 +170,10 @@ class TQC(sb3_contrib.TQC):
                 ent_coef = th.exp(self.log_ent_coef.detach())
                 # The gradient of -(log alpha * (log_prob + target).detach()).mean().
                 drive = (log_prob.detach() + self.target_entropy).mean()
-                losses[step, 1] = -(self.log_ent_coef.detach() * drive).squeeze()
+                ent_coef_loss = -(self.log_ent_coef.detach() * drive).squeeze()
                 adam_step(self.ent_coef_optimizer, [(-drive).reshape(self.log_ent_coef.shape)])
             else:
-                ent_coef = self.ent_coef_tensor
-            losses[step, 0] = ent_coef.squeeze()
+                ent_coef, ent_coef_loss = self.ent_coef_tensor, zero
 
             with th.no_grad():
                 next_actions, next_log_prob = self._actor_sample(data.next_observations)
@@ -191,7 +192,6 @@ class TQC(sb3_contrib.TQC):
             critic_loss = fast.losses.critic(leaves, data.observations, data.actions, target_q)
             grads = th.autograd.grad(critic_loss, leaves)
             fast.critic_adam.step(list(grads))
-            losses[step, 2] = critic_loss.detach()
 
             # Through the updated critics, with their weights detached: only the gradient
             # with respect to the actions is computed.
@@ -201,12 +201,12 @@ class TQC(sb3_contrib.TQC):
             )
             actor_grads = th.autograd.grad(actor_loss, actor_params)
             fast.actor_adam.step(list(actor_grads))
-            losses[step, 3] = actor_loss.detach()
+            losses += [ent_coef.squeeze(), ent_coef_loss, critic_loss.detach(), actor_loss.detach()]
 
             polyak_update_(target, critic, self.tau)
 
         self._n_updates += gradient_steps
-        means = losses.mean(dim=0).tolist()
+        means = th.stack(losses).view(gradient_steps, 4).mean(dim=0).tolist()
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/ent_coef", means[0])
         self.logger.record("train/actor_loss", means[3])
