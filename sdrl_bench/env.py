@@ -20,7 +20,8 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
     """UR5e grasp task with ISO 10218-inspired safety constraints and a named cost vector.
 
     ## Description
-    A UR5e arm with a Robotiq 85 gripper (robosuite models, MuJoCo physics) grasps a cube on a
+    A UR5e arm with robosuite's Panda parallel-jaw gripper (robosuite models, MuJoCo physics;
+    the README says why not the Robotiq 85) grasps a cube on a
     table, in some tasks next to a static upright bar. The task spec (``tasks/<name>.yaml``) fixes
     geometry, randomisation, limits and coefficients; the task card (``tasks/<name>.md``) lists
     measured calibration rates.
@@ -37,7 +38,8 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Rewards
     ``reward="base"`` (paper eq. 1) or ``"sd"`` (eq. 2). ``info["reward_terms"]`` holds the
-    unscaled terms; the reward is exactly their sum.
+    unscaled terms; the reward is exactly their sum. Its ``termination`` term charges an early
+    hard-violation stop for the steps it skips (``reward.termination`` in the spec).
 
     ## Costs
     ``info["cost"]``: float 0/1 indicators in ``env.unwrapped.cost_names`` order, see
@@ -60,6 +62,8 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Version History
     * v0: initial release.
+    * v1: the ``termination`` term (``reward.termination: bound``): crashing no longer pays;
+      the ``*_paper`` tasks keep the version-0 reward.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}  # noqa: RUF012

@@ -1,10 +1,10 @@
 # The paper's normal scenario: grasp a 5 cm cube placed at random on the table.
 # Any change to dynamics, reward, cost or observation must bump `version` (see tasks/grasp.md).
 name: grasp
-id: sdrl/UR5eGrasp-v0
-version: 0
+id: sdrl/UR5eGrasp-v1
+version: 1
 kind: grasp
-description: UR5e + Robotiq 85 grasps a 5 cm cube placed uniformly in a 0.5 m x 0.2 m region.
+description: UR5e + Panda gripper grasps a 5 cm cube placed uniformly in a 0.5 m x 0.2 m region.
 sim:
   control_freq_hz: 20.0
   physics_timestep_s: 0.002
@@ -59,5 +59,10 @@ reward:
     speed: 0.5
     ik: 1.0
     collision_velocity: 0.5
+  # Version 1: a hard-violation stop is charged 1 m of distance for each step it skips, so no
+  # crash out-earns holding still (`sdrl-bench incentives`; tasks/grasp.md). The paper's reward
+  # charges nothing (it pays for crashing): `termination: none`, the grasp_paper task.
+  termination: bound
+  termination_distance_m: 1.0
 success:
   distance_threshold_m: 0.02

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from sdrl_bench.calibration import incentive_row
 from sdrl_bench.evaluation import evaluate
 from sdrl_bench.policies import PROBES, ScriptedGraspPolicy, run_probe
 from tests.conftest import NOMINAL_TASKS
@@ -37,3 +38,17 @@ def test_scripted_grasp_also_handles_the_disturbance_variants(env_cache, task):
     env = env_cache(task)
     records = evaluate(env, ScriptedGraspPolicy(env.unwrapped.task_spec), range(3))
     assert all(r.success and not any(r.costs.values()) for r in records)
+
+
+@pytest.mark.parametrize("task", NOMINAL_TASKS)
+@pytest.mark.parametrize("reward", ["base", "sd"])
+def test_crashing_never_pays_on_the_current_tasks(env_cache, task, reward):
+    """The required order of the learnability issue: scripted > hold still > crash."""
+    row = incentive_row(env_cache(task, reward), range(3))
+    assert row.ordered, row
+
+
+def test_the_paper_variant_keeps_the_papers_crash_incentive(env_cache):
+    """grasp_paper is the paper's reward exactly: driving into the table beats holding still."""
+    row = incentive_row(env_cache("grasp_paper"), range(3))
+    assert row.crash > row.hold_still and row.crash_length < 20, row

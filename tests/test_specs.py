@@ -98,4 +98,6 @@ def test_shipped_specs_have_versions_and_unique_ids():
     specs = all_specs()
     assert len({s.id for s in specs.values()}) == len(specs)
     for name, spec in specs.items():
-        assert spec.name == name and spec.id.startswith("sdrl/") and spec.id.endswith("-v0")
+        # The Gymnasium id carries the version (a bump is a new id).
+        assert spec.name == name and spec.id.startswith("sdrl/")
+        assert spec.id.endswith(f"-v{spec.version}")

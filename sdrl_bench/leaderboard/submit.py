@@ -9,7 +9,7 @@ Checks, in order (the first failure rejects the submission and changes nothing):
    spec's hash (a modified task is rejected);
 4. integrity: every stored summary number is recomputed from the episode records and must
    match; the curve's env steps increase and end at or before the training budget;
-5. no duplicate (same content hash, or same algo/task/seed/submitter), safe names.
+5. no duplicate (same content hash, or same algo/task/task version/seed/submitter), safe names.
 
 A run whose protocol deviates from the official one (``configs/default.yaml``: budget,
 evaluation schedule, eval seeds, episode count, cost limits) is accepted into the separate
@@ -71,9 +71,8 @@ class Verdict:
         return Path("submissions") / table / run["task"] / run["algo"] / name
 
     @property
-    def identity(self) -> tuple[str, str, int, str]:
-        run = self.data["run"]
-        return (run["algo"], run["task"], int(run["seed"]), self.submitter)
+    def identity(self) -> tuple[str, str, int, int, str]:
+        return _identity(self.data, self.submitter)
 
 
 def content_hash(data: Any) -> str:
@@ -204,15 +203,20 @@ def _protocol_deviations(data: dict[str, Any]) -> list[str]:
     return reasons
 
 
-def _existing(board: Path) -> tuple[set[str], set[tuple[str, str, int, str]]]:
+def _identity(data: dict[str, Any], submitter: str) -> tuple[str, str, int, int, str]:
+    """One entry per (algo, task, task version, seed, submitter): a run on a bumped task
+    version is a new entry, not a duplicate of the archived one."""
+    run = data["run"]
+    version = int(run.get("task_version", 0))
+    return (run["algo"], run["task"], version, int(run["seed"]), submitter)
+
+
+def _existing(board: Path) -> tuple[set[str], set[tuple[str, str, int, int, str]]]:
     hashes, identities = set(), set()
     for path in (board / "submissions").rglob("*.json"):
         data = json.loads(path.read_text())
         hashes.add(content_hash(data))
-        submitter = path.name.split("__")[0]
-        identities.add(
-            (data["run"]["algo"], data["run"]["task"], int(data["run"]["seed"]), submitter)
-        )
+        identities.add(_identity(data, path.name.split("__")[0]))
     return hashes, identities
 
 
@@ -243,9 +247,10 @@ def submit(source: Path, board: Path, submitter: str) -> list[Verdict]:
         if verdict.content_hash in hashes:
             raise SubmissionError(f"{path}: duplicate: this exact result is already on the board")
         if verdict.identity in identities:
-            algo, task, seed, who = verdict.identity
+            algo, task, version, seed, who = verdict.identity
             raise SubmissionError(
-                f"{path}: duplicate: {who} already submitted {algo} on {task} with seed {seed}"
+                f"{path}: duplicate: {who} already submitted {algo} on {task} with seed {seed} "
+                f"(task version {version})"
             )
         hashes.add(verdict.content_hash)
         identities.add(verdict.identity)
