@@ -2,8 +2,8 @@
 
 ``critic_loss`` runs the stacked ensemble (``critic_ensemble``) on the replayed state-action
 pairs and scores it with sb3-contrib's own ``quantile_huber_loss`` against the truncated
-target; ``actor_loss`` is sb3-contrib's actor objective through the (detached) critics.
-``Losses`` runs the critic loss through ``torch.compile`` (inductor fuses the bias adds, ReLUs,
+target; ``actor_objective`` is sb3-contrib's actor objective through the (detached) critics.
+``CriticLoss`` runs the critic loss through ``torch.compile`` (inductor fuses the bias adds, ReLUs,
 the pairwise Huber terms and their backward into a few loops around the matrix products, which
 stay MKL's), or, with ``compiled=False`` or when compilation fails (no C++ compiler, say: the
 reason is logged once), eagerly with the fused quantile loss of ``quantile_loss``. Both are
@@ -45,7 +45,7 @@ def critic_loss(
     return loss(current, target_quantiles, sum_over_quantiles=False)
 
 
-def actor_loss(
+def actor_objective(
     critic: StackedCritic,
     tensors: list[torch.Tensor],
     obs: torch.Tensor,
@@ -59,47 +59,30 @@ def actor_loss(
     return (ent_coef * log_prob - q).mean()
 
 
-class Losses:
-    """``critic_loss`` (compiled unless ``compiled`` is False or compilation fails) and
-    ``actor_loss`` (eager) for one stacked critic."""
+class CriticLoss:
+    """``critic_loss`` for one stacked critic, compiled unless ``compiled`` is False or
+    compilation fails (then eager, with the fused quantile loss)."""
 
     def __init__(self, critic: StackedCritic, compiled: bool) -> None:
         self.ensemble = critic
         self.compiled = compiled
-        self._compiled: dict[str, LossFn] = {}
+        self._compiled_fn: LossFn | None = None
 
-    def _run(self, name: str, eager: LossFn, *args: object) -> torch.Tensor | None:
-        if not self.compiled:
-            return None
-        if name not in self._compiled:
-            self._compiled[name] = torch.compile(eager, dynamic=False)
-        try:
-            return self._compiled[name](self.ensemble, *args)
-        except Exception as err:  # inductor reports a missing toolchain in many ways
-            log.warning("TQC: torch.compile of the %s failed (%s); running eager", name, err)
-            self.compiled = False
-            return None
-
-    def critic(
+    def __call__(
         self,
         tensors: list[torch.Tensor],
         obs: torch.Tensor,
         actions: torch.Tensor,
         target_quantiles: torch.Tensor,
     ) -> torch.Tensor:
-        loss = self._run("critic loss", critic_loss, tensors, obs, actions, target_quantiles)
-        if loss is None:
-            loss = critic_loss(
-                self.ensemble, tensors, obs, actions, target_quantiles, fused_quantile_huber_loss
-            )
-        return loss
-
-    def actor(
-        self,
-        tensors: list[torch.Tensor],
-        obs: torch.Tensor,
-        actions_pi: torch.Tensor,
-        log_prob: torch.Tensor,
-        ent_coef: torch.Tensor,
-    ) -> torch.Tensor:
-        return actor_loss(self.ensemble, tensors, obs, actions_pi, log_prob, ent_coef)
+        if self.compiled:
+            if self._compiled_fn is None:
+                self._compiled_fn = torch.compile(critic_loss, dynamic=False)
+            try:
+                return self._compiled_fn(self.ensemble, tensors, obs, actions, target_quantiles)
+            except Exception as err:  # inductor reports a missing toolchain in many ways
+                log.warning("TQC: torch.compile of the critic loss failed (%s); running eager", err)
+                self.compiled = False
+        return critic_loss(
+            self.ensemble, tensors, obs, actions, target_quantiles, fused_quantile_huber_loss
+        )

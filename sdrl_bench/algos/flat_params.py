@@ -155,25 +155,7 @@ class FlatAdam:
     @torch.no_grad()
     def step(self, grads: list[torch.Tensor]) -> None:
         """One Adam step; ``grads`` holds one gradient per segment, in segment order."""
-        group = self.optimizer.param_groups[0]
-        beta1, beta2 = group["betas"]
-        functional_adam(
-            self.segments,
-            grads,
-            self._m,
-            self._v,
-            [],
-            self.steps,
-            foreach=False,
-            fused=True,
-            amsgrad=False,
-            beta1=beta1,
-            beta2=beta2,
-            lr=group["lr"],
-            weight_decay=group["weight_decay"],
-            eps=group["eps"],
-            maximize=False,
-        )
+        _fused_adam(self.optimizer, self.segments, grads, self._m, self._v, self.steps)
 
 
 @torch.no_grad()
@@ -191,14 +173,34 @@ def adam_step(optimizer: torch.optim.Adam, grads: list[torch.Tensor]) -> None:
                 "exp_avg_sq": torch.zeros_like(param, memory_format=torch.preserve_format),
             }
     states = [optimizer.state[p] for p in params]
-    beta1, beta2 = group["betas"]
-    functional_adam(
+    _fused_adam(
+        optimizer,
         [p.detach() for p in params],
         grads,
         [s["exp_avg"] for s in states],
         [s["exp_avg_sq"] for s in states],
-        [],
         [s["step"] for s in states],
+    )
+
+
+def _fused_adam(
+    optimizer: torch.optim.Adam,
+    params: list[torch.Tensor],
+    grads: list[torch.Tensor],
+    exp_avgs: list[torch.Tensor],
+    exp_avg_sqs: list[torch.Tensor],
+    steps: list[torch.Tensor],
+) -> None:
+    """torch's fused Adam kernel with the hyperparameters of ``optimizer``'s single group."""
+    group = optimizer.param_groups[0]
+    beta1, beta2 = group["betas"]
+    functional_adam(
+        params,
+        grads,
+        exp_avgs,
+        exp_avg_sqs,
+        [],
+        steps,
         foreach=False,
         fused=True,
         amsgrad=False,

@@ -41,7 +41,7 @@ from stable_baselines3.common.preprocessing import is_image_space
 
 from sdrl_bench.algos import critic_ensemble, flat_params
 from sdrl_bench.algos.critic_ensemble import StackedCritic, polyak_update_
-from sdrl_bench.algos.critic_loss import Losses
+from sdrl_bench.algos.critic_loss import CriticLoss, actor_objective
 from sdrl_bench.algos.flat_params import FlatAdam, FlatParams, adam_step
 from sdrl_bench.algos.quantile_loss import quantile_huber_loss
 
@@ -189,15 +189,15 @@ class TQC(sb3_contrib.TQC):
                 target_q = target_q.unsqueeze(1)
 
             leaves = [t.detach().requires_grad_() for t in critic.tensors]
-            critic_loss = fast.losses.critic(leaves, data.observations, data.actions, target_q)
+            critic_loss = fast.critic_loss(leaves, data.observations, data.actions, target_q)
             grads = th.autograd.grad(critic_loss, leaves)
             fast.critic_adam.step(list(grads))
 
             # Through the updated critics, with their weights detached: only the gradient
             # with respect to the actions is computed.
             frozen = [t.detach() for t in critic.tensors]
-            actor_loss = fast.losses.actor(
-                frozen, data.observations, actions_pi, log_prob, ent_coef
+            actor_loss = actor_objective(
+                critic, frozen, data.observations, actions_pi, log_prob, ent_coef
             )
             actor_grads = th.autograd.grad(actor_loss, actor_params)
             fast.actor_adam.step(list(actor_grads))
@@ -226,7 +226,7 @@ class _FastState:
     def __init__(self, model: TQC) -> None:
         self.critic = StackedCritic(model.critic)
         self.target = StackedCritic(model.critic_target)
-        self.losses = Losses(self.critic, compiled=model.compile_loss)
+        self.critic_loss = CriticLoss(self.critic, compiled=model.compile_loss)
         self.critic_adam = FlatAdam(
             model.critic.optimizer,
             self.critic.params,
