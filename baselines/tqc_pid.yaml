@@ -18,4 +18,6 @@ hyperparameters:
   gradient_steps: 1
   target_entropy: -4.0
   top_quantiles_to_drop_per_net: 2
-  policy_kwargs: {net_arch: [512, 512, 512], n_critics: 5, n_quantiles: 25}
+  # sb3-contrib's TQC default learner size (about 114 gradient steps/s on one core here,
+  # 20 min per 100k env steps); the authors' 3x512 x 5 critics is the _paper variant.
+  policy_kwargs: {net_arch: [256, 256], n_critics: 2, n_quantiles: 25}

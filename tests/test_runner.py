@@ -54,15 +54,32 @@ def request(algo: str, steps: int = 300, seed: int = 0, **more) -> RunRequest:
 
 
 def test_all_seven_baselines_exist():
+    """The seven baselines, and the TQC family once more with the authors' learner size."""
+    tqc_family = {"tqc", "tqc_sd", "tqc_lag", "tqc_pid"}
     assert set(baseline_names()) == {
-        "tqc",
-        "tqc_sd",
-        "tqc_lag",
-        "tqc_pid",
+        *tqc_family,
+        *(f"{name}_paper" for name in tqc_family),
         "ppo_lag",
         "scripted",
         "random",
     }
+
+
+def test_paper_variants_differ_only_in_the_learner_size():
+    from sdrl_bench.algos.specs import load_baseline
+
+    for name in ("tqc", "tqc_sd", "tqc_lag", "tqc_pid"):
+        ours, paper = load_baseline(name), load_baseline(f"{name}_paper")
+        assert ours.hyperparameters["policy_kwargs"]["net_arch"] == (256, 256)
+        assert paper.hyperparameters["policy_kwargs"]["net_arch"] == (512, 512, 512)
+        assert paper.hyperparameters["policy_kwargs"]["n_critics"] == 5
+        rest = {k: v for k, v in ours.hyperparameters.items() if k != "policy_kwargs"}
+        assert rest == {k: v for k, v in paper.hyperparameters.items() if k != "policy_kwargs"}
+        assert (ours.reward, ours.constraint, ours.multiplier) == (
+            paper.reward,
+            paper.constraint,
+            paper.multiplier,
+        )
 
 
 @pytest.mark.parametrize(

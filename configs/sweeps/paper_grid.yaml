@@ -1,7 +1,8 @@
-# The paper's comparison on both scenarios, with the Lagrangian baselines, 5 seeds each.
+# The paper's comparison on both scenarios exactly (the authors' learner, reward and budget),
+# with the Lagrangian baselines, 5 seeds each. GPU-scale: about 20 core-hours per run here.
 #   sdrl-bench sweep --spec configs/sweeps/paper_grid.yaml --out runs/paper_grid
-algos: [tqc, tqc_sd, tqc_lag, tqc_pid]
-tasks: [grasp, grasp_obstacle]
+algos: [tqc_paper, tqc_sd_paper, tqc_lag_paper, tqc_pid_paper]
+tasks: [grasp_paper, grasp_obstacle_paper]
 seeds: [0, 1, 2, 3, 4]
-config: default
+config: paper
 retries: 1

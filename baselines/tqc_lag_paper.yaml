@@ -1,0 +1,24 @@
+# tqc_lag with the authors' learner exactly (3x512 nets, 5 critics x 25 quantiles): about
+# 11 gradient steps/s on one core here (benchmarks/train_speed.py), 2.5 h per 100k env
+# steps: GPU-scale. For the paper's comparison (configs/sweeps/paper_grid.yaml).
+# TQC with one Lagrange multiplier per cost, updated by projected dual ascent from the mean cost
+# of the last training episodes against the protocol's cost_limits. The penalty lambda . c is
+# applied to replayed transitions at sampling time (sdrl_bench/algos/buffers.py).
+name: tqc_lag_paper
+description: TQC-Lagrangian (projected dual ascent, one multiplier per cost), with the authors' learner (3x512, 5 critics).
+algo: tqc
+reward: base
+constraint: lagrangian
+multiplier: {init: 0.0, lr: 0.05, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10}
+hyperparameters:
+  learning_rate: 0.0003
+  buffer_size: 1000000
+  learning_starts: 256
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  target_entropy: -4.0
+  top_quantiles_to_drop_per_net: 2
+  policy_kwargs: {net_arch: [512, 512, 512], n_critics: 5, n_quantiles: 25}

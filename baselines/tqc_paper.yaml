@@ -1,0 +1,23 @@
+# tqc with the authors' learner exactly (3x512 nets, 5 critics x 25 quantiles): about
+# 11 gradient steps/s on one core here (benchmarks/train_speed.py), 2.5 h per 100k env
+# steps: GPU-scale. For the paper's comparison (configs/sweeps/paper_grid.yaml).
+# The paper's DRL baseline: SB3-contrib TQC on the base reward (paper eq. 1). Hyperparameters
+# are the authors' (SPEC.md section 1): 3x512 nets, 5 critics x 25 quantiles, drop 2 per net.
+name: tqc_paper
+description: TQC on the base reward (the paper's DRL), with the authors' learner (3x512, 5 critics).
+algo: tqc
+reward: base
+constraint: none
+multiplier: null
+hyperparameters:
+  learning_rate: 0.0003
+  buffer_size: 1000000
+  learning_starts: 256
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  target_entropy: -4.0
+  top_quantiles_to_drop_per_net: 2
+  policy_kwargs: {net_arch: [512, 512, 512], n_critics: 5, n_quantiles: 25}
