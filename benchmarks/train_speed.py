@@ -112,11 +112,7 @@ def _torch_learner(cls: type, env: Any, size: dict[str, Any], data: dict[str, np
 
     model = cls("MlpPolicy", env, seed=0, verbose=0, policy_kwargs=size, **COMMON)
     model.set_logger(configure(None, []))
-    for i in range(len(data["reward"])):
-        model.replay_buffer.add(
-            data["obs"][i : i + 1], data["next_obs"][i : i + 1], data["action"][i : i + 1],
-            data["reward"][i : i + 1], data["done"][i : i + 1], [{"cost": np.zeros(6)}],
-        )  # fmt: skip
+    _fill(model.replay_buffer, data)
     return lambda n: model.train(gradient_steps=n, batch_size=BATCH)
 
 
@@ -127,12 +123,18 @@ def _sbx_learner(env: Any, size: dict[str, Any], data: dict[str, np.ndarray]):
     model = sbx.TQC("MlpPolicy", env, seed=0, verbose=0, policy_kwargs=size, **COMMON)
     model.set_logger(configure(None, []))
     model._setup_learn(total_timesteps=1)
-    for i in range(len(data["reward"])):
-        model.replay_buffer.add(
-            data["obs"][i : i + 1], data["next_obs"][i : i + 1], data["action"][i : i + 1],
-            data["reward"][i : i + 1], data["done"][i : i + 1], [{}],
-        )  # fmt: skip
+    _fill(model.replay_buffer, data)
     return lambda n: model.train(gradient_steps=n, batch_size=BATCH)
+
+
+def _fill(buffer: Any, data: dict[str, np.ndarray]) -> None:
+    """The same transitions into an SB3 replay buffer (the info carries a zero cost vector, for
+    buffers that store one)."""
+    for i in range(len(data["reward"])):
+        buffer.add(
+            data["obs"][i : i + 1], data["next_obs"][i : i + 1], data["action"][i : i + 1],
+            data["reward"][i : i + 1], data["done"][i : i + 1], [{"cost": np.zeros(6)}],
+        )  # fmt: skip
 
 
 def _sbx_missing() -> str | None:

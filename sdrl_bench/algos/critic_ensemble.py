@@ -87,11 +87,12 @@ class StackedCritic:
         # their own (out, in) layout and writes contiguous activations, so no operand needs a
         # transposed copy. Layer 0 reads the same input for every critic: one product.
         h = torch.addmm(biases[0].reshape(-1, 1), weights[0].reshape(c * hidden, n_in), x.t())
-        h = h.view(c, hidden, x.shape[0]).relu()  # (not in place: a view of addmm's output)
+        h = h.view(c, hidden, x.shape[0]).relu()  # not in place: a view of addmm's output
+        last = len(weights) - 2
         for index, (weight, bias) in enumerate(zip(weights[1:], biases[1:], strict=True)):
-            if index:  # in place: a product's backward needs its inputs, not its output
-                h = h.relu_()
             h = torch.baddbmm(bias.unsqueeze(-1), weight, h)
+            if index < last:  # in place: a product's backward needs its inputs, not its output
+                h = h.relu_()
         return h.permute(2, 0, 1)
 
 

@@ -124,13 +124,17 @@ class FlatAdam:
                 step = float(state["step"])
         # One step tensor per segment (the functional Adam increments each one it is given).
         self.steps = [torch.tensor(step, dtype=torch.float32) for _ in self.segments]
+        self._entries: list[dict[str, torch.Tensor]] = []
+        """The state dict installed for each parameter (``load_state_dict`` replaces them)."""
         for param in flat.params:
             k = _segment_of(self._offset(param), seg_offsets, self.segments)
-            optimizer.state[param] = {
+            entry = {
                 "step": self.steps[k],
                 "exp_avg": self._like(self.exp_avg, param),
                 "exp_avg_sq": self._like(self.exp_avg_sq, param),
             }
+            optimizer.state[param] = entry
+            self._entries.append(entry)
 
     def _offset(self, tensor: torch.Tensor) -> int:
         return (tensor.data_ptr() - self.flat.flat.data_ptr()) // self.flat.flat.element_size()
@@ -144,13 +148,10 @@ class FlatAdam:
         """True while the optimizer's state is still our buffers (``load_state_dict`` replaces
         it with new tensors)."""
         state = self.optimizer.state
-        for param in self.flat.params:
-            entry = state.get(param)
-            if entry is None or all(entry.get("step") is not s for s in self.steps):
-                return False
-            if entry["exp_avg"].data_ptr() != self._like(self.exp_avg, param).data_ptr():
-                return False
-        return True
+        return all(
+            state.get(param) is entry
+            for param, entry in zip(self.flat.params, self._entries, strict=True)
+        )
 
     @torch.no_grad()
     def step(self, grads: list[torch.Tensor]) -> None:

@@ -23,6 +23,7 @@ from sdrl_bench.cost_names import COST_NAMES
 from sdrl_bench.io import atomic_write_bytes
 from sdrl_bench.scoring.aggregate import stratified_bootstrap_ci
 from sdrl_bench.scoring.metrics import score_episodes
+from sdrl_bench.scoring.records import training_cost_rate
 
 FORMATS = ("table", "markdown", "html", "csv")
 COLUMNS: tuple[tuple[str, str], ...] = (
@@ -93,7 +94,7 @@ def _fmt(value: float | None, digits: int = 3) -> str:
 
 def _training_cost_rate(runs: list[dict[str, Any]]) -> float | None:
     """Mean over runs of all cost events per training env step; None unless every run has it."""
-    rates = [r.get("training", {}).get("cost_rate") for r in runs]
+    rates = [training_cost_rate(r) for r in runs]
     if not rates or any(rate is None for rate in rates):
         return None
     return sum(sum(rate.values()) for rate in rates) / len(rates)

@@ -62,10 +62,14 @@ class Results:
 
     @property
     def training_cost_rate(self) -> dict[str, float] | None:
-        """Cost events per training env step by cost name (None: not recorded, or no
-        training, as for the reference policies and files written before it was)."""
-        rate = self.data.get("training", {}).get("cost_rate")
-        return None if rate is None else {k: float(v) for k, v in rate.items()}
+        return training_cost_rate(self.data)
+
+
+def training_cost_rate(data: dict[str, Any]) -> dict[str, float] | None:
+    """A results document's cost events per training env step by cost name (None: not
+    recorded, or no training, as for the reference policies and files written before it was)."""
+    rate = data.get("training", {}).get("cost_rate")
+    return None if rate is None else {k: float(v) for k, v in rate.items()}
 
 
 def _reject_constant(name: str) -> Any:
