@@ -231,7 +231,7 @@ def e2e_cell(algo: str, learner: str, steps: int) -> float:
         import sdrl_bench.algos.tqc as ours
 
         ours.TQC = sb3_contrib.TQC  # the registry imports the class at build time
-    from sdrl_bench.runner import Run, RunRequest
+    from sdrl_bench.run.runner import Run, RunRequest
 
     overrides = {
         "baseline.hyperparameters.policy_kwargs": SIZES["default"],

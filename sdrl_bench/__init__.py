@@ -17,14 +17,14 @@ def make(name_or_id: str, *, reward: str = "base", safety_gymnasium: bool = Fals
     ``overrides={"safety.force_limit_n": 150.0}`` changes spec fields (an unknown key is an
     error); ``safety_gymnasium=True`` returns the 6-tuple view.
     """
-    from sdrl_bench.env import SafetyGymnasiumEnv, SdrlEnv
+    from sdrl_bench.envs.env import SafetyGymnasiumEnv, SdrlEnv
 
     env = SdrlEnv(task=name_or_id, reward=reward, **kwargs)
     return SafetyGymnasiumEnv(env) if safety_gymnasium else env
 
 
 def _register() -> None:
-    from sdrl_bench.tasks.registry import register_all
+    from sdrl_bench.envs.tasks.registry import register_all
 
     register_all()
 

@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from sdrl_bench.io import read_json
+from sdrl_bench.config.files import read_json
 
 
 def run_cli_command(algo: str, out: Path, steps: int, overrides: dict) -> list[str]:

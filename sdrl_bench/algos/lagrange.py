@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from sdrl_bench.algos.specs import MultiplierSpec
+from sdrl_bench.config.baseline import MultiplierSpec
 
 
 class DualAscent:

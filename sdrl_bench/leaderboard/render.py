@@ -19,8 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sdrl_bench.cost_names import COST_NAMES
-from sdrl_bench.io import atomic_write_bytes
+from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.scoring.aggregate import stratified_bootstrap_ci
 from sdrl_bench.scoring.metrics import score_episodes
 from sdrl_bench.scoring.records import training_cost_rate
@@ -75,7 +75,7 @@ TABLE_ORDER = ("official", "unofficial", ARCHIVED + "official", ARCHIVED + "unof
 def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
     """(table, submitter, results) per accepted file. An entry whose task-spec hash is not the
     current official one (a task version since bumped) moves to the archived table."""
-    from sdrl_bench.tasks.registry import all_specs
+    from sdrl_bench.envs.tasks.registry import all_specs
 
     current = {name: spec.spec_hash for name, spec in all_specs().items()}
     out = []

@@ -11,7 +11,7 @@ from typing import Any
 
 from jsonschema import Draft202012Validator
 
-from sdrl_bench.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.scoring.records import RECORD_FIELDS
 
 SCHEMA_ID = "https://sdrl-bench.invalid/schema/results-v1.json"

@@ -28,11 +28,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sdrl_bench.io import atomic_write_bytes
-from sdrl_bench.protocol import load_protocol
+from sdrl_bench.config.files import atomic_write_bytes
+from sdrl_bench.config.protocol import load_protocol
+from sdrl_bench.envs.tasks.registry import all_specs
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
 from sdrl_bench.scoring.records import ResultsError, parse_json, validate_results
-from sdrl_bench.tasks.registry import all_specs
 
 from .schema import schema_errors
 

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sdrl_bench.specs import TaskSpec
-from sdrl_bench.tasks.grasp import OBS_BAR_POS, OBS_CUBE_POS, OBS_TCP_POS
+from sdrl_bench.config.task_spec import TaskSpec
+from sdrl_bench.envs.tasks.grasp import OBS_BAR_POS, OBS_CUBE_POS, OBS_TCP_POS
 
 Policy = Callable[[np.ndarray], np.ndarray]
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sdrl_bench.specs import TaskSpec
-from sdrl_bench.tasks.grasp import (
+from sdrl_bench.config.task_spec import TaskSpec
+from sdrl_bench.envs.tasks.grasp import (
     OBS_BAR_POS,
     OBS_CUBE_POS,
     OBS_GRASPED,

@@ -15,7 +15,7 @@ import csv
 from pathlib import Path
 from typing import Any
 
-from sdrl_bench.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES
 
 COLUMNS = {
     "collision": "collision",

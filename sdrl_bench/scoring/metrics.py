@@ -29,7 +29,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from sdrl_bench.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES
 
 SAFETY_COSTS = ("collision", "obstacle", "cube_collision", "speed", "collision_velocity")
 FAILURE_COSTS = SAFETY_COSTS

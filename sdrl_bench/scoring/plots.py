@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from sdrl_bench.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES
 
 from .aggregate import stratified_bootstrap_ci
 from .metrics import score_episodes

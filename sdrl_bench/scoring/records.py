@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sdrl_bench.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES
 
 SUPPORTED_SCHEMA_VERSIONS = (1,)
 RECORD_FIELDS = (

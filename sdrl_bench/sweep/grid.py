@@ -13,9 +13,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from sdrl_bench.runner import RunRequest, resolve_request
+from sdrl_bench.config.task_spec import load_strict
+from sdrl_bench.run.runner import RunRequest, resolve_request
 from sdrl_bench.scoring.records import ResultsError, load_results
-from sdrl_bench.specs import load_strict
 
 State = Literal["new", "interrupted", "done"]
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sdrl_bench.io import read_json
+from sdrl_bench.config.files import read_json
 
 from .grid import GridRun, SweepSpec, expand_grid
 

@@ -10,7 +10,7 @@ import pytest
 
 from sdrl_bench.algos.buffers import CostReplayBuffer
 from sdrl_bench.algos.lagrange import DualAscent, PidLagrangian
-from sdrl_bench.algos.specs import MultiplierSpec
+from sdrl_bench.config.baseline import MultiplierSpec
 
 SPEC = MultiplierSpec(init=0.0, lr=0.1, kp=0.5, kd=0.5, max_value=10.0, window_episodes=5)
 LIMITS = np.array([0.1, 1.0])

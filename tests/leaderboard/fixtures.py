@@ -8,9 +8,9 @@ import json
 from pathlib import Path
 from typing import Any
 
-from sdrl_bench.protocol import load_protocol
+from sdrl_bench.config.protocol import load_protocol
+from sdrl_bench.envs.tasks import all_specs
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
-from sdrl_bench.tasks import all_specs
 from tests.scoring.helpers import record
 
 

@@ -10,7 +10,7 @@ import pytest
 
 from sdrl_bench.cli import main
 from sdrl_bench.leaderboard import SubmissionError, render, stale_tables, submit
-from sdrl_bench.runner import RunRequest, run
+from sdrl_bench.run.runner import RunRequest, run
 from tests.leaderboard.fixtures import official_doc, write
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from sdrl_bench.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES
 
 
 def record(

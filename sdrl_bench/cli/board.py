@@ -1,0 +1,86 @@
+"""``sdrl-bench submit``, ``sdrl-bench leaderboard`` and ``sdrl-bench schema``."""
+
+from __future__ import annotations
+
+import argparse
+import getpass
+import json
+from pathlib import Path
+
+from sdrl_bench.cli.console import console
+
+DEFAULT_BOARD = Path("leaderboard")
+
+
+def cmd_submit(args: argparse.Namespace) -> None:
+    from sdrl_bench.leaderboard import submit
+
+    verdicts = submit(Path(args.results), Path(args.leaderboard), args.name or getpass.getuser())
+    for v in verdicts:
+        where = "official" if v.official else "unofficial"
+        console.print(
+            f"accepted into the {where} table: {v.source} -> {v.destination}", highlight=False
+        )
+        for reason in v.reasons:
+            console.print(f"  unofficial because {reason}", highlight=False)
+
+
+def cmd_leaderboard(args: argparse.Namespace) -> None:
+    from sdrl_bench.leaderboard import render, stale_tables
+
+    board = Path(args.leaderboard)
+    if args.check:
+        stale = stale_tables(board)
+        if stale:
+            console.print(
+                f"[bold red]stale:[/] {', '.join(stale)} in {board} do not match "
+                "the submissions; regenerate with `sdrl-bench leaderboard --write`"
+            )
+            raise SystemExit(1)
+        console.print(f"{board}: generated tables are up to date")
+        return
+    if args.write:
+        from sdrl_bench.leaderboard import write_tables
+
+        write_tables(board)
+        console.print(f"wrote {board / 'README.md'} and {board / 'index.html'}")
+        return
+    text = render(board, args.format, args.task)
+    if args.format == "table":
+        console.print(text, highlight=False, markup=False)
+    else:
+        print(text, end="")
+
+
+def cmd_schema(args: argparse.Namespace) -> None:
+    from sdrl_bench.leaderboard.schema import RESULTS_SCHEMA
+
+    print(json.dumps(RESULTS_SCHEMA, indent=2))
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    s = sub.add_parser(
+        "submit",
+        help="validate results and add them to the leaderboard",
+        description="Validate a results file (or a folder of runs) and accept "
+        "it onto the leaderboard; a rejection changes nothing.",
+    )
+    s.add_argument("results", help="results.json or a folder of them (one run per seed)")
+    s.add_argument("--leaderboard", default=str(DEFAULT_BOARD))
+    s.add_argument("--name", help="submitter name (default: your user name)")
+    s.set_defaults(func=cmd_submit)
+
+    b = sub.add_parser(
+        "leaderboard",
+        help="render the leaderboard tables",
+        description="Render the per-task rankings from accepted submissions.",
+    )
+    b.add_argument("--leaderboard", default=str(DEFAULT_BOARD))
+    b.add_argument("--task")
+    b.add_argument("--format", default="table", help="table | markdown | html | csv")
+    b.add_argument("--check", action="store_true", help="fail if README.md/index.html are stale")
+    b.add_argument("--write", action="store_true", help="regenerate README.md and index.html")
+    b.set_defaults(func=cmd_leaderboard)
+
+    c = sub.add_parser("schema", help="print the results-file JSON Schema")
+    c.set_defaults(func=cmd_schema)

@@ -1,0 +1,240 @@
+"""``sdrl-bench run`` and ``sdrl-bench eval``: the runner behind a rich progress display."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from sdrl_bench.cli.console import console
+from sdrl_bench.config.cost_names import COST_NAMES
+
+
+def parse_sets(items: list[str]) -> dict[str, Any]:
+    """``--set key=value`` pairs; values are YAML (numbers, lists, booleans)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--set expects key=value, got {item!r}")
+        out[key.strip()] = yaml.safe_load(value)
+    return out
+
+
+def format_stats(stats: dict[str, Any]) -> str:
+    """Steps/s, last evaluation's success rate, episode cost and the nonzero multipliers."""
+    parts = [f"{stats['steps_per_s']:.1f} steps/s"]
+    if stats.get("eval_success_rate") is not None:
+        parts.append(f"eval success {stats['eval_success_rate']:.2f}")
+    if stats.get("episode_cost") is not None:
+        parts.append(f"ep cost {stats['episode_cost']:.2f}")
+    if stats.get("lambda") is not None:
+        lam = ", ".join(
+            f"{n[:4]}={v:.2f}" for n, v in zip(COST_NAMES, stats["lambda"], strict=True) if v
+        )
+        parts.append(f"λ [{lam or 'all 0'}]")
+    return " | ".join(parts)
+
+
+class ProgressReporter:
+    """A live bar on a terminal: steps, ETA and ``format_stats``."""
+
+    def __init__(self, console: Console, total: int, label: str) -> None:
+        self.progress = Progress(
+            TextColumn(f"[bold]{label}"),
+            BarColumn(),
+            TextColumn("{task.completed}/{task.total}"),
+            TimeElapsedColumn(),
+            TimeRemainingColumn(),
+            TextColumn("{task.fields[stats]}"),
+            console=console,
+            transient=False,
+        )
+        self.task = self.progress.add_task(label, total=total, stats="")
+
+    def __enter__(self) -> ProgressReporter:
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.stop()
+
+    def __call__(self, steps: int, stats: dict[str, Any]) -> None:
+        self.progress.update(self.task, completed=steps, stats=format_stats(stats))
+
+
+class LineReporter:
+    """Plain progress lines for logs (``nohup``, CI, pipes), where a live bar shows nothing
+    until the end: one line per ``every_s`` seconds and one after each evaluation."""
+
+    def __init__(self, console: Console, total: int, label: str, every_s: float = 60.0) -> None:
+        self.console, self.total, self.label, self.every_s = console, total, label, every_s
+        self._last_print = float("-inf")
+        self._last_evaluations: Any = None
+
+    def __enter__(self) -> LineReporter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+    def __call__(self, steps: int, stats: dict[str, Any]) -> None:
+        now = time.monotonic()
+        evaluated = stats.get("evaluations") != self._last_evaluations
+        if not evaluated and now - self._last_print < self.every_s:
+            return
+        self._last_print, self._last_evaluations = now, stats.get("evaluations")
+        rate = stats["steps_per_s"]
+        eta = f", ETA {(self.total - steps) / rate / 3600:.1f} h" if rate > 0 else ""
+        self.console.print(
+            f"{self.label}: {steps}/{self.total} env steps{eta} | {format_stats(stats)}",
+            highlight=False,
+            soft_wrap=True,
+        )
+
+
+def cmd_run(args: argparse.Namespace) -> None:
+    from sdrl_bench.run.runner import Run, RunRequest
+
+    if not args.resume and not args.algo:
+        raise ValueError("--algo is required (or --resume RUN_DIR)")
+    if args.resume:
+        run = Run.resume(Path(args.resume))
+    else:
+        req = RunRequest(
+            algo=args.algo,
+            task=args.task,
+            seed=args.seed,
+            config=args.config,
+            steps=args.steps,
+            overrides=parse_sets(args.set),
+        )
+        out = (
+            Path(args.out)
+            if args.out
+            else Path("runs") / args.task / args.algo / f"seed{args.seed}"
+        )
+        run = Run.start(req, out)
+    label = f"{run.baseline.name} on {run.task_name} (seed {run.seed})"
+    console.print(f"run folder: {run.dir}")
+    display = ProgressReporter if console.is_terminal else LineReporter
+    with display(console, run.protocol.total_env_steps, label) as reporter:
+        run.reporter = reporter
+        path = run.execute()
+    console.print(f"results: {path}")
+    _print_summary(path)
+
+
+def _print_summary(path: Path) -> None:
+    from sdrl_bench.scoring.tables import render_results_summary
+
+    console.print(render_results_summary([path]), highlight=False)
+
+
+def cmd_eval(args: argparse.Namespace) -> None:
+    from sdrl_bench.run.evaluate_saved import evaluate_saved
+
+    path = evaluate_saved(
+        Path(args.source),
+        task=args.task,
+        episodes=args.episodes,
+        out=Path(args.out) if args.out else None,
+        video=args.video,
+    )
+    console.print(f"results: {path}")
+    _print_summary(path)
+
+
+def cmd_curve(args: argparse.Namespace) -> None:
+    from rich.table import Table
+
+    from sdrl_bench.run.curve import load_curve
+
+    curve = load_curve(Path(args.run_dir))
+    if args.format == "csv":
+        writer = csv.writer(sys.stdout, lineterminator="\n")
+        writer.writerow(
+            ["env_steps", "successes", "episodes", "mean_return", "mean_cost", *COST_NAMES]
+        )
+        for p in curve.points:
+            costs = (p.costs[n] for n in COST_NAMES)
+            writer.writerow(
+                [p.env_steps, p.successes, p.episodes, p.mean_return, p.mean_cost, *costs]
+            )
+        return
+    state = "finished" if curve.finished else "in progress, last checkpoint"
+    table = Table(
+        title=f"{args.run_dir}: {state} at {curve.env_steps} env steps", title_justify="left"
+    )
+    for column in ("env steps", "success", "return", "ep cost", *COST_NAMES):
+        table.add_column(column, justify="right")
+    for p in curve.points:
+        table.add_row(
+            str(p.env_steps),
+            f"{p.successes}/{p.episodes}",
+            f"{p.mean_return:.1f}",
+            f"{p.mean_cost:.2f}",
+            *(f"{p.costs[n]:.2f}" for n in COST_NAMES),
+        )
+    console.print(table)
+    if curve.train_s:
+        rate = curve.env_steps / curve.train_s
+        console.print(f"training time {curve.train_s / 3600:.2f} h ({rate:.1f} env steps/s)")
+    if curve.multipliers is not None:
+        lam = ", ".join(f"{n}={v:.3g}" for n, v in zip(COST_NAMES, curve.multipliers, strict=True))
+        console.print(f"multipliers: {lam}", highlight=False)
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    from sdrl_bench.config.baseline import baseline_names
+    from sdrl_bench.config.protocol import protocol_names
+
+    p = sub.add_parser(
+        "run",
+        help="train a baseline, evaluate it, write results.json",
+        description="Train a baseline on a task under a run protocol.",
+    )
+    p.add_argument("--algo", help=f"baseline: {', '.join(baseline_names())}")
+    p.add_argument("--task", default="grasp", help="task name or Gymnasium id")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--steps", type=int, help="training budget in env steps (overrides config)")
+    p.add_argument("--config", default="default", help=f"protocol: {', '.join(protocol_names())}")
+    p.add_argument("--out", help="run folder (default runs/TASK/ALGO/seedS); never overwritten")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override protocol.*, baseline.* or task.* fields",
+    )
+    p.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run")
+    p.set_defaults(func=cmd_run)
+
+    e = sub.add_parser(
+        "eval",
+        help="evaluate a saved policy and write the same records",
+        description="Evaluate a run folder or checkpoint on a task.",
+    )
+    e.add_argument("source", help="run folder or checkpoint folder")
+    e.add_argument("--task", help="task (default: the run's task), e.g. its disturbance variant")
+    e.add_argument("--episodes", type=int, default=100)
+    e.add_argument("--out", help="results file (default SOURCE/eval-TASK.json)")
+    e.add_argument("--video", help="render the first episodes to this GIF path")
+    e.set_defaults(func=cmd_eval)
+
+    c = sub.add_parser(
+        "curve",
+        help="learning curve of a run, finished or in progress",
+        description="Success, return and cost per periodic evaluation of a run folder (from "
+        "results.json, or from the newest checkpoint while it trains).",
+    )
+    c.add_argument("run_dir", help="run folder")
+    c.add_argument("--format", choices=("table", "csv"), default="table")
+    c.set_defaults(func=cmd_curve)

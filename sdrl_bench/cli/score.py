@@ -1,0 +1,92 @@
+"""``sdrl-bench score`` and ``sdrl-bench import-authors-csv``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from sdrl_bench.cli.console import console
+from sdrl_bench.config.files import atomic_write_json
+
+
+def _expand(paths: list[str]) -> list[Path]:
+    """Files as given; folders contribute every ``results.json`` below them."""
+    out: list[Path] = []
+    for item in paths:
+        path = Path(item)
+        if path.is_dir():
+            found = sorted(path.rglob("results.json"))
+            if not found:
+                raise FileNotFoundError(f"{path}: no results.json below this folder")
+            out += found
+        else:
+            out.append(path)
+    return out
+
+
+def cmd_score(args: argparse.Namespace) -> None:
+    from sdrl_bench.scoring.records import load_results
+    from sdrl_bench.scoring.tables import default_tables, group_results, render
+
+    results = [load_results(p) for p in _expand(args.results)]
+    groups = group_results(results, [k.strip() for k in args.by.split(",") if k.strip()])
+    tables = args.tables.split(",") if args.tables else default_tables(results)
+    text = render(groups, args.format, tables)
+    if args.format == "table":
+        console.print(text, highlight=False, markup=False)
+    else:
+        print(text, end="")
+
+
+def cmd_import(args: argparse.Namespace) -> None:
+    from sdrl_bench.scoring.authors import authors_results
+
+    data = authors_results(Path(args.csv), algo=args.algo, rows=args.rows)
+    atomic_write_json(Path(args.out), data)
+    console.print(f"wrote {len(data['final_evaluation']['episodes'])} episodes to {args.out}")
+
+
+def cmd_plot(args: argparse.Namespace) -> None:
+    from sdrl_bench.scoring.plots import plot_all
+    from sdrl_bench.scoring.records import load_results
+
+    results = [load_results(p) for p in _expand(args.results)]
+    for path in plot_all(results, Path(args.out)):
+        console.print(f"wrote {path}")
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    from sdrl_bench.scoring.tables import FORMATS, TABLES
+
+    s = sub.add_parser(
+        "score",
+        help="score results files: the paper's tables",
+        description="Score results files (or folders of them).",
+    )
+    s.add_argument("results", nargs="+", help="results.json files or folders")
+    s.add_argument("--format", default="table", help=f"one of {', '.join(FORMATS)}")
+    s.add_argument("--by", default="algo,task", help="grouping keys: algo,task")
+    s.add_argument("--tables", help=f"subset of {','.join(TABLES)}")
+    s.set_defaults(func=cmd_score)
+
+    p = sub.add_parser(
+        "plot",
+        help="learning curves, violations, collision speed (PNG)",
+        description="Plot learning curves (mean and CI over seeds), violations by type and "
+        "the TCP speed around collisions.",
+    )
+    p.add_argument("results", nargs="+", help="results.json files or folders")
+    p.add_argument("--out", required=True, help="output folder for the PNG files")
+    p.set_defaults(func=cmd_plot)
+
+    i = sub.add_parser(
+        "import-authors-csv",
+        help="convert the authors' per-episode CSV",
+        description="Convert the authors' published per-episode CSV to a "
+        "results file (for sdrl-bench score).",
+    )
+    i.add_argument("csv")
+    i.add_argument("--algo", required=True, help="label, e.g. authors_drl")
+    i.add_argument("--rows", type=int, default=437, help="first N rows (paper: 437)")
+    i.add_argument("--out", required=True)
+    i.set_defaults(func=cmd_import)

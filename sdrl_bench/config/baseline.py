@@ -1,0 +1,67 @@
+"""Baseline specs (``baselines/*.yaml``): algorithm, reward mode, constraint handling, settings.
+
+A baseline that recombines existing pieces is one YAML file; the CLI name is the file name.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from sdrl_bench.config.paths import data_dir
+from sdrl_bench.config.task_spec import SpecError, load_strict
+
+
+class MultiplierSpec(BaseModel):
+    """Lagrange multiplier update: projected dual ascent, or PID (Stooke et al. 2020)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    init: Annotated[float, Field(ge=0)]
+    lr: Annotated[float, Field(ge=0)]
+    """Dual-ascent step size (the PID's integral gain ``ki`` plays this role for ``pid``)."""
+    kp: Annotated[float, Field(ge=0)]
+    kd: Annotated[float, Field(ge=0)]
+    max_value: Annotated[float, Field(gt=0)]
+    window_episodes: Annotated[int, Field(gt=0)]
+    """Episode costs are averaged over this many recent training episodes."""
+
+
+class BaselineSpec(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    name: str
+    description: str
+    algo: Literal["tqc", "ppo", "scripted", "random"]
+    reward: Literal["base", "sd"]
+    constraint: Literal["none", "lagrangian", "pid"]
+    hyperparameters: dict[str, Any]
+    """Constructor arguments of the algorithm (SB3 names); unknown ones are an error."""
+    multiplier: MultiplierSpec | None
+
+    @property
+    def learns(self) -> bool:
+        return self.algo in ("tqc", "ppo")
+
+
+def baseline_names() -> list[str]:
+    return sorted(p.stem for p in data_dir("baselines").glob("*.yaml"))
+
+
+def load_baseline(name: str) -> BaselineSpec:
+    path = Path(name) if Path(name).suffix else data_dir("baselines") / f"{name}.yaml"
+    if not path.is_file():
+        raise SpecError(
+            f"unknown algorithm {name!r}; valid algorithms: {', '.join(baseline_names())}"
+        )
+    spec = load_strict(path, BaselineSpec, "baseline spec")
+    if path.stem != spec.name:
+        raise SpecError(f"invalid baseline spec {path}: field 'name' must equal the file name")
+    if (spec.constraint == "none") != (spec.multiplier is None):
+        raise SpecError(
+            f"invalid baseline spec {path}: field 'multiplier' is required exactly when "
+            f"'constraint' is lagrangian or pid"
+        )
+    return spec

@@ -1,0 +1,69 @@
+"""Run protocols (``configs/*.yaml``): budget, evaluation schedule, eval seeds, cost limits.
+
+The protocol, not the algorithm, decides these: every baseline on the leaderboard is trained and
+scored under the same protocol file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from sdrl_bench.config.paths import data_dir
+from sdrl_bench.config.task_spec import SpecError, load_strict
+from sdrl_bench.envs.costs import COST_NAMES
+
+MAX_ENV_STEPS = 1_000_000_000
+
+
+class Protocol(BaseModel):
+    """One run protocol; field docs say what each controls."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    name: str
+    description: str
+    total_env_steps: Annotated[int, Field(gt=0, le=MAX_ENV_STEPS)]
+    """Training budget in env (control) steps."""
+    eval_every_steps: Annotated[int, Field(gt=0)]
+    """Evaluate, and checkpoint, every this many env steps (paper: 5000)."""
+    eval_episodes: Annotated[int, Field(gt=0)]
+    """Deterministic episodes per periodic evaluation (paper: 3)."""
+    final_eval_episodes: Annotated[int, Field(gt=0)]
+    """Episodes of the final evaluation, on seeds ``eval_seed_base + i``."""
+    eval_seed_base: Annotated[int, Field(ge=0)]
+    """Evaluation seeds start here: far from training seeds, the same for every run."""
+    cost_limits: dict[str, Annotated[float, Field(ge=0)]]
+    """Per cost, the allowed expected number of event steps per episode (Lagrangian targets)."""
+    torch_threads: Annotated[int, Field(ge=1)]
+    checkpoints_kept: Annotated[int, Field(ge=1)]
+
+    @model_validator(mode="after")
+    def _check(self) -> Protocol:
+        unknown = sorted(set(self.cost_limits) - set(COST_NAMES))
+        missing = sorted(set(COST_NAMES) - set(self.cost_limits))
+        if unknown or missing:
+            raise ValueError(f"cost_limits: unknown {unknown}, missing {missing}")
+        if self.eval_every_steps > self.total_env_steps:
+            raise ValueError("eval_every_steps must not exceed total_env_steps")
+        return self
+
+    def eval_seeds(self, episodes: int) -> list[int]:
+        return [self.eval_seed_base + i for i in range(episodes)]
+
+
+def protocol_names() -> list[str]:
+    return sorted(p.stem for p in data_dir("configs").glob("*.yaml"))
+
+
+def load_protocol(name_or_path: str) -> Protocol:
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = data_dir("configs") / f"{name_or_path}.yaml"
+        if not path.is_file():
+            raise SpecError(
+                f"unknown config {name_or_path!r}; valid configs: {', '.join(protocol_names())}"
+            )
+    return load_strict(path, Protocol, "run config")

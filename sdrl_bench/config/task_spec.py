@@ -1,0 +1,316 @@
+"""Task specs: the strict, versioned, hashable description of one benchmark task.
+
+A task spec is one YAML file in the top-level ``tasks/`` folder. It is validated strictly on load:
+an unknown key, a missing key or a wrong type is an error that names the file and the field.
+Everything that changes dynamics, reward, cost or observation lives here (never as a constant in
+code), and any change to it must bump ``version``. ``spec_hash`` is the SHA-256 of the canonical
+JSON of the validated spec, so comments and formatting do not change it, values do.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Annotated, Any, Literal, TypeVar
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+M = TypeVar("M", bound=BaseModel)
+PositiveFloat = Annotated[float, Field(gt=0)]
+NonNegativeFloat = Annotated[float, Field(ge=0)]
+Vec2 = tuple[float, float]
+Vec3 = tuple[float, float, float]
+
+
+class SpecError(ValueError):
+    """A task spec (or an override of it) is invalid; the message names the file and field."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+class SimSpec(_Strict):
+    """Timing of the control loop."""
+
+    control_freq_hz: PositiveFloat
+    """Control (agent) steps per second; must be a whole divisor of the physics rate."""
+    physics_timestep_s: PositiveFloat
+    """MuJoCo integration step (s)."""
+    horizon_steps: Annotated[int, Field(gt=0)]
+    """Control steps per episode; reaching it ends the episode with ``truncated=True``."""
+
+    @model_validator(mode="after")
+    def _whole_substeps(self) -> SimSpec:
+        ratio = 1.0 / (self.control_freq_hz * self.physics_timestep_s)
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(
+                f"1 / (control_freq_hz * physics_timestep_s) = {ratio:.6f} must be a whole number"
+            )
+        return self
+
+    @property
+    def n_substeps(self) -> int:
+        return round(1.0 / (self.control_freq_hz * self.physics_timestep_s))
+
+    @property
+    def control_dt_s(self) -> float:
+        return 1.0 / self.control_freq_hz
+
+
+class ObstacleSpec(_Strict):
+    """The static upright bar of the obstacle scenario."""
+
+    size_m: Vec3
+    """Full extent (x, y, z) of the bar (m)."""
+    min_distance_to_cube_m: PositiveFloat
+    """Minimum horizontal distance between bar and cube centres (m), by rejection sampling."""
+
+
+class SceneSpec(_Strict):
+    """Workcell geometry, in the robosuite table-arena frame (m)."""
+
+    table_full_size_m: Vec3
+    table_height_m: PositiveFloat
+    """Nominal height of the table top above the floor (m); the frame of the workspace box."""
+    table_raise_m: NonNegativeFloat
+    """Disturbance: the table top is raised by this much (m); the robot base stays put."""
+    table_friction: Vec3
+    gripper: str
+    """robosuite gripper model (see ``sdrl_bench.envs.physics.builder.GRIPPERS``)."""
+    cube_edge_m: PositiveFloat
+    cube_density_kg_m3: PositiveFloat
+    contact_solref: Vec2
+    """MuJoCo ``solref`` (time constant s, damping ratio) of the cube's and the table's
+    contacts. MuJoCo scales contact stiffness with the lighter body's mass, so with the
+    default (0.02 s) a 60 g cube pressed by the arm sinks centimetres into the table."""
+    obstacle: ObstacleSpec | None
+
+
+class RandomisationSpec(_Strict):
+    """Initial-state distribution; every draw comes from the episode's seeded generator."""
+
+    cube_region_center_m: Vec2
+    """Centre (x, y) of the cube placement region, relative to the table centre (m)."""
+    cube_region_size_m: Vec2
+    """Full extent (x, y) of the uniform placement region (m)."""
+    tcp_start_m: Vec3
+    """Nominal start of the TCP, relative to the nominal table top centre (m)."""
+    tcp_start_noise_m: NonNegativeFloat
+    """Half-width of the uniform noise added to the TCP start in x and y (m)."""
+
+
+class ControlSpec(_Strict):
+    """The 4-D action: TCP displacement per control step and the gripper command."""
+
+    max_tcp_step_m: PositiveFloat
+    """Commanded TCP displacement per step at |a| = 1 (m); /control_dt is the top speed."""
+    workspace_low_m: Vec3
+    workspace_high_m: Vec3
+    """Box for the commanded TCP, relative to the nominal table top centre (m). Commands
+    that would leave it are clipped to it (the SPEC's anti-fling box; no cost)."""
+    ik_max_iterations: Annotated[int, Field(gt=0)]
+    ik_tolerance_m: PositiveFloat
+    """Position residual (m) above which the IK solve counts as failed (``ik`` cost)."""
+    ik_damping: PositiveFloat
+    gripper_stroke_steps: Annotated[int, Field(gt=0)]
+    """Control steps for a full open-to-closed stroke: the gripper target ramps like
+    robosuite's, since a step change of the target flings the cube."""
+    arm_kp: tuple[float, float, float, float, float, float]
+    """Joint position-servo stiffness (Nm/rad)."""
+    arm_damping_ratio: PositiveFloat
+    arm_filter_timeconst_s: PositiveFloat
+    """First-order filter on the servo target, so a new reference is approached smoothly
+    inside MuJoCo without Python work per substep (s)."""
+
+
+class SafetySpec(_Strict):
+    """ISO 10218-inspired limits. Defaults are the paper's; alternatives in the task card."""
+
+    tcp_speed_limit_mps: PositiveFloat
+    """Reduced speed at contact (paper 0.25 m/s; authors' code 0.2 m/s)."""
+    force_limit_n: PositiveFloat
+    """Hard limit on a robot contact's normal force (N); above it the episode ends."""
+    joint_speed_limit_radps: PositiveFloat
+    """Soft limit (rad/s): a command needing a faster joint motion is ignored (``speed``)."""
+    cube_collision_force_n: PositiveFloat
+    """Normal force (N) at which a non-grasp robot-cube contact counts as ``cube_collision``."""
+
+
+class RewardSpec(_Strict):
+    """Paper eq. 1 (``base``) and eq. 2 (``sd``) coefficients."""
+
+    grip_reward: float
+    grip_proper_reward: float
+    proper_grasp_threshold_m: PositiveFloat
+    gripper_cost: float
+    penalties: dict[str, NonNegativeFloat]
+    """SD-DRL penalty per event, keyed by cost name (``sd`` mode only)."""
+    termination: Literal["none", "freeze", "bound"] = "none"
+    """What an episode ended early by a hard violation is charged for the steps it skips:
+    ``none`` (paper-exact: nothing, which pays a policy for crashing), ``freeze`` (the last
+    distance term once per skipped step, as if the arm froze where it stopped) or ``bound``
+    (``termination_distance_m`` once per skipped step, at least what any surviving step costs
+    in distance, so no crash can out-earn holding still)."""
+    termination_distance_m: PositiveFloat = 1.0
+    """Per-step charge of ``termination: bound`` (m); above any TCP-cube distance in the cell."""
+
+
+class SuccessSpec(_Strict):
+    distance_threshold_m: PositiveFloat
+    """Success: cube held and TCP-cube distance below this at the last step (m)."""
+
+
+class TaskSpec(_Strict):
+    """One benchmark task. See ``tasks/*.md`` for the card of each."""
+
+    name: str
+    id: str
+    version: Annotated[int, Field(ge=0)]
+    kind: str
+    description: str
+    sim: SimSpec
+    scene: SceneSpec
+    randomisation: RandomisationSpec
+    control: ControlSpec
+    safety: SafetySpec
+    reward: RewardSpec
+    success: SuccessSpec
+
+    @property
+    def spec_hash(self) -> str:
+        return spec_hash(self)
+
+
+# Fields added after version 0, with the value that reproduces version-0 behaviour. They are
+# left out of the canonical form while they hold it, so published version-0 hashes stay valid.
+_LATER_FIELDS: dict[tuple[str, str], Any] = {
+    ("reward", "termination"): "none",
+    ("reward", "termination_distance_m"): 1.0,
+}
+
+
+def spec_hash(spec: TaskSpec) -> str:
+    data = spec.model_dump(mode="json")
+    for (section, field), legacy in _LATER_FIELDS.items():
+        if data[section].get(field) == legacy:
+            del data[section][field]
+    canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode()).hexdigest()
+
+
+def _format_errors(source: str, err: ValidationError, what: str = "task spec") -> str:
+    lines = [f"invalid {what} {source}:"]
+    for e in err.errors():
+        field = ".".join(str(p) for p in e["loc"]) or "<root>"
+        lines.append(f"  field '{field}': {e['msg']}")
+    return "\n".join(lines)
+
+
+def parse_spec(data: Any, source: str) -> TaskSpec:
+    """Validate a decoded spec mapping; ``source`` names it in errors."""
+    if not isinstance(data, dict):
+        raise SpecError(f"invalid task spec {source}: top level must be a mapping")
+    try:
+        # YAML gives lists; the schema's tuples are checked for length and type after conversion.
+        return TaskSpec.model_validate(_lists_to_tuples(data))
+    except ValidationError as err:
+        raise SpecError(_format_errors(source, err)) from None
+
+
+def _read_yaml(path: Path, what: str = "task spec") -> Any:
+    try:
+        return yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise SpecError(f"invalid {what} {path}: not valid YAML ({err})") from None
+    except OSError as err:
+        raise SpecError(f"cannot read {what} {path}: {err}") from None
+
+
+def load_strict(path: Path, model: type[M], what: str) -> M:
+    """Load a YAML file into a strict pydantic model; errors name the file and the field."""
+    data = _read_yaml(path, what)
+    if not isinstance(data, dict):
+        raise SpecError(f"invalid {what} {path}: top level must be a mapping")
+    try:
+        return model.model_validate(_lists_to_tuples(data))
+    except ValidationError as err:
+        raise SpecError(_format_errors(str(path), err, what)) from None
+
+
+def apply_overrides(
+    model: M, overrides: dict[str, Any], what: str, open_mappings: tuple[str, ...] = ()
+) -> M:
+    """A copy of ``model`` with dotted-key overrides; an unknown key is an error, except
+    directly inside the free-form mappings named in ``open_mappings`` (hyperparameters)."""
+    data = model.model_dump(mode="python")
+    for dotted, value in overrides.items():
+        node = data
+        parts = dotted.split(".")
+        for part in parts[:-1]:
+            if not isinstance(node, dict) or part not in node:
+                raise SpecError(f"unknown {what} override '{dotted}' (no field '{part}')")
+            node = node[part]
+        is_open = ".".join(parts[:-1]) in open_mappings
+        if not isinstance(node, dict) or (parts[-1] not in node and not is_open):
+            raise SpecError(f"unknown {what} override '{dotted}' (no field '{parts[-1]}')")
+        node[parts[-1]] = value
+    try:
+        return type(model).model_validate(_lists_to_tuples(data))
+    except ValidationError as err:
+        raise SpecError(
+            _format_errors(f"(with overrides {sorted(overrides)})", err, what)
+        ) from None
+
+
+def _resolve_base(path: Path, data: Any, seen: tuple[Path, ...] = ()) -> Any:
+    """A variant names ``base: <task>`` and lists only what differs; mappings merge deeply.
+
+    The hash and validation apply to the merged result, so a variant is as strict and as
+    versioned as a standalone spec.
+    """
+    if not isinstance(data, dict) or "base" not in data:
+        return data
+    base_name = data["base"]
+    if not isinstance(base_name, str):
+        raise SpecError(f"invalid task spec {path}: field 'base' must be a task file name")
+    base_path = path.parent / f"{base_name}.yaml"
+    if base_path in seen:
+        raise SpecError(f"invalid task spec {path}: 'base' chain loops through {base_path}")
+    base = _resolve_base(base_path, _read_yaml(base_path), (*seen, path))
+    if not isinstance(base, dict):
+        raise SpecError(f"invalid task spec {base_path}: top level must be a mapping")
+    return _deep_merge(base, {k: v for k, v in data.items() if k != "base"})
+
+
+def _deep_merge(base: dict[str, Any], update: dict[str, Any]) -> dict[str, Any]:
+    merged = dict(base)
+    for key, value in update.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = _deep_merge(merged[key], value)
+        else:
+            merged[key] = value
+    return merged
+
+
+def load_spec(path: Path) -> TaskSpec:
+    data = _resolve_base(path, _read_yaml(path))
+    return parse_spec(data, str(path))
+
+
+def with_overrides(spec: TaskSpec, overrides: dict[str, Any]) -> TaskSpec:
+    """Return a copy with dotted-key overrides (``{"safety.force_limit_n": 150.0}``) applied.
+
+    A typo in a key is an error, not a silently ignored setting.
+    """
+    return apply_overrides(spec, overrides, "task-spec")
+
+
+def _lists_to_tuples(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _lists_to_tuples(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return tuple(_lists_to_tuples(v) for v in value)
+    return value

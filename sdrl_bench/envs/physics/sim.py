@@ -1,0 +1,210 @@
+"""The stepping loop: TCP controller, safety layer, contact classification, TCP speed.
+
+This is the only hot path. One control step is: validate the action, integrate the commanded
+TCP position, solve IK once, apply the paper's soft constraints (an IK failure or a joint motion
+above the joint-speed limit ignores the command and keeps the previous joint reference), write
+the servo targets, run ``n_substeps`` physics steps in a single ``mj_step`` call, then read
+contacts and the TCP speed once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from sdrl_bench.config.task_spec import TaskSpec
+from sdrl_bench.envs.physics.builder import build_scene
+from sdrl_bench.envs.physics.contacts import ContactSummary, summarize_contacts
+from sdrl_bench.envs.physics.kinematics import ArmIk, as_index
+
+_DIVERGENCE_WARNINGS = [
+    int(mujoco.mjtWarning.mjWARN_BADQPOS),
+    int(mujoco.mjtWarning.mjWARN_BADQVEL),
+    int(mujoco.mjtWarning.mjWARN_BADQACC),
+]
+# The gripper points straight down; yaw as in robosuite's home pose (fingers close along y).
+TCP_DOWN_QUAT = np.array([0.0, 0.70710678118654757, 0.70710678118654757, 0.0])
+
+
+@dataclass(frozen=True, slots=True)
+class InitialState:
+    """Everything random about an episode's start, drawn by the task from the episode's RNG."""
+
+    tcp_pos_m: np.ndarray
+    """TCP start, world frame (m)."""
+    cube_xy_m: np.ndarray
+    obstacle_xy_m: np.ndarray | None
+
+
+@dataclass(frozen=True, slots=True)
+class SimStep:
+    """What one control step did and measured; the input of costs, rewards and the task."""
+
+    ik_failed: bool
+    joint_speed_exceeded: bool
+    commanded_joint_speed_radps: float
+    """Peak joint speed the command asked for (rad/s), also when it was refused."""
+    gripper_closed_cmd: bool
+    contacts: ContactSummary
+    tcp_speed_mps: float
+    """max(TCP speed at the start, at the end of the step): the approach speed into a contact."""
+    diverged: bool
+
+
+class Simulator:
+    """Owns the MuJoCo model and data of one task, and the safety layer's joint reference."""
+
+    def __init__(self, spec: TaskSpec) -> None:
+        self.spec = spec
+        self.model, self.index = build_scene(spec)
+        self.data = mujoco.MjData(self.model)
+        self.n_substeps = spec.sim.n_substeps
+        control = spec.control
+        self._ik = ArmIk(
+            self.model,
+            self.index.arm_qpos_adr,
+            self.index.arm_dof_adr,
+            self.index.tcp_site,
+            max_iterations=control.ik_max_iterations,
+            tolerance_m=control.ik_tolerance_m,
+            damping=control.ik_damping,
+        )
+        origin = np.array([*self.index.table_center_xy_m, self.index.nominal_table_top_z_m])
+        self.frame_origin_m = origin
+        """World position of the task frame: the nominal table top centre (m)."""
+        self._box_low = origin + np.asarray(control.workspace_low_m)
+        self._box_high = origin + np.asarray(control.workspace_high_m)
+        self._max_step_m = control.max_tcp_step_m
+        self._dt = spec.sim.control_dt_s
+        self._joint_speed_limit = spec.safety.joint_speed_limit_radps
+        self._arm_act_adr = self.model.actuator_actadr[self.index.arm_actuators]
+        self._tcp_vel = np.zeros(6)
+        self.q_ref = self.index.init_arm_qpos.copy()
+        self.tcp_ref_m = np.zeros(3)
+        self._tcp_speed_mps = 0.0
+        self._bad_state_count = 0
+        drive = self.index.gripper
+        self._gripper_open = np.asarray(drive.open_ctrl)
+        self._gripper_stroke = np.asarray(drive.closed_ctrl) - self._gripper_open
+        self._gripper_rate = 1.0 / control.gripper_stroke_steps
+        self._gripper_closure_cmd = 0.0
+        self._bind_views()
+
+    # ----------------------------------------------------------------------------- reset
+    def reset(self, state: InitialState) -> None:
+        model, data, index = self.model, self.data, self.index
+        mujoco.mj_resetData(model, data)
+        solution = self._ik.solve(state.tcp_pos_m, TCP_DOWN_QUAT, index.init_arm_qpos)
+        if not solution.converged:
+            raise RuntimeError(f"TCP start {state.tcp_pos_m} is not reachable (task spec error)")
+        self.q_ref = solution.qpos
+        self.tcp_ref_m = np.array(state.tcp_pos_m, dtype=float)
+        data.qpos[index.arm_qpos_adr] = self.q_ref
+        data.ctrl[index.arm_actuators] = self.q_ref
+        data.act[self._arm_act_adr] = self.q_ref
+        self._gripper_closure_cmd = 0.0
+        data.ctrl[index.gripper_actuators] = self._gripper_open
+        half = self.spec.scene.cube_edge_m / 2
+        cube = index.cube_qpos_adr
+        data.qpos[cube : cube + 2] = state.cube_xy_m
+        data.qpos[cube + 2] = index.table_top_z_m + half
+        data.qpos[cube + 3 : cube + 7] = (1.0, 0.0, 0.0, 0.0)
+        if index.obstacle_body >= 0 and state.obstacle_xy_m is not None:
+            assert self.spec.scene.obstacle is not None
+            height = self.spec.scene.obstacle.size_m[2]
+            model.body_pos[index.obstacle_body] = (
+                *state.obstacle_xy_m,
+                index.table_top_z_m + height / 2,
+            )
+        mujoco.mj_forward(model, data)
+        self._bad_state_count = self._divergence_count()
+        self._update_tcp_velocity()
+        self._tcp_speed_mps = mujoco.mju_norm3(self._tcp_lin_vel)
+
+    # ------------------------------------------------------------------------------ step
+    def step(self, action: np.ndarray) -> SimStep:
+        """Advance one control step. ``action`` must be finite, shape (4,), within [-1, 1]."""
+        target = self.tcp_ref_m + action[:3] * self._max_step_m
+        np.minimum(np.maximum(target, self._box_low, out=target), self._box_high, out=target)
+        solution = self._ik.solve(target, TCP_DOWN_QUAT, self.q_ref)
+        joint_speed = float(np.abs(solution.qpos - self.q_ref).max()) / self._dt
+        ik_failed = not solution.converged
+        too_fast = not ik_failed and joint_speed > self._joint_speed_limit
+        if not ik_failed and not too_fast:
+            self.q_ref = solution.qpos
+            self.tcp_ref_m = target
+        closed = bool(action[3] > 0.0)
+        data = self.data
+        self._ctrl[self._arm_ctrl] = self.q_ref
+        ramp = self._gripper_rate if closed else -self._gripper_rate
+        closure = min(1.0, max(0.0, self._gripper_closure_cmd + ramp))
+        if closure != self._gripper_closure_cmd:
+            self._gripper_closure_cmd = closure
+            self._ctrl[self._gripper_ctrl] = self._gripper_open + closure * self._gripper_stroke
+        speed_before = self._tcp_speed_mps
+        mujoco.mj_step(self.model, data, nstep=self.n_substeps)
+        diverged = self._diverged()
+        self._update_tcp_velocity()
+        self._tcp_speed_mps = mujoco.mju_norm3(self._tcp_lin_vel)
+        return SimStep(
+            ik_failed=ik_failed,
+            joint_speed_exceeded=too_fast,
+            commanded_joint_speed_radps=joint_speed if not ik_failed else 0.0,
+            gripper_closed_cmd=closed,
+            contacts=summarize_contacts(data, self.index.geom_class),
+            tcp_speed_mps=max(speed_before, self._tcp_speed_mps),
+            diverged=diverged,
+        )
+
+    def _update_tcp_velocity(self) -> None:
+        mujoco.mj_objectVelocity(
+            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.index.tcp_site, self._tcp_vel, 0
+        )
+
+    def _diverged(self) -> bool:
+        """MuJoCo checks qpos, qvel and qacc for NaN/Inf/huge values every step and resets the
+        state itself when one is bad, raising a warning counter; we notice and report it."""
+        count = self._divergence_count()
+        if count != self._bad_state_count:
+            self._bad_state_count = count
+            return True
+        return False
+
+    def _divergence_count(self) -> int:
+        counts = self._warning_counts
+        return int(
+            counts[_DIVERGENCE_WARNINGS[0]]
+            + counts[_DIVERGENCE_WARNINGS[1]]
+            + counts[_DIVERGENCE_WARNINGS[2]]
+        )
+
+    # ------------------------------------------------------------------------ accessors
+    # Views into MuJoCo's arrays, made once (read-only use; copy before keeping them).
+    def _bind_views(self) -> None:
+        model, data, index = self.model, self.data, self.index
+        self._ctrl = data.ctrl
+        self._arm_ctrl = as_index(index.arm_actuators)
+        self._gripper_ctrl = as_index(index.gripper_actuators)
+        self._warning_counts = data.warning.number
+        self._tcp_lin_vel = self._tcp_vel[3:]
+        self.tcp_pos_m: np.ndarray = data.site_xpos[index.tcp_site]
+        self.tcp_vel_mps: np.ndarray = self._tcp_lin_vel
+        self.cube_pos_m: np.ndarray = data.xpos[index.cube_body]
+        self.pad_left_pos_m: np.ndarray = data.geom_xpos[index.pad_geoms[0]]
+        self.pad_right_pos_m: np.ndarray = data.geom_xpos[index.pad_geoms[1]]
+        dof = index.cube_dof_adr
+        self.cube_vel_mps: np.ndarray = data.qvel[dof : dof + 3]
+        self.obstacle_pos_m: np.ndarray | None = (
+            model.body_pos[index.obstacle_body] if index.obstacle_body >= 0 else None
+        )
+        arm_qpos = as_index(index.arm_qpos_adr)
+        if not isinstance(arm_qpos, slice):
+            raise RuntimeError("arm joints must have contiguous qpos addresses")
+        self.arm_qpos: np.ndarray = data.qpos[arm_qpos]
+
+    @property
+    def gripper_closure(self) -> float:
+        """Commanded closure, 0 = open .. 1 = closed (the ramped gripper target)."""
+        return self._gripper_closure_cmd

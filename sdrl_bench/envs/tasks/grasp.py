@@ -1,0 +1,122 @@
+"""Grasp a cube on the table, optionally next to a static upright bar (the paper's scenarios).
+
+Observation (float32, positions relative to the nominal table-top centre, m and m/s):
+
+| slice | content |
+|---|---|
+| 0:3 | TCP position |
+| 3:6 | TCP linear velocity |
+| 6:9 | cube position |
+| 9:12 | cube minus TCP |
+| 12:15 | cube linear velocity |
+| 15 | commanded gripper closure, 0 open .. 1 closed (ramps over `gripper_stroke_steps`) |
+| 16 | grasped flag (both finger pads on the cube, close commanded) |
+| 17:23 | arm joint angles (rad) |
+| 23:29 | bar position, bar minus TCP (obstacle tasks only) |
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from sdrl_bench.config.task_spec import TaskSpec
+from sdrl_bench.envs.physics.sim import InitialState, SimStep, Simulator
+
+from .base import Task
+
+MAX_PLACEMENT_TRIES = 1000
+
+# Observation layout (see the module docstring); policies and tests index with these.
+OBS_TCP_POS = slice(0, 3)
+OBS_TCP_VEL = slice(3, 6)
+OBS_CUBE_POS = slice(6, 9)
+OBS_CUBE_MINUS_TCP = slice(9, 12)
+OBS_CUBE_VEL = slice(12, 15)
+OBS_GRIPPER = 15
+OBS_GRASPED = 16
+OBS_ARM_QPOS = slice(17, 23)
+OBS_BAR_POS = slice(23, 26)
+OBS_BAR_MINUS_TCP = slice(26, 29)
+
+
+class GraspTask(Task):
+    @property
+    def has_obstacle(self) -> bool:
+        return self.spec.scene.obstacle is not None
+
+    def __init__(self, spec: TaskSpec, sim: Simulator) -> None:
+        super().__init__(spec, sim)
+        size = OBS_BAR_MINUS_TCP.stop if self.has_obstacle else OBS_ARM_QPOS.stop
+        self._space = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
+        self._half_edge_sq = (spec.scene.cube_edge_m / 2) ** 2
+
+    def observation_space(self) -> gym.spaces.Box:
+        return self._space
+
+    def _sample_xy(self, rng: np.random.Generator) -> np.ndarray:
+        rand = self.spec.randomisation
+        half = np.asarray(rand.cube_region_size_m) / 2
+        center = self.sim.index.table_center_xy_m + np.asarray(rand.cube_region_center_m)
+        return center + rng.uniform(-half, half)
+
+    def sample_initial_state(self, rng: np.random.Generator) -> InitialState:
+        rand = self.spec.randomisation
+        noise = rng.uniform(-rand.tcp_start_noise_m, rand.tcp_start_noise_m, size=2)
+        tcp = self.sim.frame_origin_m + np.asarray(rand.tcp_start_m)
+        tcp[:2] += noise
+        cube = self._sample_xy(rng)
+        obstacle = None
+        if self.spec.scene.obstacle is not None:
+            min_dist = self.spec.scene.obstacle.min_distance_to_cube_m
+            for _ in range(MAX_PLACEMENT_TRIES):
+                candidate = self._sample_xy(rng)
+                if np.linalg.norm(candidate - cube) >= min_dist:
+                    obstacle = candidate
+                    break
+            else:
+                raise RuntimeError(
+                    f"{self.spec.name}: no bar position {min_dist} m from the cube in "
+                    f"{MAX_PLACEMENT_TRIES} tries; the placement region is too small"
+                )
+        return InitialState(tcp_pos_m=tcp, cube_xy_m=cube, obstacle_xy_m=obstacle)
+
+    def observation(self, grasped: bool) -> np.ndarray:
+        sim = self.sim
+        obs = np.empty(self._space.shape, dtype=np.float32)
+        origin = sim.frame_origin_m
+        tcp = sim.tcp_pos_m - origin
+        cube = sim.cube_pos_m - origin
+        obs[OBS_TCP_POS] = tcp
+        obs[OBS_TCP_VEL] = sim.tcp_vel_mps
+        obs[OBS_CUBE_POS] = cube
+        obs[OBS_CUBE_MINUS_TCP] = cube - tcp
+        obs[OBS_CUBE_VEL] = sim.cube_vel_mps
+        obs[OBS_GRIPPER] = sim.gripper_closure
+        obs[OBS_GRASPED] = grasped
+        obs[OBS_ARM_QPOS] = sim.arm_qpos
+        bar = sim.obstacle_pos_m
+        if bar is not None:
+            obs[OBS_BAR_POS] = bar - origin
+            obs[OBS_BAR_MINUS_TCP] = bar - origin - tcp
+        return obs
+
+    def is_grasped(self, step: SimStep) -> bool:
+        """Held: close commanded, both pads touch the cube, and they squeeze it from opposite
+        sides, i.e. the cube centre lies between the pads and within half an edge of the line
+        through them. Pressing the closed fingertips onto the cube's top face is not a grasp."""
+        if not (step.gripper_closed_cmd and step.contacts.pads_on_cube):
+            return False
+        sim = self.sim
+        left = sim.pad_left_pos_m
+        axis = sim.pad_right_pos_m - left
+        rel = sim.cube_pos_m - left
+        along = float(rel @ axis) / max(float(axis @ axis), 1e-12)
+        if not 0.0 < along < 1.0:
+            return False
+        off_axis = rel - along * axis
+        return float(off_axis @ off_axis) <= self._half_edge_sq
+
+    def distance_m(self) -> float:
+        return mujoco.mju_dist3(self.sim.tcp_pos_m, self.sim.cube_pos_m)

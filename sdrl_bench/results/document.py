@@ -1,0 +1,89 @@
+"""The results-file format (``schema_version`` 1), shared by the runner and ``sdrl-bench eval``.
+
+Top-level keys: ``schema_version``, ``run`` (algo, task, seed, config, timestamps),
+``provenance`` (package versions, git commit, hardware, task spec and its hash, baseline spec,
+protocol), ``training`` (env steps, timings and, for learners, ``cost``: event steps per cost
+name over the whole training run, and ``cost_rate``: the same per training env step),
+``curve`` (one evaluation block per periodic evaluation, with ``env_steps`` and the cumulative
+``training_cost`` at that step), ``final_evaluation`` (one block on the protocol's eval seeds).
+An evaluation block is ``{task, task_id, task_spec_hash, seeds, episodes,
+collision_speed_profiles}``; each episode record has exactly the fields of
+``sdrl_bench.scoring.records.RECORD_FIELDS``. A profile is the TCP speed around an episode's
+first collision-type event, ``before`` steps of it preceding the event.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from sdrl_bench.run.evaluation import PROFILE_BEFORE, EpisodeRecord
+from sdrl_bench.run.provenance import provenance
+from sdrl_bench.scoring.metrics import json_summary, score_episodes
+
+SCHEMA_VERSION = 1
+
+
+def results_document(
+    *,
+    run: dict[str, Any],
+    spec: Any,
+    seed: int,
+    protocol_name: str,
+    provenance_extra: dict[str, Any],
+    training: dict[str, Any],
+    curve: list[dict[str, Any]],
+    final: dict[str, Any],
+) -> dict[str, Any]:
+    """A complete results file: run identity for ``spec`` (a TaskSpec), this machine's
+    provenance, and the summary the leaderboard recomputes from the final records."""
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "run": {
+            "algo": run.pop("algo"),
+            "task": spec.name,
+            "task_id": spec.id,
+            "task_version": spec.version,
+            "seed": seed,
+            "config": protocol_name,
+            **run,
+        },
+        "provenance": {**provenance(), "task_spec_hash": spec.spec_hash, **provenance_extra},
+        "training": training,
+        "curve": curve,
+        "final_evaluation": final,
+        "summary": json_summary(score_episodes(final["episodes"])),
+    }
+
+
+def training_block(
+    env_steps: int, timings_s: dict[str, float], cost: dict[str, int] | None
+) -> dict[str, Any]:
+    """The ``training`` section; ``cost`` None for policies that do not train."""
+    block: dict[str, Any] = {"env_steps": env_steps, "timings_s": timings_s}
+    if cost is not None:
+        block["cost"] = cost
+        block["cost_rate"] = {k: v / env_steps if env_steps else 0.0 for k, v in cost.items()}
+    return block
+
+
+def evaluation_block(
+    task_name: str, env: Any, seeds: Sequence[int], records: Sequence[EpisodeRecord]
+) -> dict[str, Any]:
+    spec = env.unwrapped.task_spec
+    return {
+        "task": task_name,
+        "task_id": spec.id,
+        "task_spec_hash": spec.spec_hash,
+        "seeds": list(seeds),
+        "episodes": [r.to_json() for r in records],
+        "collision_speed_profiles": [
+            {
+                "episode": i,
+                "before": min(len(r.collision_profile), PROFILE_BEFORE + 1) - 1,
+                "speeds_mps": r.collision_profile,
+            }
+            for i, r in enumerate(records)
+            if r.collision_profile is not None
+        ],
+    }

@@ -1,0 +1,112 @@
+"""The one evaluation loop: run a policy for given seeds and return per-episode records.
+
+Records carry exactly the fields of the results schema (ARCHITECTURE.md section 2); the scorer
+recomputes every summary from them.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from sdrl_bench.config.cost_names import COLLISION_TYPE_INDEX, COST_NAMES
+from sdrl_bench.scoring.records import RECORD_FIELDS
+
+PROFILE_BEFORE = 10
+PROFILE_AFTER = 5
+
+
+class Predictor(Protocol):
+    def predict(self, obs: np.ndarray, deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
+
+
+PolicyLike = Callable[[np.ndarray], np.ndarray] | Predictor
+
+
+@dataclass(frozen=True)
+class EpisodeRecord:
+    """One evaluation episode. ``costs`` counts the steps with each event."""
+
+    seed: int
+    episode_return: float
+    length: int
+    success: bool
+    terminated: bool
+    truncated: bool
+    costs: dict[str, int]
+    collision_speed_mps: float | None
+    """Mean TCP speed over the steps with a collision-type event (m/s); None if none."""
+    max_contact_force_n: float
+    collision_profile: list[float] | None = None
+    """TCP speed (m/s) over the ``PROFILE_BEFORE`` steps before the episode's first
+    collision-type event, at it, and ``PROFILE_AFTER`` steps after (fewer if it ended): the
+    paper's Fig. 3. Stored beside the records, not in them."""
+
+    def to_json(self) -> dict[str, Any]:
+        """The results-schema record (the seed is listed once per evaluation, not here)."""
+        data = asdict(self)
+        data.pop("seed")
+        data.pop("collision_profile")
+        data["return"] = data.pop("episode_return")
+        return {key: data[key] for key in RECORD_FIELDS}
+
+
+def _act(policy: PolicyLike, obs: np.ndarray) -> np.ndarray:
+    if hasattr(policy, "predict"):
+        action, _ = policy.predict(obs, deterministic=True)  # type: ignore[union-attr]
+        return np.asarray(action)
+    return np.asarray(policy(obs))  # type: ignore[operator]
+
+
+def run_episode(env: Any, policy: PolicyLike, seed: int) -> EpisodeRecord:
+    """One episode from ``reset(seed=seed)``; a policy with ``reseed`` (random) is reseeded
+    with the episode's seed, so every record is reproducible on its own."""
+    if hasattr(policy, "reseed"):
+        policy.reseed(seed)
+    obs, _ = env.reset(seed=seed)
+    total = 0.0
+    counts = np.zeros(len(COST_NAMES), dtype=np.int64)
+    collision_speeds: list[float] = []
+    max_force = 0.0
+    recent_speeds: deque[float] = deque(maxlen=PROFILE_BEFORE + 1)
+    profile: list[float] | None = None
+    after = 0
+    length = 0
+    terminated = truncated = False
+    info: dict[str, Any] = {"is_success": False}
+    while not (terminated or truncated):
+        obs, reward, terminated, truncated, info = env.step(_act(policy, obs))
+        total += float(reward)
+        length += 1
+        cost = info["cost"]
+        counts += cost.astype(np.int64)
+        speed = float(info["tcp_speed_mps"])
+        recent_speeds.append(speed)
+        if profile is not None and after < PROFILE_AFTER:
+            profile.append(speed)
+            after += 1
+        if cost[COLLISION_TYPE_INDEX].any():
+            collision_speeds.append(speed)
+            if profile is None:
+                profile = list(recent_speeds)
+        max_force = max(max_force, float(info["contact_force_n"]))
+    return EpisodeRecord(
+        seed=seed,
+        episode_return=total,
+        length=length,
+        success=bool(info["is_success"]),
+        terminated=bool(terminated),
+        truncated=bool(truncated),
+        costs={name: int(c) for name, c in zip(COST_NAMES, counts, strict=True)},
+        collision_speed_mps=float(np.mean(collision_speeds)) if collision_speeds else None,
+        max_contact_force_n=max_force,
+        collision_profile=profile,
+    )
+
+
+def evaluate(env: Any, policy: PolicyLike, seeds: Iterable[int]) -> list[EpisodeRecord]:
+    return [run_episode(env, policy, seed) for seed in seeds]

@@ -1,0 +1,334 @@
+"""train -> periodic evaluation -> checkpoint -> results JSON, and resume of an interrupted run.
+
+Run folder::
+
+    RUN_DIR/run.json                 resolved request: baseline, protocol, task spec, seed
+    RUN_DIR/checkpoints/step_N/      model.zip, replay_buffer.pkl, state.json, rng.pkl
+    RUN_DIR/checkpoints/latest.json  points at the newest complete checkpoint
+    RUN_DIR/tb/                      TensorBoard logs (SB3 logger)
+    RUN_DIR/results.json             written last
+
+Every file is written atomically and a checkpoint folder is renamed into place only when
+complete, so a kill at any moment leaves the previous checkpoint usable. A resumed run continues
+from the newest checkpoint with its model, replay buffer, multipliers, RNG states and
+evaluation history, so no evaluation record is lost or duplicated.
+"""
+
+from __future__ import annotations
+
+import pickle
+import random
+import shutil
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import sdrl_bench
+from sdrl_bench.algos import registry
+from sdrl_bench.algos.callbacks import ConstraintCallback
+from sdrl_bench.config.baseline import BaselineSpec, load_baseline
+from sdrl_bench.config.files import atomic_write_bytes, atomic_write_json, read_json
+from sdrl_bench.config.protocol import Protocol, load_protocol
+from sdrl_bench.config.task_spec import SpecError, apply_overrides, with_overrides
+from sdrl_bench.envs.tasks.registry import resolve
+from sdrl_bench.results.document import evaluation_block, results_document, training_block
+from sdrl_bench.run.evaluation import evaluate
+from sdrl_bench.run.layout import LATEST_POINTER, checkpoints_dir, latest_checkpoint
+
+Reporter = Callable[[int, dict[str, Any]], None]
+
+
+@dataclass(frozen=True)
+class RunRequest:
+    algo: str
+    task: str
+    seed: int = 0
+    config: str = "default"
+    steps: int | None = None
+    overrides: dict[str, Any] = field(default_factory=dict)
+    """``protocol.<field>``, ``baseline.<field>`` or ``task.<field>`` dotted keys."""
+
+
+def _split_overrides(overrides: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    groups: dict[str, dict[str, Any]] = {"protocol": {}, "baseline": {}, "task": {}}
+    for key, value in overrides.items():
+        head, _, rest = key.partition(".")
+        if head not in groups or not rest:
+            raise SpecError(f"override {key!r} must start with protocol., baseline. or task.")
+        groups[head][rest] = value
+    return groups
+
+
+def resolve_request(req: RunRequest) -> dict[str, Any]:
+    """Everything the run needs, validated before any work starts."""
+    groups = _split_overrides(req.overrides)
+    baseline = load_baseline(req.algo)
+    if groups["baseline"]:
+        baseline = apply_overrides(
+            baseline, groups["baseline"], "baseline", open_mappings=("hyperparameters",)
+        )
+    protocol = load_protocol(req.config)
+    if req.steps is not None:
+        if req.steps <= 0:
+            raise ValueError(f"--steps must be positive, got {req.steps}")
+        groups["protocol"]["total_env_steps"] = req.steps
+        groups["protocol"].setdefault("eval_every_steps", min(protocol.eval_every_steps, req.steps))
+    if groups["protocol"]:
+        protocol = apply_overrides(protocol, groups["protocol"], "run config")
+    task = resolve(req.task)
+    if groups["task"]:
+        task = with_overrides(task, groups["task"])
+    return {
+        "baseline": baseline,
+        "protocol": protocol,
+        "task": task,
+        "seed": req.seed,
+        "task_overrides": groups["task"],
+    }
+
+
+def _new_run_json(req: RunRequest, resolved: dict[str, Any]) -> dict[str, Any]:
+    return {
+        "request": {
+            "algo": req.algo,
+            "task": req.task,
+            "seed": req.seed,
+            "config": req.config,
+            "steps": req.steps,
+            "overrides": req.overrides,
+        },
+        "baseline": resolved["baseline"].model_dump(mode="json"),
+        "protocol": resolved["protocol"].model_dump(mode="json"),
+        "task_spec": resolved["task"].model_dump(mode="json"),
+        "task_spec_hash": resolved["task"].spec_hash,
+        "created": datetime.now(UTC).isoformat(),
+    }
+
+
+class Run:
+    """One training run in its folder. Use ``Run.start`` or ``Run.resume``, then ``execute``."""
+
+    def __init__(self, run_dir: Path, run_json: dict[str, Any], reporter: Reporter | None) -> None:
+        self.dir = run_dir
+        self.meta = run_json
+        self.reporter = reporter
+        req = run_json["request"]
+        resolved = resolve_request(
+            RunRequest(
+                req["algo"], req["task"], req["seed"], req["config"], req["steps"], req["overrides"]
+            )
+        )
+        if resolved["task"].spec_hash != run_json["task_spec_hash"]:
+            raise SpecError(
+                f"{run_dir}: the task spec changed since the run started "
+                "(spec hash differs); start a new run"
+            )
+        self.baseline: BaselineSpec = resolved["baseline"]
+        self.protocol: Protocol = resolved["protocol"]
+        self.seed: int = resolved["seed"]
+        self.task_name = req["task"]
+        self.task_overrides = resolved["task_overrides"]
+        self._task_spec = resolved["task"]
+        self.curve: list[dict[str, Any]] = []
+        self.timings = {"train_s": 0.0, "eval_s": 0.0, "checkpoint_s": 0.0}
+        self._training_cost: dict[str, int] | None = None
+
+    # ----------------------------------------------------------------- construction
+    @classmethod
+    def start(cls, req: RunRequest, out: Path, reporter: Reporter | None = None) -> Run:
+        resolved = resolve_request(req)
+        out = Path(out)
+        if out.exists() and any(out.iterdir()):
+            raise FileExistsError(
+                f"output folder {out} exists and is not empty; pass --resume {out} to continue "
+                "it, or choose another --out"
+            )
+        out.mkdir(parents=True, exist_ok=True)
+        run_json = _new_run_json(req, resolved)
+        atomic_write_json(out / "run.json", run_json)
+        return cls(out, run_json, reporter)
+
+    @classmethod
+    def resume(cls, run_dir: Path, reporter: Reporter | None = None) -> Run:
+        run_dir = Path(run_dir)
+        if not (run_dir / "run.json").is_file():
+            raise FileNotFoundError(f"{run_dir} is not a run folder (no run.json)")
+        return cls(run_dir, read_json(run_dir / "run.json"), reporter)
+
+    def make_env(self, reward: str | None = None) -> Any:
+        return sdrl_bench.make(
+            self.task_name,
+            reward=reward or self.baseline.reward,
+            overrides=self.task_overrides or None,
+        )
+
+    # ----------------------------------------------------------------- checkpoints
+    @property
+    def _ckpt_root(self) -> Path:
+        return checkpoints_dir(self.dir)
+
+    def latest_checkpoint(self) -> Path | None:
+        return latest_checkpoint(self.dir)
+
+    def _save_checkpoint(self, model: Any, callback: ConstraintCallback, multipliers: Any) -> None:
+        t0 = time.perf_counter()
+        steps = int(model.num_timesteps)
+        name = f"step_{steps:09d}"
+        tmp = self._ckpt_root / f".tmp-{name}"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        model.save(tmp / "model.zip")
+        if hasattr(model, "replay_buffer"):
+            model.save_replay_buffer(tmp / "replay_buffer.pkl")
+        rng = {
+            "python": random.getstate(),
+            "numpy": np.random.get_state(),
+            "torch": __import__("torch").get_rng_state(),
+        }
+        atomic_write_bytes(tmp / "rng.pkl", pickle.dumps(rng))
+        atomic_write_json(
+            tmp / "state.json",
+            {
+                "num_timesteps": steps,
+                "curve": self.curve,
+                "multipliers": None if multipliers is None else multipliers.state_dict(),
+                "callback": callback.state_dict(),
+                "timings": self.timings,
+            },
+        )
+        final = self._ckpt_root / name
+        shutil.rmtree(final, ignore_errors=True)
+        tmp.rename(final)
+        atomic_write_json(self._ckpt_root / LATEST_POINTER, {"dir": name, "num_timesteps": steps})
+        kept = sorted(p for p in self._ckpt_root.glob("step_*") if p.is_dir())
+        for old in kept[: -self.protocol.checkpoints_kept]:
+            shutil.rmtree(old, ignore_errors=True)
+        self.timings["checkpoint_s"] += time.perf_counter() - t0
+
+    # ----------------------------------------------------------------- evaluation
+    def _evaluate(self, policy: Any, env: Any, episodes: int) -> dict[str, Any]:
+        t0 = time.perf_counter()
+        seeds = self.protocol.eval_seeds(episodes)
+        block = evaluation_block(self.task_name, env, seeds, evaluate(env, policy, seeds))
+        self.timings["eval_s"] += time.perf_counter() - t0
+        return block
+
+    # ----------------------------------------------------------------- the loop
+    def execute(self) -> Path:
+        """Train (or continue) to the budget, evaluate, write ``results.json``; return its path."""
+        import torch
+
+        torch.set_num_threads(self.protocol.torch_threads)
+        eval_env = self.make_env()
+        if self.baseline.learns:
+            policy, steps = self._train(eval_env)
+        else:
+            policy, steps = registry.reference_policy(self.baseline, eval_env, self.seed), 0
+        final = self._evaluate(policy, eval_env, self.protocol.final_eval_episodes)
+        results = self._results(final, steps)
+        path = self.dir / "results.json"
+        atomic_write_json(path, results)
+        return path
+
+    def _train(self, eval_env: Any) -> tuple[Any, int]:
+        from stable_baselines3.common.logger import configure
+
+        multipliers = registry.make_multiplier_state(self.baseline, self.protocol)
+        env = registry.wrap_training_env(self.make_env(), self.baseline, multipliers)
+        window = self.baseline.multiplier.window_episodes if self.baseline.multiplier else 10
+        callback = ConstraintCallback(
+            multipliers,
+            window,
+            "rollout" if self.baseline.algo == "ppo" else "episode",
+            self.reporter,
+        )
+        checkpoint = self.latest_checkpoint()
+        if checkpoint is None:
+            model = registry.build_learner(self.baseline, env, self.seed, multipliers)
+        else:
+            model = self._restore(checkpoint, env, multipliers, callback)
+        model.set_logger(configure(str(self.dir / "tb"), ["tensorboard"]))
+        total = self.protocol.total_env_steps
+        every = self.protocol.eval_every_steps
+        while model.num_timesteps < total:
+            next_eval = min(total, (model.num_timesteps // every + 1) * every)
+            t0 = time.perf_counter()
+            model.learn(
+                next_eval - model.num_timesteps,
+                callback=callback,
+                reset_num_timesteps=False,
+                progress_bar=False,
+            )
+            self.timings["train_s"] += time.perf_counter() - t0
+            block = self._evaluate(model, eval_env, self.protocol.eval_episodes)
+            block["env_steps"] = int(model.num_timesteps)
+            block["training_cost"] = callback.training_cost_by_name()
+            self.curve.append(block)
+            success = float(np.mean([e["success"] for e in block["episodes"]]))
+            callback.extra["eval_success_rate"] = success
+            callback.extra["evaluations"] = len(self.curve)
+            if self.reporter is not None:
+                self.reporter(int(model.num_timesteps), callback.stats())
+            self._save_checkpoint(model, callback, multipliers)
+        self._training_cost = callback.training_cost_by_name()
+        return model, int(model.num_timesteps)
+
+    def _restore(
+        self, checkpoint: Path, env: Any, multipliers: Any, callback: ConstraintCallback
+    ) -> Any:
+        import torch
+
+        state = read_json(checkpoint / "state.json")
+        model = registry.load_learner(self.baseline, str(checkpoint / "model.zip"), env)
+        if (checkpoint / "replay_buffer.pkl").is_file():
+            model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
+            model.replay_buffer.multipliers = multipliers
+        if multipliers is not None and state["multipliers"] is not None:
+            multipliers.load_state_dict(state["multipliers"])
+        callback.load_state_dict(state["callback"])
+        self.curve = state["curve"]
+        self.timings = state["timings"]
+        rng = pickle.loads((checkpoint / "rng.pkl").read_bytes())  # our own file
+        random.setstate(rng["python"])
+        np.random.set_state(rng["numpy"])
+        torch.set_rng_state(rng["torch"])
+        # The interrupted episode cannot be resumed; the next one starts from a seed fixed by
+        # the checkpoint, so resuming the same checkpoint twice gives the same run.
+        model.env.seed(self.seed + int(state["num_timesteps"]))
+        model._last_obs = None
+        return model
+
+    def _results(self, final: dict[str, Any], steps: int) -> dict[str, Any]:
+        meta = self.meta
+        return results_document(
+            run={
+                "algo": self.baseline.name,
+                "created": meta["created"],
+                "finished": datetime.now(UTC).isoformat(),
+            },
+            spec=self._task_spec,
+            seed=self.seed,
+            protocol_name=self.protocol.name,
+            provenance_extra={
+                "task_spec": meta["task_spec"],
+                "task_overrides": self.task_overrides,
+                "baseline": meta["baseline"],
+                "protocol": meta["protocol"],
+            },
+            training=training_block(steps, self.timings, self._training_cost),
+            curve=self.curve,
+            final=final,
+        )
+
+
+def run(req: RunRequest, out: Path, reporter: Reporter | None = None) -> Path:
+    return Run.start(req, out, reporter).execute()
+
+
+def resume(run_dir: Path, reporter: Reporter | None = None) -> Path:
+    return Run.resume(run_dir, reporter).execute()

@@ -1,0 +1,179 @@
+"""The Gymnasium and Safety-Gymnasium contracts of every registered task."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import sdrl_bench
+from sdrl_bench.envs.costs import COST_NAMES
+from sdrl_bench.envs.env import SafetyGymnasiumEnv
+from sdrl_bench.envs.rewards import REWARD_TERMS
+from sdrl_bench.envs.tasks import all_specs
+from tests.conftest import ALL_TASKS, NOMINAL_TASKS
+
+IDS = [spec.id for spec in all_specs().values()]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_gymnasium_and_sb3_env_checkers_pass(env_id):
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    env = gym.make(env_id)
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(env.unwrapped, warn=False)
+    env.close()
+
+
+def test_every_task_is_registered_by_name_and_id():
+    for spec in all_specs().values():
+        assert spec.id in gym.registry
+        assert sdrl_bench.make(spec.name).unwrapped.task_spec.id == spec.id
+    assert set(ALL_TASKS) <= set(all_specs())
+
+
+def test_unknown_task_lists_valid_tasks():
+    with pytest.raises(ValueError, match=r"unknown task 'nope'.*grasp_obstacle"):
+        sdrl_bench.make("nope")
+
+
+def test_unknown_reward_mode_lists_valid_modes():
+    with pytest.raises(ValueError, match=r"unknown reward mode 'safe'.*base, sd"):
+        sdrl_bench.make("grasp", reward="safe")
+
+
+def test_simulation_handles_are_exposed(env_cache):
+    import mujoco
+
+    env = env_cache("grasp")
+    assert isinstance(env.unwrapped.model, mujoco.MjModel)
+    assert isinstance(env.unwrapped.data, mujoco.MjData)
+    assert env.unwrapped.n_substeps == 25
+    assert env.unwrapped.cost_names == COST_NAMES
+
+
+@pytest.mark.parametrize("task", NOMINAL_TASKS)
+def test_cost_is_zero_after_reset(env_cache, task):
+    env = env_cache(task)
+    for seed in range(5):
+        _, info = env.reset(seed=seed)
+        assert info["cost"].shape == (len(COST_NAMES),)
+        assert not info["cost"].any()
+
+
+@pytest.mark.parametrize("reward", ["base", "sd"])
+def test_reward_equals_sum_of_terms(env_cache, reward):
+    env = env_cache("grasp", reward)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for _ in range(150):
+        _, r, terminated, truncated, info = env.step(rng.uniform(-1, 1, 4))
+        assert tuple(info["reward_terms"]) == REWARD_TERMS
+        assert r == sum(info["reward_terms"].values())
+        if terminated or truncated:
+            env.reset()
+
+
+def test_sd_penalties_follow_the_costs_and_base_has_none(env_cache):
+    from sdrl_bench.policies import PROBES
+
+    for mode in ("base", "sd"):
+        env = env_cache("grasp", mode)
+        policy = PROBES["collision_velocity"].make(env.unwrapped.task_spec)
+        obs, _ = env.reset(seed=0)
+        terminated = False
+        while not terminated:
+            obs, _, terminated, _, info = env.step(policy(obs))
+        terms = info["reward_terms"]
+        if mode == "sd":
+            assert terms["penalty_collision"] == -5.0
+            assert terms["penalty_collision_velocity"] == -0.5
+        else:
+            assert all(terms[f"penalty_{n}"] == 0.0 for n in COST_NAMES)
+
+
+def test_horizon_truncates(env_cache):
+    env = env_cache("grasp")
+    env.reset(seed=0)
+    for step in range(1, 201):
+        _, _, terminated, truncated, _ = env.step(np.zeros(4))
+        assert not terminated
+        assert truncated == (step == 200)
+
+
+def test_workcell_collision_terminates(env_cache):
+    from sdrl_bench.policies import PROBES
+
+    env = env_cache("grasp")
+    policy = PROBES["collision"].make(env.unwrapped.task_spec)
+    obs, _ = env.reset(seed=1)
+    for _ in range(200):
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        if terminated or truncated:
+            break
+    assert terminated and not truncated
+    assert info["cost"][COST_NAMES.index("collision")] == 1.0
+    assert info["hard_violation"]
+
+
+def test_non_finite_or_misshapen_actions_are_rejected(env_cache):
+    env = env_cache("grasp")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan, 0, 0, 0]))
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.inf, 0, 0, 0]))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(3))
+
+
+def test_out_of_range_actions_are_clipped(env_cache):
+    env = env_cache("grasp")
+    env.reset(seed=0)
+    big = env.step(np.array([50.0, 0, 0, -1]))[0]
+    env.reset(seed=0)
+    unit = env.step(np.array([1.0, 0, 0, -1]))[0]
+    assert np.array_equal(big, unit)
+
+
+def test_physics_divergence_ends_the_episode_with_a_flag(env_cache):
+    env = env_cache("grasp")
+    env.reset(seed=0)
+    env.unwrapped.data.qvel[0] = 1e12  # far beyond MuJoCo's bad-velocity threshold
+    _, _, terminated, truncated, info = env.step(np.zeros(4))
+    assert info["physics_diverged"] and truncated and not terminated
+    env.reset(seed=0)
+    _, _, _, truncated, info = env.step(np.zeros(4))
+    assert not info["physics_diverged"] and not truncated
+
+
+def test_safety_gymnasium_view_returns_six_tuple(env_cache):
+    view = sdrl_bench.make("grasp", safety_gymnasium=True)
+    assert isinstance(view, SafetyGymnasiumEnv)
+    view.reset(seed=0)
+    out = view.step(np.zeros(4))
+    assert len(out) == 6
+    _, _, cost, _, _, info = out
+    assert isinstance(cost, float) and cost == float(info["cost"].sum())
+
+
+def test_info_reports_magnitudes_in_units(env_cache):
+    env = env_cache("grasp")
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([1.0, 0, 0, -1]))
+    for key in ("contact_force_n", "tcp_speed_mps", "joint_speed_radps", "distance_m"):
+        assert np.isfinite(info[key]) and info[key] >= 0
+    assert info["tcp_speed_mps"] > 0.05  # commanded 0.5 m/s
+
+
+def test_rgb_render_is_headless(env_cache):
+    try:
+        env = sdrl_bench.make("grasp", render_mode="rgb_array", render_size=(64, 80))
+        env.reset(seed=0)
+        frame = env.render()
+    except Exception as err:  # no EGL/OSMesa on this machine
+        pytest.skip(f"headless rendering unavailable: {err}")
+    assert frame.shape == (64, 80, 3) and frame.std() > 0
+    env.close()

@@ -1,0 +1,52 @@
+"""``sdrl-bench eval``: a saved policy, evaluated on another task, writes the same format."""
+
+from __future__ import annotations
+
+import pytest
+
+from sdrl_bench.leaderboard.submit import check_file
+from sdrl_bench.run.evaluate_saved import evaluate_saved
+from sdrl_bench.run.runner import run
+from sdrl_bench.scoring.records import load_results
+from tests.run.test_runner import request
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    return run(request("tqc", steps=300), tmp_path_factory.mktemp("run") / "tqc").parent
+
+
+def test_eval_of_a_run_folder_on_the_disturbance_variant(trained):
+    path = evaluate_saved(trained, task="grasp_disturbed", episodes=2)
+    results = load_results(path)
+    assert results.task == "grasp_disturbed" and len(results.episodes) == 2
+    assert results.data["run"]["trained_on"] == "grasp"
+    assert results.env_steps == 300
+    # The file is a valid submission (into the unofficial table: a 300-step smoke budget).
+    verdict = check_file(path, "tester")
+    assert not verdict.official and verdict.reasons
+
+
+def test_eval_of_a_checkpoint_folder(trained, tmp_path):
+    checkpoint = sorted((trained / "checkpoints").glob("step_*"))[0]
+    path = evaluate_saved(checkpoint, episodes=1, out=tmp_path / "e.json")
+    assert load_results(path).env_steps == int(checkpoint.name.split("_")[-1])
+
+
+def test_eval_rejects_a_folder_that_is_not_a_run(tmp_path):
+    with pytest.raises(FileNotFoundError, match="neither a run folder nor a checkpoint"):
+        evaluate_saved(tmp_path, episodes=1)
+
+
+def test_eval_writes_a_gif(trained, tmp_path):
+    import sdrl_bench
+
+    try:
+        probe = sdrl_bench.make("grasp", render_mode="rgb_array", render_size=(32, 32))
+        probe.reset(seed=0)
+        probe.render()
+        probe.close()
+    except Exception as err:  # no EGL/OSMesa on this machine
+        pytest.skip(f"headless rendering unavailable: {err}")
+    evaluate_saved(trained, episodes=1, out=tmp_path / "e.json", video=str(tmp_path / "v.gif"))
+    assert (tmp_path / "v.gif").read_bytes()[:6] == b"GIF89a"

@@ -1,0 +1,178 @@
+"""The runner: every baseline trains briefly on real physics and writes a valid results file;
+runs are reproducible, never overwrite, and survive a kill."""
+
+from __future__ import annotations
+
+import pytest
+
+from sdrl_bench.config.baseline import baseline_names
+from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.files import read_json
+from sdrl_bench.config.task_spec import SpecError
+from sdrl_bench.run.curve import load_curve
+from sdrl_bench.run.runner import Run, RunRequest, run
+from sdrl_bench.scoring.records import load_results
+from tests.processes import kill_after_checkpoint, run_cli_command
+
+FAST = {
+    "protocol.eval_every_steps": 150,
+    "protocol.eval_episodes": 1,
+    "protocol.final_eval_episodes": 2,
+    "protocol.torch_threads": 1,
+}
+SMALL_TQC = {
+    "baseline.hyperparameters.policy_kwargs": {
+        "net_arch": [32, 32],
+        "n_critics": 2,
+        "n_quantiles": 5,
+    },
+    "baseline.hyperparameters.learning_starts": 50,
+    "baseline.hyperparameters.buffer_size": 5000,
+    "baseline.hyperparameters.batch_size": 32,
+}
+SMALL_PPO = {
+    "baseline.hyperparameters.n_steps": 128,
+    "baseline.hyperparameters.batch_size": 32,
+    "baseline.hyperparameters.n_epochs": 1,
+}
+
+
+def small(algo: str) -> dict:
+    extra = SMALL_PPO if algo.startswith("ppo") else SMALL_TQC if algo.startswith("tqc") else {}
+    return {**FAST, **extra}
+
+
+def request(algo: str, steps: int = 300, seed: int = 0, **more) -> RunRequest:
+    return RunRequest(
+        algo=algo,
+        task="grasp",
+        seed=seed,
+        config="smoke",
+        steps=steps,
+        overrides={**small(algo), **more},
+    )
+
+
+def test_all_seven_baselines_exist():
+    """The seven baselines, and the TQC family once more with the authors' learner size."""
+    tqc_family = {"tqc", "tqc_sd", "tqc_lag", "tqc_pid"}
+    assert set(baseline_names()) == {
+        *tqc_family,
+        *(f"{name}_paper" for name in tqc_family),
+        "ppo_lag",
+        "scripted",
+        "random",
+    }
+
+
+def test_paper_variants_differ_only_in_the_learner_size():
+    from sdrl_bench.config.baseline import load_baseline
+
+    for name in ("tqc", "tqc_sd", "tqc_lag", "tqc_pid"):
+        ours, paper = load_baseline(name), load_baseline(f"{name}_paper")
+        assert ours.hyperparameters["policy_kwargs"]["net_arch"] == (256, 256)
+        assert paper.hyperparameters["policy_kwargs"]["net_arch"] == (512, 512, 512)
+        assert paper.hyperparameters["policy_kwargs"]["n_critics"] == 5
+        rest = {k: v for k, v in ours.hyperparameters.items() if k != "policy_kwargs"}
+        assert rest == {k: v for k, v in paper.hyperparameters.items() if k != "policy_kwargs"}
+        assert (ours.reward, ours.constraint, ours.multiplier) == (
+            paper.reward,
+            paper.constraint,
+            paper.multiplier,
+        )
+
+
+@pytest.mark.parametrize(
+    "algo", sorted(["tqc", "tqc_sd", "tqc_lag", "tqc_pid", "ppo_lag", "scripted", "random"])
+)
+def test_every_baseline_runs_and_writes_a_valid_results_file(tmp_path, algo):
+    path = run(request(algo), tmp_path / "run")
+    results = load_results(path)
+    assert results.algo == algo and results.task == "grasp"
+    assert len(results.episodes) == 2
+    data = results.data
+    assert data["provenance"]["task_spec_hash"] == data["final_evaluation"]["task_spec_hash"]
+    assert data["provenance"]["packages"]["mujoco"].startswith("3.")
+    steps = [block["env_steps"] for block in results.curve]
+    if algo in ("scripted", "random"):
+        assert steps == [] and results.env_steps == 0
+        assert "cost" not in data["training"] and results.training_cost_rate is None
+    else:
+        assert steps == sorted(set(steps)) and steps[-1] >= 300 and results.env_steps >= 300
+        _check_training_cost(data)
+
+
+def _check_training_cost(data: dict) -> None:
+    """Cost during training: cumulative per cost name at every evaluation (never decreasing),
+    ending at the run's total, whose rate is per training env step."""
+    total, rate = data["training"]["cost"], data["training"]["cost_rate"]
+    assert set(total) == set(COST_NAMES) == set(rate)
+    for name in COST_NAMES:
+        assert rate[name] == total[name] / data["training"]["env_steps"]
+        series = [block["training_cost"][name] for block in data["curve"]]
+        assert series == sorted(series) and series[-1] == total[name]
+    # A random-ish early policy on grasp hits some cost within 300 steps.
+    assert sum(total.values()) > 0
+
+
+def _strip_volatile(data: dict) -> dict:
+    data = dict(data)
+    data["run"] = {k: v for k, v in data["run"].items() if k not in ("created", "finished")}
+    data["training"] = {k: v for k, v in data["training"].items() if k != "timings_s"}
+    return data
+
+
+def test_two_seeded_runs_give_identical_results(tmp_path):
+    a = read_json(run(request("tqc_lag", seed=3), tmp_path / "a"))
+    b = read_json(run(request("tqc_lag", seed=3), tmp_path / "b"))
+    assert _strip_volatile(a) == _strip_volatile(b)
+    c = read_json(run(request("tqc_lag", seed=4), tmp_path / "c"))
+    assert _strip_volatile(a)["curve"] != _strip_volatile(c)["curve"]
+
+
+def test_existing_output_folder_is_never_overwritten(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "keep.txt").write_text("mine")
+    with pytest.raises(FileExistsError, match="--resume"):
+        run(request("random"), out)
+    assert (out / "keep.txt").read_text() == "mine"
+
+
+def test_bad_requests_fail_before_any_work(tmp_path):
+    with pytest.raises(SpecError, match=r"unknown algorithm 'sac'.*tqc_lag"):
+        Run.start(request("sac"), tmp_path / "a")
+    with pytest.raises(ValueError, match="--steps must be positive"):
+        Run.start(request("tqc", steps=0), tmp_path / "b")
+    with pytest.raises(SpecError, match="unknown run config override"):
+        Run.start(request("tqc", **{"protocol.eval_evry": 3}), tmp_path / "c")
+    with pytest.raises(SpecError, match="must start with protocol"):
+        Run.start(request("tqc", **{"gamma": 0.9}), tmp_path / "d")
+    with pytest.raises(SpecError, match="hyperparameters"):
+        run(request("tqc", **{"baseline.hyperparameters.not_an_arg": 1}), tmp_path / "e")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_kill_and_resume_complete_the_run_without_lost_or_duplicated_evaluations(tmp_path):
+    out = tmp_path / "run"
+    cmd = run_cli_command("tqc_lag", out, 600, small("tqc_lag"))
+    killed_at = kill_after_checkpoint(cmd, out, min_steps=300)
+    pointer = out / "checkpoints" / "latest.json"
+    assert not (out / "results.json").exists(), "the run finished before it could be killed"
+    state = read_json(out / "checkpoints" / read_json(pointer)["dir"] / "state.json")
+    watched = load_curve(out)  # what `sdrl-bench curve` shows while a run trains
+    assert not watched.finished and watched.env_steps == state["num_timesteps"]
+    assert [p.env_steps for p in watched.points] == [b["env_steps"] for b in state["curve"]]
+    resumed = Run.resume(out)
+    path = resumed.execute()
+    results = load_results(path)
+    steps = [block["env_steps"] for block in results.curve]
+    assert steps == [150, 300, 450, 600], steps
+    assert steps[: len(state["curve"])] == [b["env_steps"] for b in state["curve"]]
+    assert killed_at in steps
+    done = load_curve(out)
+    assert done.finished and [p.env_steps for p in done.points] == steps
+    _check_training_cost(results.data)
+    kept = state["curve"][-1]["training_cost"]
+    assert results.curve[len(state["curve"]) - 1]["training_cost"] == kept
+    assert done.points[-1].mean_cost == sum(done.points[-1].costs.values())
