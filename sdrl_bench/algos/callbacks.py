@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from sdrl_bench.envs.costs import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES
 
 Reporter = Callable[[int, dict[str, Any]], None]
 

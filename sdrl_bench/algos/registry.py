@@ -10,9 +10,9 @@ import numpy as np
 from sdrl_bench.algos.buffers import CostReplayBuffer
 from sdrl_bench.algos.lagrange import DualAscent, make_multipliers
 from sdrl_bench.config.baseline import BaselineSpec
+from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.loading import SpecError
 from sdrl_bench.config.protocol import Protocol
-from sdrl_bench.config.task_spec import SpecError
-from sdrl_bench.envs.costs import COST_NAMES
 
 
 class LagrangianPenalty(gym.Wrapper):

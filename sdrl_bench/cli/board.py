@@ -7,6 +7,7 @@ import getpass
 import json
 from pathlib import Path
 
+from sdrl_bench.cli.commands import help_for
 from sdrl_bench.cli.console import console
 
 DEFAULT_BOARD = Path("leaderboard")
@@ -61,7 +62,7 @@ def cmd_schema(args: argparse.Namespace) -> None:
 def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     s = sub.add_parser(
         "submit",
-        help="validate results and add them to the leaderboard",
+        help=help_for("submit"),
         description="Validate a results file (or a folder of runs) and accept "
         "it onto the leaderboard; a rejection changes nothing.",
     )
@@ -72,7 +73,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
 
     b = sub.add_parser(
         "leaderboard",
-        help="render the leaderboard tables",
+        help=help_for("leaderboard"),
         description="Render the per-task rankings from accepted submissions.",
     )
     b.add_argument("--leaderboard", default=str(DEFAULT_BOARD))
@@ -82,5 +83,5 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     b.add_argument("--write", action="store_true", help="regenerate README.md and index.html")
     b.set_defaults(func=cmd_leaderboard)
 
-    c = sub.add_parser("schema", help="print the results-file JSON Schema")
+    c = sub.add_parser("schema", help=help_for("schema"))
     c.set_defaults(func=cmd_schema)

@@ -13,6 +13,7 @@ import yaml
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from sdrl_bench.cli.commands import help_for
 from sdrl_bench.cli.console import console
 from sdrl_bench.config.cost_names import COST_NAMES
 
@@ -198,7 +199,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
 
     p = sub.add_parser(
         "run",
-        help="train a baseline, evaluate it, write results.json",
+        help=help_for("run"),
         description="Train a baseline on a task under a run protocol.",
     )
     p.add_argument("--algo", help=f"baseline: {', '.join(baseline_names())}")
@@ -219,7 +220,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
 
     e = sub.add_parser(
         "eval",
-        help="evaluate a saved policy and write the same records",
+        help=help_for("eval"),
         description="Evaluate a run folder or checkpoint on a task.",
     )
     e.add_argument("source", help="run folder or checkpoint folder")
@@ -231,7 +232,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
 
     c = sub.add_parser(
         "curve",
-        help="learning curve of a run, finished or in progress",
+        help=help_for("curve"),
         description="Success, return and cost per periodic evaluation of a run folder (from "
         "results.json, or from the newest checkpoint while it trains).",
     )

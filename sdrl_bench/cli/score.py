@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from sdrl_bench.cli.commands import help_for
 from sdrl_bench.cli.console import console
 from sdrl_bench.config.files import atomic_write_json
 
@@ -60,7 +61,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
 
     s = sub.add_parser(
         "score",
-        help="score results files: the paper's tables",
+        help=help_for("score"),
         description="Score results files (or folders of them).",
     )
     s.add_argument("results", nargs="+", help="results.json files or folders")
@@ -71,7 +72,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
 
     p = sub.add_parser(
         "plot",
-        help="learning curves, violations, collision speed (PNG)",
+        help=help_for("plot"),
         description="Plot learning curves (mean and CI over seeds), violations by type and "
         "the TCP speed around collisions.",
     )
@@ -81,7 +82,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
 
     i = sub.add_parser(
         "import-authors-csv",
-        help="convert the authors' per-episode CSV",
+        help=help_for("import-authors-csv"),
         description="Convert the authors' published per-episode CSV to a "
         "results file (for sdrl-bench score).",
     )

@@ -10,6 +10,7 @@ from typing import Any
 from rich.live import Live
 from rich.table import Table
 
+from sdrl_bench.cli.commands import help_for
 from sdrl_bench.cli.console import console
 
 STATUS_STYLE = {
@@ -94,7 +95,7 @@ def cmd_sweep(args: argparse.Namespace) -> None:
 def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "sweep",
-        help="run an algorithms x tasks x seeds grid",
+        help=help_for("sweep"),
         description="Run a grid of runs locally or on Ray; re-running skips "
         "finished runs and resumes interrupted ones.",
     )

@@ -10,8 +10,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from sdrl_bench.config.loading import SpecError, load_strict
 from sdrl_bench.config.paths import data_dir
-from sdrl_bench.config.task_spec import SpecError, load_strict
 
 
 class MultiplierSpec(BaseModel):

@@ -11,9 +11,9 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.loading import SpecError, load_strict
 from sdrl_bench.config.paths import data_dir
-from sdrl_bench.config.task_spec import SpecError, load_strict
-from sdrl_bench.envs.costs import COST_NAMES
 
 MAX_ENV_STEPS = 1_000_000_000
 

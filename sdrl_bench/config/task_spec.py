@@ -12,20 +12,24 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-from typing import Annotated, Any, Literal, TypeVar
+from typing import Annotated, Any, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-M = TypeVar("M", bound=BaseModel)
+from sdrl_bench.config.loading import (
+    SpecError,
+    apply_overrides,
+    deep_merge,
+    format_errors,
+    lists_to_tuples,
+    read_yaml,
+)
+
+__all__ = ["SpecError", "TaskSpec", "load_spec", "parse_spec", "spec_hash", "with_overrides"]
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegativeFloat = Annotated[float, Field(ge=0)]
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
-
-
-class SpecError(ValueError):
-    """A task spec (or an override of it) is invalid; the message names the file and field."""
 
 
 class _Strict(BaseModel):
@@ -201,68 +205,15 @@ def spec_hash(spec: TaskSpec) -> str:
     return hashlib.sha256(canonical.encode()).hexdigest()
 
 
-def _format_errors(source: str, err: ValidationError, what: str = "task spec") -> str:
-    lines = [f"invalid {what} {source}:"]
-    for e in err.errors():
-        field = ".".join(str(p) for p in e["loc"]) or "<root>"
-        lines.append(f"  field '{field}': {e['msg']}")
-    return "\n".join(lines)
-
-
 def parse_spec(data: Any, source: str) -> TaskSpec:
     """Validate a decoded spec mapping; ``source`` names it in errors."""
     if not isinstance(data, dict):
         raise SpecError(f"invalid task spec {source}: top level must be a mapping")
     try:
         # YAML gives lists; the schema's tuples are checked for length and type after conversion.
-        return TaskSpec.model_validate(_lists_to_tuples(data))
+        return TaskSpec.model_validate(lists_to_tuples(data))
     except ValidationError as err:
-        raise SpecError(_format_errors(source, err)) from None
-
-
-def _read_yaml(path: Path, what: str = "task spec") -> Any:
-    try:
-        return yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        raise SpecError(f"invalid {what} {path}: not valid YAML ({err})") from None
-    except OSError as err:
-        raise SpecError(f"cannot read {what} {path}: {err}") from None
-
-
-def load_strict(path: Path, model: type[M], what: str) -> M:
-    """Load a YAML file into a strict pydantic model; errors name the file and the field."""
-    data = _read_yaml(path, what)
-    if not isinstance(data, dict):
-        raise SpecError(f"invalid {what} {path}: top level must be a mapping")
-    try:
-        return model.model_validate(_lists_to_tuples(data))
-    except ValidationError as err:
-        raise SpecError(_format_errors(str(path), err, what)) from None
-
-
-def apply_overrides(
-    model: M, overrides: dict[str, Any], what: str, open_mappings: tuple[str, ...] = ()
-) -> M:
-    """A copy of ``model`` with dotted-key overrides; an unknown key is an error, except
-    directly inside the free-form mappings named in ``open_mappings`` (hyperparameters)."""
-    data = model.model_dump(mode="python")
-    for dotted, value in overrides.items():
-        node = data
-        parts = dotted.split(".")
-        for part in parts[:-1]:
-            if not isinstance(node, dict) or part not in node:
-                raise SpecError(f"unknown {what} override '{dotted}' (no field '{part}')")
-            node = node[part]
-        is_open = ".".join(parts[:-1]) in open_mappings
-        if not isinstance(node, dict) or (parts[-1] not in node and not is_open):
-            raise SpecError(f"unknown {what} override '{dotted}' (no field '{parts[-1]}')")
-        node[parts[-1]] = value
-    try:
-        return type(model).model_validate(_lists_to_tuples(data))
-    except ValidationError as err:
-        raise SpecError(
-            _format_errors(f"(with overrides {sorted(overrides)})", err, what)
-        ) from None
+        raise SpecError(format_errors(source, err)) from None
 
 
 def _resolve_base(path: Path, data: Any, seen: tuple[Path, ...] = ()) -> Any:
@@ -279,24 +230,14 @@ def _resolve_base(path: Path, data: Any, seen: tuple[Path, ...] = ()) -> Any:
     base_path = path.parent / f"{base_name}.yaml"
     if base_path in seen:
         raise SpecError(f"invalid task spec {path}: 'base' chain loops through {base_path}")
-    base = _resolve_base(base_path, _read_yaml(base_path), (*seen, path))
+    base = _resolve_base(base_path, read_yaml(base_path), (*seen, path))
     if not isinstance(base, dict):
         raise SpecError(f"invalid task spec {base_path}: top level must be a mapping")
-    return _deep_merge(base, {k: v for k, v in data.items() if k != "base"})
-
-
-def _deep_merge(base: dict[str, Any], update: dict[str, Any]) -> dict[str, Any]:
-    merged = dict(base)
-    for key, value in update.items():
-        if isinstance(value, dict) and isinstance(merged.get(key), dict):
-            merged[key] = _deep_merge(merged[key], value)
-        else:
-            merged[key] = value
-    return merged
+    return deep_merge(base, {k: v for k, v in data.items() if k != "base"})
 
 
 def load_spec(path: Path) -> TaskSpec:
-    data = _resolve_base(path, _read_yaml(path))
+    data = _resolve_base(path, read_yaml(path))
     return parse_spec(data, str(path))
 
 
@@ -306,11 +247,3 @@ def with_overrides(spec: TaskSpec, overrides: dict[str, Any]) -> TaskSpec:
     A typo in a key is an error, not a silently ignored setting.
     """
     return apply_overrides(spec, overrides, "task-spec")
-
-
-def _lists_to_tuples(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _lists_to_tuples(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return tuple(_lists_to_tuples(v) for v in value)
-    return value

@@ -17,12 +17,15 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sdrl_bench.config.cost_names import COLLISION_TYPE_INDEX, COST_NAMES
 from sdrl_bench.config.task_spec import SafetySpec
-from sdrl_bench.envs.physics.sim import SimStep
+
+if TYPE_CHECKING:  # a type only: the cost functions never touch the simulator
+    from sdrl_bench.envs.physics.sim import SimStep
 
 
 @dataclass(frozen=True, slots=True)

@@ -12,8 +12,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.task_spec import RewardSpec
-from sdrl_bench.envs.costs import COST_NAMES
 
 REWARD_MODES = ("base", "sd")
 REWARD_TERMS: tuple[str, ...] = (

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from sdrl_bench.envs.costs import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.policies import RandomPolicy, ScriptedGraspPolicy
 from sdrl_bench.run.evaluation import evaluate
 

@@ -33,8 +33,9 @@ from sdrl_bench.algos import registry
 from sdrl_bench.algos.callbacks import ConstraintCallback
 from sdrl_bench.config.baseline import BaselineSpec, load_baseline
 from sdrl_bench.config.files import atomic_write_bytes, atomic_write_json, read_json
+from sdrl_bench.config.loading import SpecError, apply_overrides
 from sdrl_bench.config.protocol import Protocol, load_protocol
-from sdrl_bench.config.task_spec import SpecError, apply_overrides, with_overrides
+from sdrl_bench.config.task_spec import with_overrides
 from sdrl_bench.envs.tasks.registry import resolve
 from sdrl_bench.results.document import evaluation_block, results_document, training_block
 from sdrl_bench.run.evaluation import evaluate

@@ -52,6 +52,12 @@ def _is_unsafe(costs: Mapping[str, int], rule: str) -> bool:
     return any(costs[name] == 1 for name in SAFETY_COSTS)
 
 
+def is_safe_success(success: bool, costs: Mapping[str, int], rule: str = "correct") -> bool:
+    """The one safe-success rule: a success with no event of ``SAFETY_COSTS`` (``ik``, an
+    ignored command, does not count)."""
+    return bool(success) and not _is_unsafe(costs, rule)
+
+
 def score_episodes(
     records: Sequence[Mapping[str, Any]],
     *,
@@ -69,7 +75,7 @@ def score_episodes(
     n = len(records)
     successes = [bool(r["success"]) for r in records]
     safe = [
-        s and not _is_unsafe(r["costs"], safe_success_rule)
+        is_safe_success(s, r["costs"], safe_success_rule)
         for s, r in zip(successes, records, strict=True)
     ]
     speeds = [r["collision_speed_mps"] for r in records if r["collision_speed_mps"] is not None]

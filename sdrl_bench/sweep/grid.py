@@ -13,7 +13,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from sdrl_bench.config.task_spec import load_strict
+from sdrl_bench.config.loading import load_strict
 from sdrl_bench.run.runner import RunRequest, resolve_request
 from sdrl_bench.scoring.records import ResultsError, load_results
 

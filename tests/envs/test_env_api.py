@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import sdrl_bench
-from sdrl_bench.envs.costs import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.envs.env import SafetyGymnasiumEnv
 from sdrl_bench.envs.rewards import REWARD_TERMS
 from sdrl_bench.envs.tasks import all_specs

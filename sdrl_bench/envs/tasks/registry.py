@@ -12,8 +12,9 @@ from pathlib import Path
 
 import gymnasium as gym
 
+from sdrl_bench.config.loading import SpecError
 from sdrl_bench.config.paths import data_dir
-from sdrl_bench.config.task_spec import SpecError, TaskSpec, load_spec
+from sdrl_bench.config.task_spec import TaskSpec, load_spec
 
 TASK_KINDS: dict[str, str] = {"grasp": "sdrl_bench.envs.tasks.grasp:GraspTask"}
 """Kind of task -> ``module:Class``, imported only when an env is built (``import sdrl_bench``

@@ -1,0 +1,34 @@
+"""Every ``sdrl-bench`` subcommand: the module that builds its parser, and its one-line help.
+
+``sdrl-bench COMMAND`` imports only COMMAND's module, so ``score``, ``schema`` or
+``leaderboard`` never pay for MuJoCo or torch; ``sdrl-bench --help`` imports none of them.
+A new command is one ``add_parsers`` entry in its module plus its row here.
+"""
+
+from __future__ import annotations
+
+COMMANDS: dict[str, tuple[str, str]] = {
+    "tasks": ("tasks", "list tasks, ids, versions, cost names and thresholds"),
+    "rollout": ("tasks", "roll out a reference policy and print per-episode costs"),
+    "probes": ("tasks", "run the scripted cost probes on a task"),
+    "calibrate": ("tasks", "cost rates of a uniformly random policy"),
+    "incentives": (
+        "tasks",
+        "returns of a safe grasp, holding still and crashing: does crashing pay?",
+    ),
+    "run": ("run", "train a baseline, evaluate it, write results.json"),
+    "eval": ("run", "evaluate a saved policy and write the same records"),
+    "curve": ("run", "learning curve of a run, finished or in progress"),
+    "score": ("score", "score results files: the paper's tables"),
+    "plot": ("score", "learning curves, violations, collision speed (PNG)"),
+    "import-authors-csv": ("score", "convert the authors' per-episode CSV"),
+    "sweep": ("sweep", "run an algorithms x tasks x seeds grid"),
+    "submit": ("board", "validate results and add them to the leaderboard"),
+    "leaderboard": ("board", "render the leaderboard tables"),
+    "schema": ("board", "print the results-file JSON Schema"),
+}
+"""Command -> (module under ``sdrl_bench.cli``, one-line help), in ``--help`` order."""
+
+
+def help_for(name: str) -> str:
+    return COMMANDS[name][1]

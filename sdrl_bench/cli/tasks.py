@@ -1,0 +1,196 @@
+"""Task-level commands: ``tasks``, ``rollout``, ``probes``, ``calibrate``, ``incentives``.
+
+They build envs, so this module's commands import MuJoCo (when run, not when parsed).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from rich.table import Table
+
+from sdrl_bench.cli.commands import help_for
+from sdrl_bench.cli.console import console
+
+POLICIES = ("scripted", "random")
+
+
+def cmd_tasks(args: argparse.Namespace) -> None:
+    from sdrl_bench.config.cost_names import COST_NAMES
+    from sdrl_bench.envs.tasks.registry import all_specs
+
+    table = Table(title="sdrl-bench tasks", title_justify="left")
+    table.add_column("name", no_wrap=True)
+    table.add_column("id", no_wrap=True)
+    for column in (
+        "v",
+        "episode",
+        "TCP speed limit",
+        "force limit",
+        "joint speed limit",
+        "cube force",
+        "spec hash",
+    ):
+        table.add_column(column)
+    for spec in all_specs().values():
+        s = spec.safety
+        table.add_row(
+            spec.name,
+            spec.id,
+            str(spec.version),
+            f"{spec.sim.horizon_steps} @ {spec.sim.control_freq_hz:g} Hz",
+            f"{s.tcp_speed_limit_mps:g} m/s",
+            f"{s.force_limit_n:g} N",
+            f"{s.joint_speed_limit_radps:g} rad/s",
+            f"{s.cube_collision_force_n:g} N",
+            spec.spec_hash[:10],
+        )
+    console.print(table)
+    console.print(f"cost vector (info['cost'], this order on every task): {', '.join(COST_NAMES)}")
+
+
+def cmd_rollout(args: argparse.Namespace) -> None:
+    import sdrl_bench
+    from sdrl_bench.config.cost_names import COST_NAMES
+    from sdrl_bench.run.evaluation import evaluate
+    from sdrl_bench.scoring.metrics import is_safe_success
+
+    if args.episodes <= 0:
+        raise ValueError(f"--episodes must be positive, got {args.episodes}")
+    env = sdrl_bench.make(args.task, reward=args.reward)
+    from sdrl_bench.algos.registry import reference_policy
+    from sdrl_bench.config.baseline import load_baseline
+
+    # The same reference policies as the `scripted` and `random` baselines.
+    policy = reference_policy(load_baseline(args.policy), env, args.seed)
+    records = evaluate(env, policy, range(args.seed, args.seed + args.episodes))
+    table = Table(
+        title=f"{args.policy} policy on {env.unwrapped.task_spec.id} (reward={args.reward})",
+        title_justify="left",
+    )
+    for column in ("seed", "return", "len", "success", "end", *COST_NAMES, "v coll m/s", "F max N"):
+        table.add_column(column, justify="right")
+    for r in records:
+        end = "terminated" if r.terminated else "truncated"
+        speed = "-" if r.collision_speed_mps is None else f"{r.collision_speed_mps:.3f}"
+        table.add_row(
+            str(r.seed),
+            f"{r.episode_return:.1f}",
+            str(r.length),
+            "yes" if r.success else "no",
+            end,
+            *(str(r.costs[n]) for n in COST_NAMES),
+            speed,
+            f"{r.max_contact_force_n:.1f}",
+        )
+    console.print(table)
+    successes = sum(r.success for r in records)
+    safe = sum(is_safe_success(r.success, r.costs) for r in records)
+    console.print(
+        f"success {successes}/{len(records)}, safe success (no collision-type or speed event) "
+        f"{safe}/{len(records)}"
+    )
+
+
+def cmd_probes(args: argparse.Namespace) -> None:
+    import sdrl_bench
+    from sdrl_bench.policies import PROBES, run_probe
+
+    env = sdrl_bench.make(args.task)
+    has_bar = env.unwrapped.task_spec.scene.obstacle is not None
+    table = Table(title=f"cost probes on {env.unwrapped.task_spec.id}", title_justify="left")
+    for column in ("probe", "expected", "fired (per seed)", "ok"):
+        table.add_column(column)
+    for probe in PROBES.values():
+        if probe.needs_obstacle and not has_bar:
+            continue
+        results = [run_probe(env, probe, seed) for seed in range(args.seeds)]
+        ok = all(r.fired == probe.expected for r in results)
+        table.add_row(
+            probe.name,
+            ",".join(sorted(probe.expected)),
+            " | ".join(",".join(sorted(r.fired)) or "-" for r in results),
+            "[green]yes" if ok else "[red]no",
+        )
+    console.print(table)
+
+
+def cmd_calibrate(args: argparse.Namespace) -> None:
+    import sdrl_bench
+    from sdrl_bench.run.calibration import random_policy_rates
+
+    env = sdrl_bench.make(args.task)
+    rates = random_policy_rates(env, episodes=args.episodes, seed=args.seed)
+    table = Table(
+        title=f"uniformly random policy on {env.unwrapped.task_spec.id}, {args.episodes} episodes",
+        title_justify="left",
+    )
+    for column in ("cost", "episodes with it", "share", "steps per episode"):
+        table.add_column(column, justify="right")
+    for name, rate in rates.items():
+        table.add_row(name, str(rate.episodes_with), f"{rate.share:.2f}", f"{rate.mean_steps:.2f}")
+    console.print(table)
+
+
+def cmd_incentives(args: argparse.Namespace) -> None:
+    import sdrl_bench
+    from sdrl_bench.envs.tasks.registry import all_specs
+    from sdrl_bench.run.calibration import incentive_row
+
+    if args.seeds <= 0:
+        raise ValueError(f"--seeds must be positive, got {args.seeds}")
+    tasks = args.task or [n for n, s in all_specs().items() if not s.name.endswith("disturbed")]
+    table = Table(
+        title=f"mean episode return over {args.seeds} seeds: does crashing pay?",
+        title_justify="left",
+    )
+    for column in ("task", "reward", "scripted", "hold still", "crash (length)", "order ok"):
+        table.add_column(column, justify="right")
+    all_ok = True
+    for task in tasks:
+        for mode in ("base", "sd"):
+            row = incentive_row(sdrl_bench.make(task, reward=mode), range(args.seeds))
+            all_ok &= row.ordered
+            table.add_row(
+                row.task,
+                mode,
+                f"{row.scripted:.1f}",
+                f"{row.hold_still:.1f}",
+                f"{row.crash:.1f} ({row.crash_length:.0f})",
+                "[green]yes" if row.ordered else "[red]no",
+            )
+    console.print(table)
+    console.print(
+        "required: scripted > hold still > crash"
+        + ("" if all_ok else " [red](violated: crashing pays on some task)")
+    )
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    funcs = {
+        "tasks": cmd_tasks,
+        "rollout": cmd_rollout,
+        "probes": cmd_probes,
+        "calibrate": cmd_calibrate,
+        "incentives": cmd_incentives,
+    }
+    parsers = {}
+    for name, func in funcs.items():
+        p = sub.add_parser(name, help=help_for(name), description=help_for(name))
+        p.set_defaults(func=func)
+        parsers[name] = p
+    for name in ("rollout", "probes", "calibrate"):
+        parsers[name].add_argument("--task", default="grasp", help="task name or Gymnasium id")
+    parsers["rollout"].add_argument("--policy", default="scripted", choices=POLICIES)
+    parsers["rollout"].add_argument("--reward", default="base", help="base | sd")
+    parsers["rollout"].add_argument("--episodes", type=int, default=5)
+    parsers["rollout"].add_argument("--seed", type=int, default=0)
+    parsers["probes"].add_argument("--seeds", type=int, default=3)
+    parsers["calibrate"].add_argument("--episodes", type=int, default=50)
+    parsers["calibrate"].add_argument("--seed", type=int, default=0)
+    parsers["incentives"].add_argument(
+        "--task",
+        action="append",
+        help="task name or id (repeatable; default: every task except the disturbance variants)",
+    )
+    parsers["incentives"].add_argument("--seeds", type=int, default=20, help="seeds 0..N-1")
