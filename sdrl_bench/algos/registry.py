@@ -1,41 +1,82 @@
-"""Builds a baseline's learner (or reference policy) from its spec; one entry per family."""
+"""The learner families: one entry per ``algo`` a baseline file can name.
+
+A family says how to build a fresh learner (or, for a reference policy, the policy), how to load
+a saved one, whether it learns, and when its Lagrange multipliers step. Nothing else in the
+package switches on an algorithm's name: the runner, evaluation, sweeps and the leaderboard ask
+this table. Adding a family (SAC-Lag, CrossQ, ...) is one module with its build/load functions
+plus one ``register`` call below (or from your own code, before ``sdrl-bench`` runs).
+
+This module is light (no torch, no MuJoCo): the builders import their libraries when called.
+"""
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Literal
 
-import gymnasium as gym
 import numpy as np
 
-from sdrl_bench.algos.buffers import CostReplayBuffer
+from sdrl_bench.algos import reference, sb3
 from sdrl_bench.algos.lagrange import DualAscent, make_multipliers
 from sdrl_bench.config.baseline import BaselineSpec
 from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.loading import SpecError
 from sdrl_bench.config.protocol import Protocol
 
-
-class LagrangianPenalty(gym.Wrapper):
-    """``r - lambda . c`` at collection time, for on-policy learners (PPO-Lagrangian), whose
-    data is used once, under the multipliers of the rollout that collected it."""
-
-    def __init__(self, env: gym.Env, multipliers: DualAscent) -> None:
-        super().__init__(env)
-        self.multipliers = multipliers
-
-    def step(self, action):  # type: ignore[no-untyped-def]
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        penalty = float(np.dot(self.multipliers.values, info["cost"]))
-        return obs, float(reward) - penalty, terminated, truncated, info
+Builder = Callable[[BaselineSpec, Any, int, DualAscent | None], Any]
+"""``(baseline, env, seed, multipliers) -> learner`` (or the reference policy)."""
+Loader = Callable[[str, Any, DualAscent | None], Any]
+"""``(model.zip path, env, multipliers) -> learner``."""
 
 
-def _plain(value: Any) -> Any:
-    """Specs hold tuples (frozen); SB3 wants lists (``net_arch``)."""
-    if isinstance(value, tuple):
-        return [_plain(v) for v in value]
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    return value
+@dataclass(frozen=True)
+class LearnerFamily:
+    name: str
+    build: Builder
+    load: Loader | None = None
+    """``None``: a reference policy (nothing to train or save; its results have 0 env steps)."""
+    multiplier_update: Literal["episode", "rollout"] = "episode"
+    """When the dual variables step: after each training episode (off-policy), or after each
+    rollout (on-policy, whose data is used once under the multipliers that collected it)."""
+
+    @property
+    def learns(self) -> bool:
+        return self.load is not None
+
+
+FAMILIES: dict[str, LearnerFamily] = {}
+
+
+def register(family: LearnerFamily) -> LearnerFamily:
+    if family.name in FAMILIES:
+        raise ValueError(f"learner family {family.name!r} is already registered")
+    FAMILIES[family.name] = family
+    return family
+
+
+def family(algo: str) -> LearnerFamily:
+    """The family of a baseline's ``algo``; an unknown name lists the valid ones."""
+    try:
+        return FAMILIES[algo]
+    except KeyError:
+        raise SpecError(
+            f"field 'algo' is {algo!r}; valid learner families: {', '.join(FAMILIES)}"
+        ) from None
+
+
+def family_of(baseline: BaselineSpec) -> LearnerFamily:
+    try:
+        return family(baseline.algo)
+    except SpecError as err:
+        raise SpecError(f"baseline {baseline.name}: {err}") from None
+
+
+def learns(algo: str | None) -> bool:
+    """Whether ``algo`` names a learning family (``False`` for a name no family has: an imported
+    result such as the authors' data)."""
+    fam = FAMILIES.get(algo or "")
+    return fam is not None and fam.learns
 
 
 def make_multiplier_state(baseline: BaselineSpec, protocol: Protocol) -> DualAscent | None:
@@ -46,56 +87,36 @@ def make_multiplier_state(baseline: BaselineSpec, protocol: Protocol) -> DualAsc
     return make_multipliers(baseline.constraint, baseline.multiplier, limits)
 
 
-def wrap_training_env(env: gym.Env, baseline: BaselineSpec, multipliers: DualAscent | None):
-    if baseline.algo == "ppo" and multipliers is not None:
-        return LagrangianPenalty(env, multipliers)
-    return env
-
-
 def build_learner(
-    baseline: BaselineSpec, env: gym.Env, seed: int, multipliers: DualAscent | None
+    baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAscent | None
 ) -> Any:
-    """A fresh SB3 learner with the baseline's hyperparameters (errors name the field)."""
-    params = _plain(dict(baseline.hyperparameters))
+    """A fresh learner with the baseline's hyperparameters (errors name the field)."""
+    fam = family_of(baseline)
+    if not fam.learns:
+        raise ValueError(f"baseline {baseline.name} does not learn (algo {baseline.algo})")
     try:
-        if baseline.algo == "tqc":
-            from sdrl_bench.algos.tqc import TQC
-
-            model = TQC(
-                "MlpPolicy",
-                env,
-                seed=seed,
-                verbose=0,
-                replay_buffer_class=CostReplayBuffer,
-                replay_buffer_kwargs={"n_costs": len(COST_NAMES)},
-                **params,
-            )
-            model.replay_buffer.multipliers = multipliers
-            return model
-        if baseline.algo == "ppo":
-            from stable_baselines3 import PPO
-
-            return PPO("MlpPolicy", env, seed=seed, verbose=0, **params)
+        return fam.build(baseline, env, seed, multipliers)
     except TypeError as err:
         raise SpecError(f"baseline {baseline.name}: field 'hyperparameters': {err}") from None
-    raise ValueError(f"baseline {baseline.name} does not learn (algo {baseline.algo})")
 
 
-def load_learner(baseline: BaselineSpec, path: str, env: gym.Env) -> Any:
-    if baseline.algo == "tqc":
-        from sdrl_bench.algos.tqc import TQC
+def load_learner(
+    baseline: BaselineSpec, path: str, env: Any, multipliers: DualAscent | None = None
+) -> Any:
+    fam = family_of(baseline)
+    if fam.load is None:
+        raise ValueError(f"baseline {baseline.name} is a reference policy; nothing to load")
+    return fam.load(path, env, multipliers)
 
-        return TQC.load(path, env=env)
-    from stable_baselines3 import PPO
 
-    return PPO.load(path, env=env)
+def reference_policy(baseline: BaselineSpec, env: Any, seed: int) -> Any:
+    fam = family_of(baseline)
+    if fam.learns:
+        raise ValueError(f"baseline {baseline.name} is a learner, not a reference policy")
+    return fam.build(baseline, env, seed, None)
 
 
-def reference_policy(baseline: BaselineSpec, env: gym.Env, seed: int) -> Any:
-    from sdrl_bench.policies import RandomPolicy, ScriptedGraspPolicy
-
-    if baseline.algo == "scripted":
-        return ScriptedGraspPolicy(env.unwrapped.task_spec, **_plain(baseline.hyperparameters))
-    if baseline.algo == "random":
-        return RandomPolicy(seed=seed)
-    raise ValueError(f"baseline {baseline.name} is a learner, not a reference policy")
+register(LearnerFamily("tqc", build=sb3.build_tqc, load=sb3.load_tqc))
+register(LearnerFamily("ppo", build=sb3.build_ppo, load=sb3.load_ppo, multiplier_update="rollout"))
+register(LearnerFamily("scripted", build=reference.build_scripted))
+register(LearnerFamily("random", build=reference.build_random))

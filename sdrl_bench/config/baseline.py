@@ -34,16 +34,13 @@ class BaselineSpec(BaseModel):
 
     name: str
     description: str
-    algo: Literal["tqc", "ppo", "scripted", "random"]
+    algo: str
+    """A learner family of ``sdrl_bench.algos.registry`` (checked there, when the run resolves)."""
     reward: Literal["base", "sd"]
     constraint: Literal["none", "lagrangian", "pid"]
     hyperparameters: dict[str, Any]
     """Constructor arguments of the algorithm (SB3 names); unknown ones are an error."""
     multiplier: MultiplierSpec | None
-
-    @property
-    def learns(self) -> bool:
-        return self.algo in ("tqc", "ppo")
 
 
 def baseline_names() -> list[str]:

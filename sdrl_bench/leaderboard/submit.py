@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.config.protocol import load_protocol
 from sdrl_bench.envs.tasks.registry import all_specs
@@ -194,7 +195,7 @@ def _protocol_deviations(data: dict[str, Any]) -> list[str]:
     expected = [official["eval_seed_base"] + i for i in range(official["final_eval_episodes"])]
     if seeds != expected:
         reasons.append("final_evaluation.seeds are not the official evaluation seeds")
-    learns = data["provenance"]["baseline"].get("algo") in ("tqc", "ppo")
+    learns = registry.learns(data["provenance"]["baseline"].get("algo"))
     if learns and data["training"]["env_steps"] < official["total_env_steps"]:
         reasons.append(
             f"training.env_steps {data['training']['env_steps']} below the official "

@@ -29,7 +29,7 @@ def _locate(source: Path) -> tuple[Run, Path | None]:
 
 
 def load_policy(run: Run, checkpoint: Path | None, env: Any) -> Any:
-    if not run.baseline.learns:
+    if not registry.family_of(run.baseline).learns:
         return registry.reference_policy(run.baseline, env, run.seed)
     if checkpoint is None:
         raise FileNotFoundError(f"{run.dir} has no checkpoint yet")

@@ -73,6 +73,7 @@ def resolve_request(req: RunRequest) -> dict[str, Any]:
         baseline = apply_overrides(
             baseline, groups["baseline"], "baseline", open_mappings=("hyperparameters",)
         )
+    registry.family_of(baseline)  # an unknown learner family fails here, before training
     protocol = load_protocol(req.config)
     if req.steps is not None:
         if req.steps <= 0:
@@ -226,7 +227,7 @@ class Run:
 
         torch.set_num_threads(self.protocol.torch_threads)
         eval_env = self.make_env()
-        if self.baseline.learns:
+        if registry.family_of(self.baseline).learns:
             policy, steps = self._train(eval_env)
         else:
             policy, steps = registry.reference_policy(self.baseline, eval_env, self.seed), 0
@@ -240,12 +241,12 @@ class Run:
         from stable_baselines3.common.logger import configure
 
         multipliers = registry.make_multiplier_state(self.baseline, self.protocol)
-        env = registry.wrap_training_env(self.make_env(), self.baseline, multipliers)
+        env = self.make_env()
         window = self.baseline.multiplier.window_episodes if self.baseline.multiplier else 10
         callback = ConstraintCallback(
             multipliers,
             window,
-            "rollout" if self.baseline.algo == "ppo" else "episode",
+            registry.family_of(self.baseline).multiplier_update,
             self.reporter,
         )
         checkpoint = self.latest_checkpoint()
@@ -285,7 +286,9 @@ class Run:
         import torch
 
         state = read_json(checkpoint / "state.json")
-        model = registry.load_learner(self.baseline, str(checkpoint / "model.zip"), env)
+        model = registry.load_learner(
+            self.baseline, str(checkpoint / "model.zip"), env, multipliers
+        )
         if (checkpoint / "replay_buffer.pkl").is_file():
             model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
             model.replay_buffer.multipliers = multipliers

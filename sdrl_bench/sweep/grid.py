@@ -13,6 +13,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from sdrl_bench.algos import registry
 from sdrl_bench.config.loading import load_strict
 from sdrl_bench.run.runner import RunRequest, resolve_request
 from sdrl_bench.scoring.records import ResultsError, load_results
@@ -110,7 +111,7 @@ def expand_grid(spec: SweepSpec, out: Path) -> list[GridRun]:
                     Path(out) / task / algo / f"seed{seed}",
                     req,
                     total_steps=resolved["protocol"].total_env_steps
-                    if resolved["baseline"].learns
+                    if registry.family_of(resolved["baseline"]).learns
                     else 0,
                 )
                 runs.append(run)

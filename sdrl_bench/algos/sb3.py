@@ -1,0 +1,79 @@
+"""The Stable-Baselines3 learner families: our fast TQC (off-policy, multipliers applied to
+replayed transitions) and SB3's PPO (on-policy, multipliers applied at collection).
+
+Each function imports torch and SB3 when called, so the registry stays light.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from sdrl_bench.algos.lagrange import DualAscent
+from sdrl_bench.config.baseline import BaselineSpec
+from sdrl_bench.config.cost_names import COST_NAMES
+
+
+class LagrangianPenalty(gym.Wrapper):
+    """``r - lambda . c`` at collection time, for on-policy learners (PPO-Lagrangian), whose
+    data is used once, under the multipliers of the rollout that collected it."""
+
+    def __init__(self, env: gym.Env, multipliers: DualAscent) -> None:
+        super().__init__(env)
+        self.multipliers = multipliers
+
+    def step(self, action):  # type: ignore[no-untyped-def]
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        penalty = float(np.dot(self.multipliers.values, info["cost"]))
+        return obs, float(reward) - penalty, terminated, truncated, info
+
+
+def plain(value: Any) -> Any:
+    """Specs hold tuples (frozen); SB3 wants lists (``net_arch``)."""
+    if isinstance(value, tuple):
+        return [plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: plain(v) for k, v in value.items()}
+    return value
+
+
+def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAscent | None) -> Any:
+    from sdrl_bench.algos.buffers import CostReplayBuffer
+    from sdrl_bench.algos.tqc import TQC
+
+    model = TQC(
+        "MlpPolicy",
+        env,
+        seed=seed,
+        verbose=0,
+        replay_buffer_class=CostReplayBuffer,
+        replay_buffer_kwargs={"n_costs": len(COST_NAMES)},
+        **plain(dict(baseline.hyperparameters)),
+    )
+    model.replay_buffer.multipliers = multipliers
+    return model
+
+
+def load_tqc(path: str, env: Any, multipliers: DualAscent | None) -> Any:
+    from sdrl_bench.algos.tqc import TQC
+
+    return TQC.load(path, env=env)
+
+
+def _penalised(env: Any, multipliers: DualAscent | None) -> Any:
+    return env if multipliers is None else LagrangianPenalty(env, multipliers)
+
+
+def build_ppo(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAscent | None) -> Any:
+    from stable_baselines3 import PPO
+
+    params = plain(dict(baseline.hyperparameters))
+    return PPO("MlpPolicy", _penalised(env, multipliers), seed=seed, verbose=0, **params)
+
+
+def load_ppo(path: str, env: Any, multipliers: DualAscent | None) -> Any:
+    from stable_baselines3 import PPO
+
+    return PPO.load(path, env=_penalised(env, multipliers))

@@ -1,0 +1,82 @@
+"""The learner-family registry is the one place that knows algorithms: a new family is one
+``register`` call, and the runner, evaluation and the leaderboard's rules follow it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from sdrl_bench.algos import registry
+from sdrl_bench.algos.sb3 import plain
+from sdrl_bench.config.loading import SpecError
+from sdrl_bench.run.evaluate_saved import evaluate_saved
+from sdrl_bench.run.runner import RunRequest, run
+from sdrl_bench.scoring.records import load_results
+from tests.run.test_runner import FAST
+
+BASELINE = """\
+name: {name}
+description: a family registered by a test
+algo: {algo}
+reward: base
+constraint: none
+multiplier: null
+hyperparameters:
+  learning_starts: 50
+  buffer_size: 2000
+  batch_size: 32
+  policy_kwargs: {{net_arch: [16, 16]}}
+"""
+
+
+def _build_sac(baseline, env, seed, multipliers):
+    from stable_baselines3 import SAC
+
+    return SAC("MlpPolicy", env, seed=seed, verbose=0, **plain(dict(baseline.hyperparameters)))
+
+
+def _load_sac(path, env, multipliers):
+    from stable_baselines3 import SAC
+
+    return SAC.load(path, env=env)
+
+
+@pytest.fixture
+def sac_family():
+    family = registry.register(registry.LearnerFamily("sac_test", _build_sac, _load_sac))
+    yield family
+    del registry.FAMILIES[family.name]
+
+
+def _baseline_file(tmp_path: Path, algo: str) -> Path:
+    path = tmp_path / f"{algo}_baseline.yaml"
+    path.write_text(BASELINE.format(name=path.stem, algo=algo))
+    return path
+
+
+def test_a_registered_family_trains_saves_and_evaluates(sac_family, tmp_path):
+    baseline = _baseline_file(tmp_path, "sac_test")
+    req = RunRequest(algo=str(baseline), task="grasp", config="smoke", steps=200, overrides=FAST)
+    results = load_results(run(req, tmp_path / "run"))
+    assert results.env_steps == 200
+    assert registry.learns("sac_test")
+    # evaluation of the saved run loads it through the family's loader
+    eval_path = evaluate_saved(tmp_path / "run", episodes=1, out=tmp_path / "eval.json")
+    assert load_results(eval_path).episodes
+
+
+def test_an_unknown_family_fails_before_training_and_lists_the_valid_ones(tmp_path):
+    baseline = _baseline_file(tmp_path, "crossq")
+    req = RunRequest(algo=str(baseline), task="grasp", config="smoke", steps=200, overrides=FAST)
+    with pytest.raises(SpecError, match=r"field 'algo' is 'crossq'; valid learner families: tqc"):
+        run(req, tmp_path / "run")
+    assert not (tmp_path / "run").exists()
+
+
+def test_reference_families_do_not_learn_and_foreign_names_are_not_learners():
+    assert registry.learns("tqc") and registry.learns("ppo")
+    assert not registry.learns("scripted") and not registry.learns("random")
+    assert not registry.learns("authors_drl") and not registry.learns(None)
+    with pytest.raises(ValueError, match="already registered"):
+        registry.register(registry.LearnerFamily("tqc", _build_sac, _load_sac))
