@@ -54,9 +54,9 @@ def cmd_leaderboard(args: argparse.Namespace) -> None:
 
 
 def cmd_schema(args: argparse.Namespace) -> None:
-    from sdrl_bench.leaderboard.schema import RESULTS_SCHEMA
+    from sdrl_bench.results.model import json_schema
 
-    print(json.dumps(RESULTS_SCHEMA, indent=2))
+    print(json.dumps(json_schema(), indent=2))
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

@@ -26,7 +26,7 @@ def _expand(paths: list[str]) -> list[Path]:
 
 
 def cmd_score(args: argparse.Namespace) -> None:
-    from sdrl_bench.scoring.records import load_results
+    from sdrl_bench.results.model import load_results
     from sdrl_bench.scoring.tables import default_tables, group_results, render
 
     results = [load_results(p) for p in _expand(args.results)]
@@ -48,8 +48,8 @@ def cmd_import(args: argparse.Namespace) -> None:
 
 
 def cmd_plot(args: argparse.Namespace) -> None:
+    from sdrl_bench.results.model import load_results
     from sdrl_bench.scoring.plots import plot_all
-    from sdrl_bench.scoring.records import load_results
 
     results = [load_results(p) for p in _expand(args.results)]
     for path in plot_all(results, Path(args.out)):

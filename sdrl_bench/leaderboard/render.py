@@ -21,9 +21,9 @@ from typing import Any
 
 from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.files import atomic_write_bytes
+from sdrl_bench.results.model import training_cost_rate
 from sdrl_bench.scoring.aggregate import stratified_bootstrap_ci
 from sdrl_bench.scoring.metrics import score_episodes
-from sdrl_bench.scoring.records import training_cost_rate
 
 FORMATS = ("table", "markdown", "html", "csv")
 COLUMNS: tuple[tuple[str, str], ...] = (

@@ -3,8 +3,9 @@
 Checks, in order (the first failure rejects the submission and changes nothing):
 
 1. size (at most ``MAX_BYTES``), then strict JSON (NaN/Infinity rejected);
-2. the JSON Schema (``sdrl-bench schema``), every error with its JSON path; then the semantic
-   checks of the scorer's reader (counts within episode lengths, one seed per episode, ...);
+2. the complete results model (``sdrl_bench.results.model.RunResults``, whose JSON Schema
+   ``sdrl-bench schema`` prints): types, ranges, counts within episode lengths, one seed per
+   episode; the error names the field by its JSON path;
 3. provenance: the task id and version exist, and the task-spec hash equals the official
    spec's hash (a modified task is rejected);
 4. integrity: every stored summary number is recomputed from the episode records and must
@@ -32,10 +33,8 @@ from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.config.protocol import load_protocol
 from sdrl_bench.envs.tasks.registry import all_specs
+from sdrl_bench.results.model import ResultsError, RunResults, parse_json, validate
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
-from sdrl_bench.scoring.records import ResultsError, parse_json, validate_results
-
-from .schema import schema_errors
 
 MAX_BYTES = 20 * 1024 * 1024
 SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
@@ -115,12 +114,8 @@ def check_file(path: Path, submitter: str) -> Verdict:
         raise SubmissionError(f"{where}: not UTF-8 text") from None
     except ResultsError as err:
         raise SubmissionError(str(err)) from None
-    errors = schema_errors(data)
-    if errors:
-        more = f" (and {len(errors) - 3} more)" if len(errors) > 3 else ""
-        raise SubmissionError(f"{where}: schema: " + "; ".join(errors[:3]) + more)
     try:
-        validate_results(data, where)
+        validate(data, where, RunResults)
     except ResultsError as err:
         raise SubmissionError(str(err)) from None
     run = data["run"]

@@ -13,8 +13,8 @@ import numpy as np
 import sdrl_bench
 from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_bytes, atomic_write_json
-from sdrl_bench.results.document import evaluation_block, results_document
 from sdrl_bench.run.evaluation import evaluate, run_episode
+from sdrl_bench.run.results_file import evaluation_block, results_document
 from sdrl_bench.run.runner import Run
 
 

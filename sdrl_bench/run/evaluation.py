@@ -1,6 +1,6 @@
 """The one evaluation loop: run a policy for given seeds and return per-episode records.
 
-Records carry exactly the fields of the results schema (ARCHITECTURE.md section 2); the scorer
+Records carry exactly the fields of the results model (``sdrl_bench.results.model``); the scorer
 recomputes every summary from them.
 """
 
@@ -14,7 +14,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from sdrl_bench.config.cost_names import COLLISION_TYPE_INDEX, COST_NAMES
-from sdrl_bench.scoring.records import RECORD_FIELDS
+from sdrl_bench.results.model import RECORD_FIELDS
 
 PROFILE_BEFORE = 10
 PROFILE_AFTER = 5

@@ -37,9 +37,9 @@ from sdrl_bench.config.loading import SpecError, apply_overrides
 from sdrl_bench.config.protocol import Protocol, load_protocol
 from sdrl_bench.config.task_spec import with_overrides
 from sdrl_bench.envs.tasks.registry import resolve
-from sdrl_bench.results.document import evaluation_block, results_document, training_block
 from sdrl_bench.run.evaluation import evaluate
 from sdrl_bench.run.layout import LATEST_POINTER, checkpoints_dir, latest_checkpoint
+from sdrl_bench.run.results_file import evaluation_block, results_document, training_block
 
 Reporter = Callable[[int, dict[str, Any]], None]
 

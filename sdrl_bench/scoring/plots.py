@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 
 from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.results.model import Results
 
 from .aggregate import stratified_bootstrap_ci
 from .metrics import score_episodes
-from .records import Results
 
 CURVE_METRICS: dict[str, tuple[str, Callable[[list[dict[str, Any]]], float]]] = {
     "success_rate": ("success rate", lambda eps: float(np.mean([e["success"] for e in eps]))),

@@ -17,9 +17,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from sdrl_bench.results.model import Results, load_results
+
 from .aggregate import stratified_bootstrap_ci
 from .metrics import score_episodes
-from .records import Results, load_results
 
 FORMATS = ("table", "markdown", "csv", "latex", "json")
 GROUP_KEYS = ("algo", "task")

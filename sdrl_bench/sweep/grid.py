@@ -15,8 +15,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from sdrl_bench.algos import registry
 from sdrl_bench.config.loading import load_strict
+from sdrl_bench.results.model import ResultsError, load_results
 from sdrl_bench.run.runner import RunRequest, resolve_request
-from sdrl_bench.scoring.records import ResultsError, load_results
 
 State = Literal["new", "interrupted", "done"]
 

@@ -10,9 +10,9 @@ import pytest
 from sdrl_bench.algos import registry
 from sdrl_bench.algos.sb3 import plain
 from sdrl_bench.config.loading import SpecError
+from sdrl_bench.results.model import load_results
 from sdrl_bench.run.evaluate_saved import evaluate_saved
 from sdrl_bench.run.runner import RunRequest, run
-from sdrl_bench.scoring.records import load_results
 from tests.run.test_runner import FAST
 
 BASELINE = """\

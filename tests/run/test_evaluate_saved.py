@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from sdrl_bench.leaderboard.submit import check_file
+from sdrl_bench.results.model import load_results
 from sdrl_bench.run.evaluate_saved import evaluate_saved
 from sdrl_bench.run.runner import run
-from sdrl_bench.scoring.records import load_results
 from tests.run.test_runner import request
 
 

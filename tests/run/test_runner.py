@@ -9,9 +9,9 @@ from sdrl_bench.config.baseline import baseline_names
 from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.files import read_json
 from sdrl_bench.config.task_spec import SpecError
+from sdrl_bench.results.model import load_results
 from sdrl_bench.run.curve import load_curve
 from sdrl_bench.run.runner import Run, RunRequest, run
-from sdrl_bench.scoring.records import load_results
 from tests.processes import kill_after_checkpoint, run_cli_command
 
 FAST = {

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from sdrl_bench.cli import main
-from sdrl_bench.scoring.records import load_results
+from sdrl_bench.results.model import load_results
 from sdrl_bench.scoring.tables import FORMATS, group_results, render
 from tests.scoring.helpers import record, results
 
@@ -94,7 +94,7 @@ def test_unknown_format_lists_valid_ones(tmp_path, capsys):
 
 
 def test_training_cost_table_appears_when_recorded():
-    from sdrl_bench.scoring.records import Results
+    from sdrl_bench.results.model import Results
     from sdrl_bench.scoring.tables import DEFAULT_TABLES, default_tables
 
     plain = Results("a.json", {"run": {"algo": "x"}, "final_evaluation": {"task": "grasp"}})

@@ -9,7 +9,7 @@ import pytest
 from sdrl_bench.cli import main
 from sdrl_bench.config.files import read_json
 from sdrl_bench.config.task_spec import SpecError
-from sdrl_bench.scoring.records import load_results
+from sdrl_bench.results.model import load_results
 from sdrl_bench.sweep import SweepSpec, parse_seeds, run_sweep
 from sdrl_bench.sweep.backends import LocalBackend, RayBackend, make_backend
 from tests.processes import kill_after_checkpoint, run_cli_command

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from sdrl_bench.scoring.records import ResultsError, load_results
+from sdrl_bench.results.model import ResultsError, load_results
 from tests.scoring.helpers import record, results
 
 
@@ -78,3 +78,67 @@ def test_truncated_and_invalid_json_are_rejected(tmp_path):
 def test_missing_file_is_a_clear_error(tmp_path):
     with pytest.raises(ResultsError, match="cannot read"):
         load_results(tmp_path / "nope.json")
+
+
+def test_every_committed_submission_is_a_complete_results_file_and_matches_the_schema():
+    """Version-1 files written by earlier releases keep loading, through the model and through
+    the JSON Schema it prints (one owner: the two cannot disagree on what is shipped)."""
+    from jsonschema import Draft202012Validator
+
+    from sdrl_bench.config.paths import repo_root
+    from sdrl_bench.results.model import RunResults, json_schema
+
+    root = repo_root()
+    if root is None:
+        pytest.skip("not a source checkout")
+    files = sorted((root / "leaderboard" / "submissions").rglob("*.json"))
+    assert files
+    validator = Draft202012Validator(json_schema())
+    for path in files:
+        load_results(path, RunResults)
+        assert not list(validator.iter_errors(json.loads(path.read_text()))), path
+
+
+def test_the_schema_rejects_what_the_model_rejects(tmp_path):
+    from jsonschema import Draft202012Validator
+
+    from sdrl_bench.results.model import RunResults, json_schema, validate
+
+    validator = Draft202012Validator(json_schema())
+    good = _complete_document()
+    validate(good, "good", RunResults)
+    assert not list(validator.iter_errors(good))
+    for mutate in (
+        lambda d: d["final_evaluation"]["episodes"][0].update(length=None),
+        lambda d: d["final_evaluation"]["episodes"][0]["costs"].update(speed=-1),
+        lambda d: d["final_evaluation"]["episodes"][0].update(extra=1),
+        lambda d: d["provenance"].pop("git"),
+        lambda d: d["run"].pop("seed"),
+        lambda d: d.update(schema_version=2),
+    ):
+        bad = json.loads(json.dumps(good))
+        mutate(bad)
+        with pytest.raises(ResultsError):
+            validate(bad, "bad", RunResults)
+        assert list(validator.iter_errors(bad))
+
+
+def test_imported_records_may_leave_length_and_force_unrecorded(tmp_path):
+    data = results([record(length=None, force=None)])
+    assert load_results(_write(tmp_path, data)).episodes[0]["length"] is None
+
+
+def _complete_document() -> dict:
+    data = results([record(), record(success=True)])
+    data["run"].update(task_id="sdrl/UR5eGrasp-v1", task_version=1)
+    data["provenance"] = {
+        "packages": {},
+        "git": None,
+        "hardware": {},
+        "task_spec_hash": "0" * 64,
+        "protocol": {},
+        "baseline": {},
+    }
+    data["final_evaluation"].update(task_id="sdrl/UR5eGrasp-v1", task_spec_hash="0" * 64)
+    data["summary"] = {}
+    return data

@@ -1,15 +1,10 @@
-"""The results-file format (``schema_version`` 1), shared by the runner and ``sdrl-bench eval``.
+"""Builds the results document of a run or of ``sdrl-bench eval`` from what the run measured.
 
-Top-level keys: ``schema_version``, ``run`` (algo, task, seed, config, timestamps),
-``provenance`` (package versions, git commit, hardware, task spec and its hash, baseline spec,
-protocol), ``training`` (env steps, timings and, for learners, ``cost``: event steps per cost
-name over the whole training run, and ``cost_rate``: the same per training env step),
-``curve`` (one evaluation block per periodic evaluation, with ``env_steps`` and the cumulative
-``training_cost`` at that step), ``final_evaluation`` (one block on the protocol's eval seeds).
-An evaluation block is ``{task, task_id, task_spec_hash, seeds, episodes,
-collision_speed_profiles}``; each episode record has exactly the fields of
-``sdrl_bench.scoring.records.RECORD_FIELDS``. A profile is the TCP speed around an episode's
-first collision-type event, ``before`` steps of it preceding the event.
+The format is owned by ``sdrl_bench.results.model`` (read its docstring for the sections):
+every document built here is validated against ``RunResults`` before it is returned, so the
+writer cannot drift from the readers or from the printed JSON Schema. A collision-speed profile
+is the TCP speed around an episode's first collision-type event, ``before`` steps of it
+preceding the event.
 """
 
 from __future__ import annotations
@@ -17,11 +12,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from sdrl_bench.results.model import SCHEMA_VERSION, RunResults, validate
 from sdrl_bench.run.evaluation import PROFILE_BEFORE, EpisodeRecord
 from sdrl_bench.run.provenance import provenance
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
-
-SCHEMA_VERSION = 1
 
 
 def results_document(
@@ -37,7 +31,7 @@ def results_document(
 ) -> dict[str, Any]:
     """A complete results file: run identity for ``spec`` (a TaskSpec), this machine's
     provenance, and the summary the leaderboard recomputes from the final records."""
-    return {
+    document = {
         "schema_version": SCHEMA_VERSION,
         "run": {
             "algo": run.pop("algo"),
@@ -54,6 +48,8 @@ def results_document(
         "final_evaluation": final,
         "summary": json_summary(score_episodes(final["episodes"])),
     }
+    validate(document, f"the results document of {document['run']['algo']}", RunResults)
+    return document
 
 
 def training_block(
