@@ -102,6 +102,7 @@ class LineReporter:
 
 
 def cmd_run(args: argparse.Namespace) -> None:
+    from sdrl_bench.run.layout import default_run_dir
     from sdrl_bench.run.runner import Run, RunRequest
 
     if not args.resume and not args.algo:
@@ -120,7 +121,7 @@ def cmd_run(args: argparse.Namespace) -> None:
         out = (
             Path(args.out)
             if args.out
-            else Path("runs") / args.task / args.algo / f"seed{args.seed}"
+            else default_run_dir(Path("runs"), args.task, args.algo, args.seed)
         )
         run = Run.start(req, out)
     label = f"{run.baseline.name} on {run.task_name} (seed {run.seed})"

@@ -11,18 +11,9 @@ from sdrl_bench.config.files import atomic_write_json
 
 
 def _expand(paths: list[str]) -> list[Path]:
-    """Files as given; folders contribute every ``results.json`` below them."""
-    out: list[Path] = []
-    for item in paths:
-        path = Path(item)
-        if path.is_dir():
-            found = sorted(path.rglob("results.json"))
-            if not found:
-                raise FileNotFoundError(f"{path}: no results.json below this folder")
-            out += found
-        else:
-            out.append(path)
-    return out
+    from sdrl_bench.results.files import results_files
+
+    return results_files(paths)
 
 
 def cmd_score(args: argparse.Namespace) -> None:

@@ -54,7 +54,7 @@ def cmd_sweep(args: argparse.Namespace) -> None:
     from sdrl_bench.scoring.tables import render_results_summary
     from sdrl_bench.sweep import SweepSpec, parse_seeds, run_sweep
     from sdrl_bench.sweep.backends import make_backend
-    from sdrl_bench.sweep.grid import load_sweep
+    from sdrl_bench.sweep.grid import expand_grid, load_sweep
 
     if args.spec:
         spec = load_sweep(Path(args.spec))
@@ -71,13 +71,15 @@ def cmd_sweep(args: argparse.Namespace) -> None:
             retries=args.retries,
         )
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
-    from sdrl_bench.sweep.grid import expand_grid
-
-    expand_grid(spec, Path(args.out))  # every name checked before a backend starts
+    runs = expand_grid(spec, Path(args.out))  # every name checked before a backend starts
     backend = make_backend(args.backend, workers, args.address)
     with Live(_table([], 0.0), console=console, refresh_per_second=2) as live:
         result = run_sweep(
-            spec, Path(args.out), backend, reporter=lambda runs, t: live.update(_table(runs, t))
+            spec,
+            Path(args.out),
+            backend,
+            reporter=lambda runs, t: live.update(_table(runs, t)),
+            runs=runs,
         )
     for run in result.failed:
         console.print(f"[bold red]failed:[/] {run.name}: {run.error}", highlight=False)

@@ -33,6 +33,7 @@ from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.config.protocol import load_protocol
 from sdrl_bench.envs.tasks.registry import all_specs
+from sdrl_bench.results.files import results_files
 from sdrl_bench.results.model import ResultsError, RunResults, parse_json, validate
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
 
@@ -217,18 +218,10 @@ def _existing(board: Path) -> tuple[set[str], set[tuple[str, str, int, int, str]
 
 
 def _expand(source: Path) -> list[Path]:
-    if source.is_dir():
-        files = sorted(
-            p
-            for p in source.rglob("*.json")
-            if p.name != "run.json" and "checkpoints" not in p.parts
-        )
-        if not files:
-            raise SubmissionError(f"{source}: no results files in this folder")
-        return files
-    if not source.is_file():
-        raise SubmissionError(f"{source}: no such file")
-    return [source]
+    try:
+        return results_files([source], "*.json")
+    except FileNotFoundError as err:
+        raise SubmissionError(str(err)) from None
 
 
 def submit(source: Path, board: Path, submitter: str) -> list[Verdict]:

@@ -100,7 +100,7 @@ class Episode(_Closed):
     truncated: bool
     costs: CostCounts  # type: ignore[valid-type]
     collision_speed_mps: NonNegative | None
-    """TCP speed at the first collision-type event (m/s); null: none happened."""
+    """Mean TCP speed over the steps with a collision-type event (m/s); null: none happened."""
     max_contact_force_n: NonNegative | None
     """Largest contact normal force of the episode (N); null: not recorded (imported data)."""
 

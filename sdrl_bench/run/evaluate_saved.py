@@ -8,8 +8,6 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 import sdrl_bench
 from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_bytes, atomic_write_json
@@ -42,18 +40,7 @@ def render_gif(env: Any, policy: Any, seeds: list[int], path: Path, fps: int = 2
 
     frames: list[Any] = []
     for seed in seeds:
-        obs, _ = env.reset(seed=seed)
-        frames.append(Image.fromarray(env.render()))
-        done = False
-        while not done:
-            action = (
-                policy.predict(obs, deterministic=True)[0]
-                if hasattr(policy, "predict")
-                else policy(obs)
-            )
-            obs, _, terminated, truncated, _ = env.step(np.asarray(action))
-            frames.append(Image.fromarray(env.render()))
-            done = terminated or truncated
+        run_episode(env, policy, seed, on_step=lambda: frames.append(Image.fromarray(env.render())))
     buffer = io.BytesIO()
     frames[0].save(
         buffer,

@@ -62,12 +62,17 @@ def _act(policy: PolicyLike, obs: np.ndarray) -> np.ndarray:
     return np.asarray(policy(obs))  # type: ignore[operator]
 
 
-def run_episode(env: Any, policy: PolicyLike, seed: int) -> EpisodeRecord:
+def run_episode(
+    env: Any, policy: PolicyLike, seed: int, on_step: Callable[[], None] | None = None
+) -> EpisodeRecord:
     """One episode from ``reset(seed=seed)``; a policy with ``reseed`` (random) is reseeded
-    with the episode's seed, so every record is reproducible on its own."""
+    with the episode's seed, so every record is reproducible on its own. ``on_step`` is called
+    after the reset and after every step (``eval --video`` grabs a frame there)."""
     if hasattr(policy, "reseed"):
         policy.reseed(seed)
     obs, _ = env.reset(seed=seed)
+    if on_step is not None:
+        on_step()
     total = 0.0
     counts = np.zeros(len(COST_NAMES), dtype=np.int64)
     collision_speeds: list[float] = []
@@ -80,6 +85,8 @@ def run_episode(env: Any, policy: PolicyLike, seed: int) -> EpisodeRecord:
     info: dict[str, Any] = {"is_success": False}
     while not (terminated or truncated):
         obs, reward, terminated, truncated, info = env.step(_act(policy, obs))
+        if on_step is not None:
+            on_step()
         total += float(reward)
         length += 1
         cost = info["cost"]

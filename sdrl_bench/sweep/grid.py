@@ -16,6 +16,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from sdrl_bench.algos import registry
 from sdrl_bench.config.loading import load_strict
 from sdrl_bench.results.model import ResultsError, load_results
+from sdrl_bench.run.layout import default_run_dir, run_key
 from sdrl_bench.run.runner import RunRequest, resolve_request
 
 State = Literal["new", "interrupted", "done"]
@@ -76,7 +77,7 @@ class GridRun:
 
     @property
     def name(self) -> str:
-        return f"{self.task}/{self.algo}/seed{self.seed}"
+        return run_key(self.task, self.algo, self.seed)
 
     def state(self) -> State:
         results = self.out / "results.json"
@@ -108,7 +109,7 @@ def expand_grid(spec: SweepSpec, out: Path) -> list[GridRun]:
                     algo,
                     task,
                     seed,
-                    Path(out) / task / algo / f"seed{seed}",
+                    default_run_dir(Path(out), task, algo, seed),
                     req,
                     total_steps=resolved["protocol"].total_env_steps
                     if registry.family_of(resolved["baseline"]).learns

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from sdrl_bench.config.files import read_json
+from sdrl_bench.run.layout import flat_name, latest_pointer
 
 from .grid import GridRun, SweepSpec, expand_grid
 
@@ -58,11 +59,15 @@ def command_for(run: GridRun) -> list[str]:
 
 
 def _progress(run: GridRun) -> int:
-    pointer = run.out / "checkpoints" / "latest.json"
+    pointer = latest_pointer(run.out)
     try:
         return int(read_json(pointer)["num_timesteps"])
     except (OSError, ValueError, KeyError):
         return run.steps_done
+
+
+def _log_path(logs: Path, run: GridRun) -> Path:
+    return logs / f"{flat_name(run.task, run.algo, run.seed)}.log"
 
 
 def _log_tail(path: Path, lines: int = 5) -> str:
@@ -78,9 +83,13 @@ def run_sweep(
     backend: Any,
     reporter: Reporter | None = None,
     poll_s: float = 0.5,
+    runs: list[GridRun] | None = None,
 ) -> SweepResult:
+    """Run the grid's unfinished runs on ``backend``; ``runs`` is ``expand_grid(spec, out)``
+    when the caller already expanded it (to validate every name before starting a backend)."""
     out = Path(out)
-    runs = expand_grid(spec, out)  # validates every name before anything starts
+    if runs is None:
+        runs = expand_grid(spec, out)  # validates every name before anything starts
     logs = out / "logs"
     pending: list[GridRun] = []
     for run in runs:
@@ -97,7 +106,7 @@ def run_sweep(
             shutil.rmtree(run.out)
         run.attempts += 1
         run.status = "running"
-        log = logs / f"{run.task}__{run.algo}__seed{run.seed}.log"
+        log = _log_path(logs, run)
         active[id(run)] = (run, backend.submit(command_for(run), str(log)))
 
     try:
@@ -116,7 +125,7 @@ def run_sweep(
                     run.status = "retrying"
                     launch(run)
                 else:
-                    log = logs / f"{run.task}__{run.algo}__seed{run.seed}.log"
+                    log = _log_path(logs, run)
                     run.status = "failed"
                     run.error = f"exit code {code}; log {log}:\n{_log_tail(log)}"
             if reporter is not None:
@@ -135,6 +144,6 @@ def _submission_folder(runs: list[GridRun], out: Path) -> Path:
     for run in runs:
         if run.status in ("done", "cached"):
             shutil.copyfile(
-                run.out / "results.json", folder / f"{run.task}__{run.algo}__seed{run.seed}.json"
+                run.out / "results.json", folder / f"{flat_name(run.task, run.algo, run.seed)}.json"
             )
     return folder
