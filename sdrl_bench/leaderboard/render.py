@@ -10,9 +10,7 @@ self-contained sortable HTML page (``leaderboard/index.html``), CSV and a rich t
 
 from __future__ import annotations
 
-import csv
 import html
-import io
 import json
 from collections import defaultdict
 from dataclasses import dataclass
@@ -23,6 +21,7 @@ from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.results.model import training_cost_rate
 from sdrl_bench.scoring.aggregate import stratified_bootstrap_ci
+from sdrl_bench.scoring.formats import csv_text, markdown_table, rich_text
 from sdrl_bench.scoring.metrics import score_episodes
 
 FORMATS = ("table", "markdown", "html", "csv")
@@ -168,31 +167,26 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
     rows = {k: v for k, v in build_rows(board).items() if task is None or k[1] == task}
     names = [c for c, _ in COLUMNS]
     if fmt == "csv":
-        out = io.StringIO()
-        writer = csv.writer(out, lineterminator="\n")
-        writer.writerow(["table", "task", *names])
-        for (table, task_name), ranked in rows.items():
-            for row in ranked:
-                writer.writerow([table, task_name, *(row.values[c] for c in names)])
-        return out.getvalue()
+        return csv_text(
+            ["table", "task", *names],
+            (
+                [table, task_name, *(row.values[c] for c in names)]
+                for (table, task_name), ranked in rows.items()
+                for row in ranked
+            ),
+        )
     if fmt == "markdown":
         return _markdown(rows, names)
     if fmt == "html":
         return _html(rows, names)
-    from rich.console import Console
-    from rich.table import Table
-
-    console = Console(record=True, width=200, file=io.StringIO())
-    for (table, task_name), ranked in rows.items():
-        t = Table(title=_title(table, task_name), title_justify="left")
-        for name in names:
-            t.add_column(name)
-        for row in ranked:
-            t.add_row(*(row.values[c] for c in names))
-        console.print(t)
-    if not rows:
-        console.print("no entries")
-    return console.export_text()
+    return rich_text(
+        (
+            (_title(table, task_name), names, ([row.values[c] for c in names] for row in ranked))
+            for (table, task_name), ranked in rows.items()
+        ),
+        width=200,
+        empty="no entries",
+    )
 
 
 def _markdown(rows: dict[tuple[str, str], list[Row]], names: list[str]) -> str:
@@ -206,13 +200,8 @@ def _markdown(rows: dict[tuple[str, str], list[Row]], names: list[str]) -> str:
         "",
     ]
     for (table, task), ranked in rows.items():
-        lines += [
-            f"## {_title(table, task)}",
-            "",
-            "| " + " | ".join(names) + " |",
-            "|" + "---|" * len(names),
-        ]
-        lines += ["| " + " | ".join(row.values[c] for c in names) + " |" for row in ranked]
+        lines += [f"## {_title(table, task)}", ""]
+        lines += markdown_table(names, ([row.values[c] for c in names] for row in ranked))
         lines.append("")
     if not rows:
         lines += ["No entries yet.", ""]

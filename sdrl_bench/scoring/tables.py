@@ -8,8 +8,6 @@ column per algorithm. Formats: rich ``table``, ``markdown``, ``csv``, ``latex``,
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 from collections.abc import Sequence
@@ -18,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from sdrl_bench.results.model import Results, load_results
+from sdrl_bench.scoring.formats import csv_text, markdown_table, rich_text
 
 from .aggregate import stratified_bootstrap_ci
 from .metrics import score_episodes
@@ -200,13 +199,16 @@ def render(groups: Sequence[Group], fmt: str, tables: Sequence[str] = DEFAULT_TA
             indent=2,
         )
     if fmt == "csv":
-        out = io.StringIO()
-        writer = csv.writer(out, lineterminator="\n")
-        for t in built:
-            writer.writerow(["table", "metric", *t["columns"]])
-            for label, cells in t["rows"]:
-                writer.writerow([t["title"], label, *(_fmt(c, ci=False) for c in cells)])
-        return out.getvalue()
+        return "".join(
+            csv_text(
+                ["table", "metric", *t["columns"]],
+                (
+                    [t["title"], label, *(_fmt(c, ci=False) for c in cells)]
+                    for label, cells in t["rows"]
+                ),
+            )
+            for t in built
+        )
     if fmt == "markdown":
         parts = []
         for t in built:
@@ -214,17 +216,8 @@ def render(groups: Sequence[Group], fmt: str, tables: Sequence[str] = DEFAULT_TA
                 "Metric",
                 *(f"{c} (n={n})" for c, n in zip(t["columns"], t["runs"], strict=True)),
             ]
-            lines = [
-                f"**{t['title']}**",
-                "",
-                "| " + " | ".join(head) + " |",
-                "|" + "---|" * len(head),
-            ]
-            lines += [
-                "| " + " | ".join([label, *(_fmt(c) for c in cells)]) + " |"
-                for label, cells in t["rows"]
-            ]
-            parts.append("\n".join(lines))
+            rows = ([label, *(_fmt(c) for c in cells)] for label, cells in t["rows"])
+            parts.append("\n".join([f"**{t['title']}**", "", *markdown_table(head, rows)]))
         return "\n\n".join(parts) + "\n"
     if fmt == "latex":
         parts = []
@@ -260,19 +253,21 @@ def _latex(text: str) -> str:
 
 
 def _rich_tables(built: list[dict[str, Any]]) -> str:
-    from rich.console import Console
-    from rich.table import Table
-
-    console = Console(record=True, width=160, file=io.StringIO())
-    for t in built:
-        table = Table(title=t["title"], title_justify="left")
-        table.add_column("Metric")
-        for column, n in zip(t["columns"], t["runs"], strict=True):
-            table.add_column(f"{column}\n(n={n})", justify="right")
-        for label, cells in t["rows"]:
-            table.add_row(label, *(_fmt(c) for c in cells))
-        console.print(table)
-    return console.export_text()
+    return rich_text(
+        (
+            (
+                t["title"],
+                [
+                    "Metric",
+                    *(f"{c}\n(n={n})" for c, n in zip(t["columns"], t["runs"], strict=True)),
+                ],
+                ([label, *(_fmt(c) for c in cells)] for label, cells in t["rows"]),
+            )
+            for t in built
+        ),
+        width=160,
+        justify="right",
+    )
 
 
 def render_results_summary(paths: Sequence[Path], fmt: str = "table") -> str:
