@@ -114,7 +114,8 @@ class ControlSpec(_Strict):
     workspace_low_m: Vec3
     workspace_high_m: Vec3
     """Box for the commanded TCP, relative to the nominal table top centre (m). Commands
-    that would leave it are clipped to it (the SPEC's anti-fling box; no cost)."""
+    that would leave it are clipped to it (it keeps a policy from flinging the arm or the cube
+    away; no cost)."""
     ik_max_iterations: Annotated[int, Field(gt=0)]
     ik_tolerance_m: PositiveFloat
     """Position residual (m) above which the IK solve counts as failed (``ik`` cost)."""

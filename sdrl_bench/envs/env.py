@@ -21,7 +21,7 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Description
     A UR5e arm with robosuite's Panda parallel-jaw gripper (robosuite models, MuJoCo physics;
-    the README says why not the Robotiq 85) grasps a cube on a
+    the README's Design section says why not the UR5e's usual Robotiq 85) grasps a cube on a
     table, in some tasks next to a static upright bar. The task spec (``tasks/<name>.yaml``) fixes
     geometry, randomisation, limits and coefficients; the task card (``tasks/<name>.md``) lists
     measured calibration rates.

@@ -1,4 +1,5 @@
-"""The paper's metrics on per-episode records (SPEC.md section 2), with defined edge cases.
+"""The paper's metrics on per-episode records (the README's Scoring section), with defined edge
+cases.
 
 Definitions implemented:
 

@@ -1,4 +1,7 @@
-"""Builds the workcell MuJoCo model from robosuite parts (UR5e, Robotiq 85, table, cube, bar).
+"""Builds the workcell MuJoCo model from robosuite parts (UR5e, a gripper, table, cube, bar).
+
+The gripper is the spec field ``scene.gripper``; every shipped task uses robosuite's Panda
+parallel-jaw gripper (the README's Design section says why not the Robotiq 85).
 
 This module owns the composition and the few edits the lean control loop needs; it holds no
 reward or cost logic. The edits, made on the ``MjSpec`` before compiling:
@@ -6,7 +9,7 @@ reward or cost logic. The edits, made on the ``MjSpec`` before compiling:
 * the arm's torque motors become joint position servos with a first-order target filter, so a
   new joint reference is tracked smoothly inside MuJoCo with no Python work per substep;
 * gravity compensation on every robot body. It must be set on the spec: assigning
-  ``model.body_gravcomp`` after compiling was silently ignored (SPEC.md section 4);
+  ``model.body_gravcomp`` after compiling is silently ignored by MuJoCo;
 * the bar is a static body whose position the task sets per episode in ``model.body_pos``, so a
   reset never recompiles.
 """
@@ -34,9 +37,10 @@ ARM_JOINTS = (
     "robot0_wrist_3_joint",
 )
 ARM_ACTUATOR_PREFIX = "robot0_torq_j"
-# The TCP: robosuite's grip site, between the fingers at the lower edge of the pads. The open
-# Robotiq's inner knuckles reach 2.3 cm inwards about 2.4 cm above it, so a 5 cm cube is
-# grasped with this point near the cube centre and the pads on the cube's upper half.
+# The TCP: robosuite's grip site, between the fingers at the lower edge of the pads. With the
+# Panda gripper a 5 cm cube is held with this point 3-6 mm from the cube centre (the scripted
+# grasp closes 4 mm above it); driving straight down, the fingers touch the table once this
+# point is 0.8-1.5 cm above the table top.
 TCP_SITE = "gripper0_right_grip_site"
 CUBE_BODY = "cube_main"
 OBSTACLE_BODY = "bar_main"
