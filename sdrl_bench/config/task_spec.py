@@ -101,9 +101,12 @@ class RandomisationSpec(_Strict):
     cube_region_size_m: Vec2
     """Full extent (x, y) of the uniform placement region (m)."""
     tcp_start_m: Vec3
-    """Nominal start of the TCP, relative to the nominal table top centre (m)."""
+    """Nominal start of the TCP (m): relative to the nominal table top centre, or with
+    ``tcp_start_relative_to: cube`` its x, y relative to the cube's (z still above the table)."""
     tcp_start_noise_m: NonNegativeFloat
     """Half-width of the uniform noise added to the TCP start in x and y (m)."""
+    tcp_start_relative_to: Literal["table", "cube"] = "table"
+    """``cube`` starts the TCP over the cube: an easier difficulty level (no search)."""
 
 
 class ControlSpec(_Strict):
@@ -194,6 +197,7 @@ class TaskSpec(_Strict):
 _LATER_FIELDS: dict[tuple[str, str], Any] = {
     ("reward", "termination"): "none",
     ("reward", "termination_distance_m"): 1.0,
+    ("randomisation", "tcp_start_relative_to"): "table",
 }
 
 

@@ -177,3 +177,23 @@ def test_rgb_render_is_headless(env_cache):
         pytest.skip(f"headless rendering unavailable: {err}")
     assert frame.shape == (64, 80, 3) and frame.std() > 0
     env.close()
+
+
+def test_start_over_the_cube_difficulty_level():
+    """``randomisation.tcp_start_relative_to: cube`` starts the TCP over the cube (x, y within
+    the start noise), at the given height above the table; the default hash is unchanged."""
+    from sdrl_bench.envs.tasks.grasp import OBS_CUBE_POS, OBS_TCP_POS
+
+    overrides = {
+        "randomisation.tcp_start_relative_to": "cube",
+        "randomisation.tcp_start_m": [0.0, 0.0, 0.08],
+    }
+    env = sdrl_bench.make("grasp", overrides=overrides)
+    noise = env.unwrapped.task_spec.randomisation.tcp_start_noise_m
+    for seed in range(3):
+        obs, _ = env.reset(seed=seed)
+        offset = obs[OBS_TCP_POS][:2] - obs[OBS_CUBE_POS][:2]
+        assert np.all(np.abs(offset) <= noise + 0.01)  # + the servos' settling
+        assert abs(obs[OBS_TCP_POS][2] - 0.08) < 0.01
+    assert env.unwrapped.task_spec.spec_hash != all_specs()["grasp"].spec_hash
+    env.close()

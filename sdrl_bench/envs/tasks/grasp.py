@@ -67,6 +67,8 @@ class GraspTask(Task):
         tcp = self.sim.frame_origin_m + np.asarray(rand.tcp_start_m)
         tcp[:2] += noise
         cube = self._sample_xy(rng)
+        if rand.tcp_start_relative_to == "cube":
+            tcp[:2] = cube + np.asarray(rand.tcp_start_m[:2]) + noise
         obstacle = None
         if self.spec.scene.obstacle is not None:
             min_dist = self.spec.scene.obstacle.min_distance_to_cube_m
