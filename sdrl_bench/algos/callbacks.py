@@ -28,7 +28,8 @@ class ConstraintCallback(BaseCallback):
         window: int,
         update_on: str = "episode",
         reporter: Reporter | None = None,
-        report_every: int = 200,
+        report_interval_s: float = 1.0,
+        rate_window_s: float = 60.0,
     ) -> None:
         super().__init__()
         self.multipliers = multipliers
@@ -36,7 +37,13 @@ class ConstraintCallback(BaseCallback):
         self.recent_returns: deque[float] = deque(maxlen=window)
         self.update_on = update_on
         self.reporter = reporter
-        self.report_every = report_every
+        self.report_interval_s = report_interval_s
+        """The reporter is called at most this often (s), however slow the steps are."""
+        self.rate_window_s = rate_window_s
+        """Steps/s is measured over this much recent wall time (s), evaluations included, so
+        the ETA neither uses the warm-up speed nor forgets the evaluations."""
+        self._last_report = float("-inf")
+        self._samples: deque[tuple[float, int]] = deque()
         self._episode_cost = np.zeros(len(COST_NAMES))
         self.training_cost = np.zeros(len(COST_NAMES))
         """Event steps per cost, summed over every training step so far (resumes included)."""
@@ -45,6 +52,8 @@ class ConstraintCallback(BaseCallback):
         self._steps0 = 0
         self.extra: dict[str, Any] = {}
         """Set by the runner (last evaluation's success rate), shown by the reporter."""
+        self.stop: Callable[[], bool] | None = None
+        """When it returns True, training stops after the current env step (a signal)."""
 
     def _on_training_start(self) -> None:
         self._t0 = time.perf_counter()
@@ -62,9 +71,12 @@ class ConstraintCallback(BaseCallback):
             self._episode_return = 0.0
             if self.update_on == "episode":
                 self._update()
-        if self.reporter is not None and self.num_timesteps % self.report_every == 0:
-            self.reporter(self.num_timesteps, self.stats())
-        return True
+        if self.reporter is not None:
+            now = time.monotonic()
+            if now - self._last_report >= self.report_interval_s:
+                self._last_report = now
+                self.reporter(self.num_timesteps, self.stats())
+        return not (self.stop is not None and self.stop())
 
     def _on_rollout_end(self) -> None:
         if self.update_on == "rollout":
@@ -81,10 +93,22 @@ class ConstraintCallback(BaseCallback):
             for name, value in zip(COST_NAMES, values, strict=True):
                 self.logger.record(f"lagrange/lambda_{name}", float(value))
 
-    def stats(self) -> dict[str, Any]:
+    def _rate(self) -> float:
+        """Env steps per wall-clock second over the last ``rate_window_s`` (since this
+        ``learn`` call started until the window has two samples)."""
+        now = time.monotonic()
+        self._samples.append((now, self.num_timesteps))
+        while len(self._samples) > 2 and now - self._samples[1][0] >= self.rate_window_s:
+            self._samples.popleft()
+        (t_old, steps_old), (t_new, steps_new) = self._samples[0], self._samples[-1]
+        if len(self._samples) >= 2 and t_new > t_old and steps_new > steps_old:
+            return (steps_new - steps_old) / (t_new - t_old)
         elapsed = max(time.perf_counter() - self._t0, 1e-9)
+        return (self.num_timesteps - self._steps0) / elapsed
+
+    def stats(self) -> dict[str, Any]:
         stats: dict[str, Any] = {
-            "steps_per_s": (self.num_timesteps - self._steps0) / elapsed,
+            "steps_per_s": self._rate(),
             "episode_cost": float(np.mean([c.sum() for c in self.recent])) if self.recent else None,
             "episode_return": float(np.mean(self.recent_returns)) if self.recent_returns else None,
             "lambda": None

@@ -67,6 +67,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     try:
         args.func(args)
+    except KeyboardInterrupt:
+        # A second Ctrl-C during training, or one outside it: stop now, no traceback.
+        console.print(
+            "[bold red]aborted[/] (Ctrl-C); nothing was written after the last checkpoint"
+        )
+        return 130
     except (SpecError, ValueError, FileNotFoundError, FileExistsError, ConnectionError) as err:
         # ResultsError and unknown-name errors are ValueErrors: one clear line, exit 2.
         console.print(f"[bold red]error:[/] {err}", highlight=False)

@@ -31,7 +31,8 @@ def parse_sets(items: list[str]) -> dict[str, Any]:
 
 def format_stats(stats: dict[str, Any]) -> str:
     """Steps/s, last evaluation's success rate, episode cost and the nonzero multipliers."""
-    parts = [f"{stats['steps_per_s']:.1f} steps/s"]
+    rate = stats["steps_per_s"]
+    parts = [f"{rate:.1f} steps/s" if rate >= 1 or rate <= 0 else f"{1 / rate:.1f} s/step"]
     if stats.get("eval_success_rate") is not None:
         parts.append(f"eval success {stats['eval_success_rate']:.2f}")
     if stats.get("episode_cost") is not None:
@@ -42,6 +43,15 @@ def format_stats(stats: dict[str, Any]) -> str:
         )
         parts.append(f"λ [{lam or 'all 0'}]")
     return " | ".join(parts)
+
+
+def format_duration(seconds: float) -> str:
+    """``45 s``, ``12 min``, ``1.4 h``: an estimate, so no false precision."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 class ProgressReporter:
@@ -93,7 +103,7 @@ class LineReporter:
             return
         self._last_print, self._last_evaluations = now, stats.get("evaluations")
         rate = stats["steps_per_s"]
-        eta = f", ETA {(self.total - steps) / rate / 3600:.1f} h" if rate > 0 else ""
+        eta = f", ETA ~{format_duration((self.total - steps) / rate)}" if rate > 0 else ""
         self.console.print(
             f"{self.label}: {steps}/{self.total} env steps{eta} | {format_stats(stats)}",
             highlight=False,
@@ -109,6 +119,16 @@ def cmd_run(args: argparse.Namespace) -> None:
         raise ValueError("--algo is required (or --resume RUN_DIR)")
     if args.resume:
         run = Run.resume(Path(args.resume))
+        finished = run.dir / "results.json"
+        if finished.is_file() and not args.force:
+            console.print(
+                f"{run.dir} already finished ({finished}); nothing to do. Pass --force to "
+                "evaluate it again and rewrite results.json.",
+                highlight=False,
+                soft_wrap=True,
+            )
+            _print_summary(finished)
+            return
     else:
         req = RunRequest(
             algo=args.algo,
@@ -124,14 +144,51 @@ def cmd_run(args: argparse.Namespace) -> None:
             else default_run_dir(Path("runs"), args.task, args.algo, args.seed)
         )
         run = Run.start(req, out)
+    console.print(banner(run, resumed=bool(args.resume)), highlight=False, soft_wrap=True)
     label = f"{run.baseline.name} on {run.task_name} (seed {run.seed})"
-    console.print(f"run folder: {run.dir}")
     display = ProgressReporter if console.is_terminal else LineReporter
-    with display(console, run.protocol.total_env_steps, label) as reporter:
-        run.reporter = reporter
-        path = run.execute()
+    from sdrl_bench.run.interrupt import RunInterrupted
+
+    try:
+        with display(console, run.protocol.total_env_steps, label) as reporter:
+            run.reporter = reporter
+            path = run.execute()
+    except RunInterrupted as stop:
+        console.print(str(stop), highlight=False, soft_wrap=True)
+        raise SystemExit(130) from None
     console.print(f"results: {path}")
     _print_summary(path)
+
+
+def banner(run: Any, resumed: bool = False) -> str:
+    """What ``run`` is about to do: task, learner, protocol, budget, threads, folder, start."""
+    spec, base, proto = run.task_spec, run.baseline, run.protocol
+    lines = [
+        f"sdrl-bench run: {base.name} on {spec.name} ({spec.id}, task version {spec.version}), "
+        f"seed {run.seed}",
+        f"  baseline: {base.description} reward {base.reward}, constraint {base.constraint}",
+    ]
+    kwargs = base.hyperparameters.get("policy_kwargs")
+    if kwargs:
+        size = ", ".join(f"{k} {list(v) if isinstance(v, tuple) else v}" for k, v in kwargs.items())
+        lines.append(f"  learner: {base.algo}, {size}")
+    else:
+        lines.append(f"  learner: {base.algo}")
+    lines.append(
+        f"  protocol: {proto.name}, {proto.total_env_steps} env steps, evaluation every "
+        f"{proto.eval_every_steps} steps ({proto.eval_episodes} episodes), final evaluation "
+        f"{proto.final_eval_episodes} episodes, {proto.torch_threads} torch threads"
+    )
+    checkpoint = run.latest_checkpoint()
+    if checkpoint is not None:
+        start = f"resuming from step {int(checkpoint.name.split('_')[-1])} ({checkpoint.name})"
+    elif resumed:
+        start = "no checkpoint yet: starting from step 0"
+    else:
+        start = "starting from step 0"
+    lines.append(f"  run folder: {run.dir}; {start}")
+    lines.append("  Ctrl-C stops after the current step and writes a checkpoint to resume from.")
+    return "\n".join(lines)
 
 
 def _print_summary(path: Path) -> None:
@@ -217,6 +274,11 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         help="override protocol.*, baseline.* or task.* fields",
     )
     p.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="with --resume on a finished run: evaluate again and rewrite results.json",
+    )
     p.set_defaults(func=cmd_run)
 
     e = sub.add_parser(

@@ -38,6 +38,7 @@ from sdrl_bench.config.protocol import Protocol, load_protocol
 from sdrl_bench.config.task_spec import with_overrides
 from sdrl_bench.envs.tasks.registry import resolve
 from sdrl_bench.run.evaluation import evaluate
+from sdrl_bench.run.interrupt import RunInterrupted, StopOnSignal
 from sdrl_bench.run.layout import LATEST_POINTER, checkpoints_dir, latest_checkpoint
 from sdrl_bench.run.results_file import evaluation_block, results_document, training_block
 
@@ -139,6 +140,11 @@ class Run:
         self.curve: list[dict[str, Any]] = []
         self.timings = {"train_s": 0.0, "eval_s": 0.0, "checkpoint_s": 0.0}
         self._training_cost: dict[str, int] | None = None
+
+    @property
+    def task_spec(self) -> Any:
+        """The task spec the run trains on (overrides applied)."""
+        return self._task_spec
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -255,6 +261,20 @@ class Run:
         else:
             model = self._restore(checkpoint, env, multipliers, callback)
         model.set_logger(configure(str(self.dir / "tb"), ["tensorboard"]))
+        with StopOnSignal() as signals:
+            callback.stop = lambda: signals.requested
+            self._train_loop(model, eval_env, callback, multipliers, signals)
+        self._training_cost = callback.training_cost_by_name()
+        return model, int(model.num_timesteps)
+
+    def _train_loop(
+        self,
+        model: Any,
+        eval_env: Any,
+        callback: ConstraintCallback,
+        multipliers: Any,
+        signals: StopOnSignal,
+    ) -> None:
         total = self.protocol.total_env_steps
         every = self.protocol.eval_every_steps
         while model.num_timesteps < total:
@@ -267,6 +287,11 @@ class Run:
                 progress_bar=False,
             )
             self.timings["train_s"] += time.perf_counter() - t0
+            if signals.requested:
+                # Stopped mid-segment: keep the work (a checkpoint off the evaluation grid;
+                # the resumed run evaluates at the next grid step as usual).
+                self._save_checkpoint(model, callback, multipliers)
+                raise RunInterrupted(self.dir, int(model.num_timesteps))
             block = self._evaluate(model, eval_env, self.protocol.eval_episodes)
             block["env_steps"] = int(model.num_timesteps)
             block["training_cost"] = callback.training_cost_by_name()
@@ -277,8 +302,6 @@ class Run:
             if self.reporter is not None:
                 self.reporter(int(model.num_timesteps), callback.stats())
             self._save_checkpoint(model, callback, multipliers)
-        self._training_cost = callback.training_cost_by_name()
-        return model, int(model.num_timesteps)
 
     def _restore(
         self, checkpoint: Path, env: Any, multipliers: Any, callback: ConstraintCallback

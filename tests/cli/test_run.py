@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import io
 
+import numpy as np
 from rich.console import Console
 
 from sdrl_bench.cli.run import LineReporter
+from sdrl_bench.config.cost_names import COST_NAMES
 
 
 def _stats(evaluations: int, success: float | None = None) -> dict:
@@ -33,5 +35,36 @@ def test_one_line_per_interval_and_one_per_evaluation():
         "tqc: 500/1000",
         "tqc: 1000/1000",
     ]
-    assert "ETA 0.0 h" in lines[1]  # 500 steps left at 10 steps/s
+    assert "ETA ~50 s" in lines[1]  # 500 steps left at 10 steps/s
     assert "eval success 0.00" in lines[1] and "ep cost 1.50" in lines[0]
+
+
+def test_progress_lines_keep_their_interval_when_steps_are_slow(monkeypatch):
+    """30 s per env step (an overloaded machine, the authors' learner): the callback still
+    reports every step and the log gets a line each minute, not every 200 steps."""
+    from sdrl_bench.algos import callbacks as callbacks_module
+    from sdrl_bench.algos.callbacks import ConstraintCallback
+    from sdrl_bench.cli import run as run_module
+
+    clock = [1000.0]
+    monkeypatch.setattr(callbacks_module.time, "monotonic", lambda: clock[0])
+    monkeypatch.setattr(run_module.time, "monotonic", lambda: clock[0])
+    out = io.StringIO()
+    reporter = LineReporter(Console(file=out, width=200), total=100, label="slow", every_s=60)
+    callback = ConstraintCallback(None, window=10, reporter=reporter)
+    cost = np.zeros(len(COST_NAMES))
+    for step in range(1, 11):
+        clock[0] += 30.0
+        callback.num_timesteps = step
+        callback.locals = {"infos": [{"cost": cost}], "rewards": [0.0], "dones": [False]}
+        callback._on_step()
+    lines = out.getvalue().splitlines()
+    assert [line.split(" env steps")[0] for line in lines] == [
+        "slow: 1/100",
+        "slow: 3/100",
+        "slow: 5/100",
+        "slow: 7/100",
+        "slow: 9/100",
+    ]
+    assert "30.0 s/step" in lines[-1]
+    assert "ETA ~46 min" in lines[-1]  # 91 steps left at 1/30 steps/s, measured over 60 s

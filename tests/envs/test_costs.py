@@ -144,6 +144,7 @@ def test_fields_added_later_keep_the_published_hashes():
     data = legacy.model_dump(mode="json")
     for field in ("termination", "termination_distance_m"):
         del data["reward"][field]
+    del data["randomisation"]["tcp_start_relative_to"]  # added later still, default "table"
     canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
     assert spec_hash(legacy) == hashlib.sha256(canonical.encode()).hexdigest()
     assert spec_hash(changed) != spec_hash(legacy)
