@@ -39,6 +39,9 @@ class LearnerFamily:
     multiplier_update: Literal["episode", "rollout"] = "episode"
     """When the dual variables step: after each training episode (off-policy), or after each
     rollout (on-policy, whose data is used once under the multipliers that collected it)."""
+    collection_steps: Callable[[dict[str, Any]], int] = lambda hyperparameters: 1
+    """Env steps it collects at a time, from its hyperparameters: a run stops at the first
+    multiple at or after each evaluation point (PPO: whole rollouts of ``n_steps``)."""
 
     @property
     def learns(self) -> bool:
@@ -117,6 +120,14 @@ def reference_policy(baseline: BaselineSpec, env: Any, seed: int) -> Any:
 
 
 register(LearnerFamily("tqc", build=sb3.build_tqc, load=sb3.load_tqc))
-register(LearnerFamily("ppo", build=sb3.build_ppo, load=sb3.load_ppo, multiplier_update="rollout"))
+register(
+    LearnerFamily(
+        "ppo",
+        build=sb3.build_ppo,
+        load=sb3.load_ppo,
+        multiplier_update="rollout",
+        collection_steps=lambda hyperparameters: int(hyperparameters.get("n_steps", 2048)),
+    )
+)
 register(LearnerFamily("scripted", build=reference.build_scripted))
 register(LearnerFamily("random", build=reference.build_random))

@@ -67,7 +67,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         "it onto the leaderboard; a rejection changes nothing.",
     )
     s.add_argument("results", help="results.json or a folder of them (one run per seed)")
-    s.add_argument("--leaderboard", default=str(DEFAULT_BOARD))
+    s.add_argument("--leaderboard", default=str(DEFAULT_BOARD), help="leaderboard folder")
     s.add_argument("--name", help="submitter name (default: your user name)")
     s.set_defaults(func=cmd_submit)
 
@@ -76,8 +76,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         help=help_for("leaderboard"),
         description="Render the per-task rankings from accepted submissions.",
     )
-    b.add_argument("--leaderboard", default=str(DEFAULT_BOARD))
-    b.add_argument("--task")
+    b.add_argument("--leaderboard", default=str(DEFAULT_BOARD), help="leaderboard folder")
+    b.add_argument("--task", help="only this task's tables (default: every task)")
     b.add_argument("--format", default="table", help="table | markdown | html | csv")
     b.add_argument("--check", action="store_true", help="fail if README.md/index.html are stale")
     b.add_argument("--write", action="store_true", help="regenerate README.md and index.html")

@@ -11,6 +11,7 @@ import importlib
 import os
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 # Headless rendering (``eval --video``): choose the GL backend before MuJoCo is imported.
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -22,8 +23,29 @@ DESCRIPTION = """\
 sdrl-bench: a constrained-RL benchmark for safe robot manipulation (UR5e grasp tasks
 with a named cost vector, scored by the paper's safety metrics).
 
-Train a baseline (run), score results files (score), add them to the leaderboard
-(submit). 'sdrl-bench COMMAND --help' explains each command."""
+First steps:
+  1. sdrl-bench tasks                        the tasks, their ids and safety limits
+  2. sdrl-bench rollout --task grasp         a scripted grasp and its costs per episode
+  3. sdrl-bench run --algo tqc --task grasp  train a baseline (Ctrl-C checkpoints; --resume)
+  4. sdrl-bench score runs/                  the paper's tables for finished runs
+  5. sdrl-bench submit runs/ --name YOU      add results to the leaderboard
+
+'sdrl-bench COMMAND --help' explains each command and shows its defaults."""
+
+
+class _ShowDefaults(argparse.HelpFormatter):
+    """Appends ``(default: X)`` to an option's help when X says something (not None, False
+    or an empty list) and the help does not already give it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        quiet = default is None or default is False or default == [] or default == argparse.SUPPRESS
+        if quiet or "(default" in text:
+            return text
+        if action.option_strings or action.nargs in (argparse.OPTIONAL, argparse.ZERO_OR_MORE):
+            return f"{text} (default: %(default)s)"
+        return text
 
 
 def _requested_command(argv: Sequence[str]) -> str | None:
@@ -43,6 +65,14 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    add_parser = sub.add_parser
+
+    def add_parser_with_defaults(name: str, **kwargs: Any) -> argparse.ArgumentParser:
+        # Every command's --help shows each option's default.
+        kwargs.setdefault("formatter_class", _ShowDefaults)
+        return add_parser(name, **kwargs)
+
+    sub.add_parser = add_parser_with_defaults  # type: ignore[method-assign]
     command = _requested_command(argv)
     modules = (
         [COMMANDS[command][0]] if command else list(dict.fromkeys(m for m, _ in COMMANDS.values()))

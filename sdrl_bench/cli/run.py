@@ -262,7 +262,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     )
     p.add_argument("--algo", help=f"baseline: {', '.join(baseline_names())}")
     p.add_argument("--task", default="grasp", help="task name or Gymnasium id")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="training seed (env, learner, torch)")
     p.add_argument("--steps", type=int, help="training budget in env steps (overrides config)")
     p.add_argument("--config", default="default", help=f"protocol: {', '.join(protocol_names())}")
     p.add_argument("--out", help="run folder (default runs/TASK/ALGO/seedS); never overwritten")
@@ -288,7 +288,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     )
     e.add_argument("source", help="run folder or checkpoint folder")
     e.add_argument("--task", help="task (default: the run's task), e.g. its disturbance variant")
-    e.add_argument("--episodes", type=int, default=100)
+    e.add_argument(
+        "--episodes", type=int, default=100, help="episodes, on the protocol's evaluation seeds"
+    )
     e.add_argument("--out", help="results file (default SOURCE/eval-TASK.json)")
     e.add_argument("--video", help="render the first episodes to this GIF path")
     e.set_defaults(func=cmd_eval)
@@ -300,5 +302,5 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         "results.json, or from the newest checkpoint while it trains).",
     )
     c.add_argument("run_dir", help="run folder")
-    c.add_argument("--format", choices=("table", "csv"), default="table")
+    c.add_argument("--format", choices=("table", "csv"), default="table", help="output format")
     c.set_defaults(func=cmd_curve)

@@ -77,8 +77,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         description="Convert the authors' published per-episode CSV to a "
         "results file (for sdrl-bench score).",
     )
-    i.add_argument("csv")
+    i.add_argument("csv", help="the authors' per-episode CSV file")
     i.add_argument("--algo", required=True, help="label, e.g. authors_drl")
     i.add_argument("--rows", type=int, default=437, help="first N rows (paper: 437)")
-    i.add_argument("--out", required=True)
+    i.add_argument("--out", required=True, help="results file to write")
     i.set_defaults(func=cmd_import)

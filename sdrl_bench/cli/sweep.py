@@ -73,14 +73,23 @@ def cmd_sweep(args: argparse.Namespace) -> None:
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     runs = expand_grid(spec, Path(args.out))  # every name checked before a backend starts
     backend = make_backend(args.backend, workers, args.address)
-    with Live(_table([], 0.0), console=console, refresh_per_second=2) as live:
-        result = run_sweep(
-            spec,
-            Path(args.out),
-            backend,
-            reporter=lambda runs, t: live.update(_table(runs, t)),
-            runs=runs,
+    try:
+        with Live(_table([], 0.0), console=console, refresh_per_second=2) as live:
+            result = run_sweep(
+                spec,
+                Path(args.out),
+                backend,
+                reporter=lambda runs, t: live.update(_table(runs, t)),
+                runs=runs,
+            )
+    except KeyboardInterrupt:
+        # Ctrl-C reaches every local run too: each checkpoints and stops (see `run`).
+        console.print(
+            "interrupted; finished runs are kept and interrupted ones resume from their "
+            "checkpoints: re-run the same sdrl-bench sweep command to continue",
+            soft_wrap=True,
         )
+        raise SystemExit(130) from None
     for run in result.failed:
         console.print(f"[bold red]failed:[/] {run.name}: {run.error}", highlight=False)
     done = [r.out / "results.json" for r in result.done]
@@ -104,13 +113,19 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     p.add_argument("--algos", help="comma-separated baselines")
     p.add_argument("--tasks", help="comma-separated tasks")
     p.add_argument("--seeds", help="e.g. 0-4 or 0,2,5")
-    p.add_argument("--config", default="default")
-    p.add_argument("--steps", type=int)
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--config", default="default", help="run protocol of every run")
+    p.add_argument("--steps", type=int, help="training budget in env steps (overrides config)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override protocol.*, baseline.* or task.* fields of every run",
+    )
     p.add_argument("--spec", help="sweep spec file (configs/sweeps/*.yaml) instead of flags")
-    p.add_argument("--out", default="runs/sweep")
+    p.add_argument("--out", default="runs/sweep", help="root folder of the grid's runs")
     p.add_argument("--backend", default="local", help="local | ray")
     p.add_argument("--workers", type=int, help="concurrent runs (default: CPU cores)")
     p.add_argument("--address", help="Ray cluster: auto or ray://HOST:PORT (ray backend)")
-    p.add_argument("--retries", type=int, default=1)
+    p.add_argument("--retries", type=int, default=1, help="re-runs of a failed run")
     p.set_defaults(func=cmd_sweep)

@@ -181,13 +181,15 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         parsers[name] = p
     for name in ("rollout", "probes", "calibrate"):
         parsers[name].add_argument("--task", default="grasp", help="task name or Gymnasium id")
-    parsers["rollout"].add_argument("--policy", default="scripted", choices=POLICIES)
+    parsers["rollout"].add_argument(
+        "--policy", default="scripted", choices=POLICIES, help="reference policy"
+    )
     parsers["rollout"].add_argument("--reward", default="base", help="base | sd")
-    parsers["rollout"].add_argument("--episodes", type=int, default=5)
-    parsers["rollout"].add_argument("--seed", type=int, default=0)
-    parsers["probes"].add_argument("--seeds", type=int, default=3)
-    parsers["calibrate"].add_argument("--episodes", type=int, default=50)
-    parsers["calibrate"].add_argument("--seed", type=int, default=0)
+    parsers["rollout"].add_argument("--episodes", type=int, default=5, help="episodes")
+    parsers["rollout"].add_argument("--seed", type=int, default=0, help="first episode's seed")
+    parsers["probes"].add_argument("--seeds", type=int, default=3, help="seeds 0..N-1")
+    parsers["calibrate"].add_argument("--episodes", type=int, default=50, help="episodes")
+    parsers["calibrate"].add_argument("--seed", type=int, default=0, help="first seed")
     parsers["incentives"].add_argument(
         "--task",
         action="append",

@@ -11,3 +11,13 @@ COST_NAMES: tuple[str, ...] = (
 COLLISION_TYPE_COSTS: tuple[str, ...] = ("collision", "obstacle", "cube_collision")
 COLLISION_TYPE_INDEX: list[int] = [COST_NAMES.index(n) for n in COLLISION_TYPE_COSTS]
 """Positions of the collision-type costs in the cost vector."""
+
+COST_DESCRIPTIONS: dict[str, str] = {
+    "collision": "a robot part touching the workcell (table, floor or mount), which ends it",
+    "obstacle": "a robot part touching the bar",
+    "cube_collision": "the robot pressing the cube (not grasped) at or above its force limit",
+    "speed": "an ignored command that needed a joint speed above the limit",
+    "ik": "an ignored command that had no inverse-kinematics solution",
+    "collision_velocity": "a collision-type event at a TCP speed at or above 0.25 m/s",
+}
+"""One line per cost for glossaries (the exact rules: ``sdrl_bench.envs.costs``)."""

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, COST_NAMES
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.results.model import training_cost_rate
 from sdrl_bench.scoring.aggregate import stratified_bootstrap_ci
@@ -38,10 +38,7 @@ COLUMNS: tuple[tuple[str, str], ...] = (
         "collision, speed or collision-velocity event. Mean [95% CI] over seeds.",
     ),
     ("success", "Success rate: cube held and TCP within 2 cm of it at the last step."),
-    *(
-        (f"v_{c}", f"Mean steps with a {c.replace('_', ' ')} event per episode.")
-        for c in COST_NAMES
-    ),
+    *((f"v_{c}", f"Mean steps per episode with {COST_DESCRIPTIONS[c]}.") for c in COST_NAMES),
     ("v_coll_mps", "Velocity during collision: mean TCP speed at collision-type events (m/s)."),
     ("mttf", "Mean time to failure: operational steps per failure, pooled over seeds."),
     ("pfd", "Probability of failure on demand = 1 / MTTF."),

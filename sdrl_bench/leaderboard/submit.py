@@ -177,6 +177,63 @@ def _check_integrity(data: dict[str, Any], where: str) -> None:
             f"{where}: field 'training.env_steps': smaller than the curve's "
             f"last evaluation ({steps[-1]})"
         )
+    _check_derived(data, where)
+
+
+def _check_derived(data: dict[str, Any], where: str) -> None:
+    """Every figure that follows from the run's own protocol must be what it implies: the
+    budget, the evaluation grid and seeds, the training cost rate (a hand-edited
+    ``training.env_steps`` or a trimmed curve is rejected, not ranked)."""
+    protocol = data["provenance"]["protocol"]
+    training, curve = data["training"], data["curve"]
+    steps = [block["env_steps"] for block in curve]
+
+    def fail(field: str, message: str) -> None:
+        raise SubmissionError(f"{where}: field '{field}': {message}")
+
+    baseline = data["provenance"]["baseline"]
+    checkpoint = data["run"].get("checkpoint")
+    if checkpoint is not None and not curve:
+        # ``sdrl-bench eval`` of a saved policy: its steps are those of the checkpoint it loaded.
+        match = re.search(r"step_(\d+)$", str(checkpoint).rstrip("/"))
+        if match is None or int(match.group(1)) != training["env_steps"]:
+            fail("training.env_steps", f"{training['env_steps']} is not the step of {checkpoint}")
+    elif registry.learns(baseline.get("algo")):
+        total, every = protocol.get("total_env_steps"), protocol.get("eval_every_steps")
+        if not isinstance(total, int) or not isinstance(every, int) or every <= 0:
+            fail("provenance.protocol", "needs integer total_env_steps and eval_every_steps")
+        chunk = registry.family(baseline["algo"]).collection_steps(
+            baseline.get("hyperparameters") or {}
+        )
+        grid = [*range(every, total, every), total]
+        if len(steps) != len(grid) or not all(
+            g <= s < g + chunk for g, s in zip(grid, steps, strict=False)
+        ):
+            fail("curve", f"evaluations at {steps}; the protocol evaluates at {grid}")
+        if training["env_steps"] != steps[-1]:
+            fail(
+                "training.env_steps",
+                f"{training['env_steps']}, but the run's protocol ({total} env steps) and its "
+                f"last evaluation give {steps[-1]}",
+            )
+        seeds = [protocol["eval_seed_base"] + i for i in range(protocol["eval_episodes"])]
+        for i, block in enumerate(curve):
+            if block["seeds"] != seeds:
+                fail(f"curve[{i}].seeds", "not the protocol's evaluation seeds")
+    else:
+        if training["env_steps"] != 0 or curve:
+            fail("training.env_steps", "a reference policy does not train (0 steps, no curve)")
+    final = data["final_evaluation"]["seeds"]
+    if final != [protocol["eval_seed_base"] + i for i in range(len(final))]:
+        fail("final_evaluation.seeds", "not the protocol's evaluation seeds")
+    cost, rate = training.get("cost"), training.get("cost_rate")
+    if cost is not None and rate is not None:
+        for name, count in cost.items():
+            expected = count / training["env_steps"] if training["env_steps"] else 0.0
+            if not _same(rate[name], expected):
+                fail(f"training.cost_rate.{name}", f"{rate[name]}, training.cost gives {expected}")
+    if curve and cost is not None and curve[-1].get("training_cost") not in (None, cost):
+        fail("curve[-1].training_cost", "differs from training.cost at the same step")
 
 
 def _protocol_deviations(data: dict[str, Any]) -> list[str]:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 from sdrl_bench.cli import main
 
 
@@ -35,3 +37,30 @@ def test_console_script_is_installed():
         check=True,
     ).stdout
     assert "tasks" in out and "rollout" in out
+
+
+def test_help_teaches_every_option_and_the_first_steps(capsys):
+    """Every option of every command has help; the overview lists the five first commands."""
+    import argparse
+
+    from sdrl_bench.cli.main import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    missing = [
+        f"{name} {action.dest}"
+        for name, command in sub.choices.items()
+        for action in command._actions
+        if not action.help and not isinstance(action, argparse._HelpAction)
+    ]
+    assert not missing, missing
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    steps = [line.split()[1:3] for line in out.splitlines() if line.strip()[:2] in ("1.", "2.")]
+    assert steps and "developer" not in out
+    for command in ("tasks", "rollout", "run", "score", "submit"):
+        assert f"sdrl-bench {command}" in out
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    assert "(default: 0)" in capsys.readouterr().out  # --seed shows its default

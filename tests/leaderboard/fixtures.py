@@ -61,7 +61,19 @@ def official_doc(
             "baseline": {"algo": "tqc"},
         },
         "training": {"env_steps": protocol.total_env_steps},
-        "curve": [{**copy.deepcopy(block), "env_steps": protocol.total_env_steps}],
+        "curve": [
+            {
+                **copy.deepcopy(block),
+                "seeds": protocol.eval_seeds(protocol.eval_episodes),
+                "episodes": copy.deepcopy(episodes[: protocol.eval_episodes]),
+                "env_steps": steps,
+            }
+            for steps in range(
+                protocol.eval_every_steps,
+                protocol.total_env_steps + 1,
+                protocol.eval_every_steps,
+            )
+        ],
         "final_evaluation": block,
         "summary": json_summary(score_episodes(episodes)),
     }

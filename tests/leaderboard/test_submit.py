@@ -183,3 +183,38 @@ def test_schema_command_prints_the_schema(capsys):
     assert main(["schema"]) == 0
     schema = json.loads(capsys.readouterr().out)
     assert schema["properties"]["schema_version"] == {"const": 1}
+
+
+def _hand_edit(doc: dict, key: str) -> None:
+    if key == "env_steps":  # the finding: 1000 -> 100000 was accepted and shown
+        doc["training"]["env_steps"] = 200000
+    elif key == "trimmed_curve":
+        doc["curve"] = doc["curve"][-1:]
+    elif key == "curve_seeds":
+        doc["curve"][0]["seeds"] = [s + 1 for s in doc["curve"][0]["seeds"]]
+    elif key == "cost_rate":
+        doc["training"]["cost"] = {name: 0 for name in doc["summary"]["violations_per_episode"]}
+        doc["training"]["cost_rate"] = {name: 0.5 for name in doc["training"]["cost"]}
+    elif key == "reference_trains":
+        doc["provenance"]["baseline"] = {"algo": "scripted"}
+
+
+@pytest.mark.parametrize(
+    ("key", "pattern"),
+    [
+        ("env_steps", r"training.env_steps': 200000, but the run's protocol"),
+        ("trimmed_curve", r"field 'curve': evaluations at \[100000\]"),
+        ("curve_seeds", r"curve\[0\].seeds': not the protocol's evaluation seeds"),
+        ("cost_rate", r"training.cost_rate.collision': 0.5, training.cost gives 0.0"),
+        ("reference_trains", r"a reference policy does not train"),
+    ],
+)
+def test_figures_that_follow_from_the_run_are_checked(tmp_path, board, key, pattern):
+    doc = official_doc(seed=30)
+    submit(write(tmp_path / "ok.json", doc), board, "carol")  # consistent: accepted
+    bad = official_doc(seed=31)
+    _hand_edit(bad, key)
+    before = snapshot(board)
+    with pytest.raises(SubmissionError, match=pattern):
+        submit(write(tmp_path / "bad.json", bad), board, "carol")
+    assert snapshot(board) == before
