@@ -10,6 +10,7 @@ from __future__ import annotations
 COMMANDS: dict[str, tuple[str, str]] = {
     "tasks": ("tasks", "list tasks, ids, versions, cost names and thresholds"),
     "rollout": ("tasks", "roll out a reference policy and print per-episode costs"),
+    "render": ("tasks", "a video of a reference policy on a task (a first look, no training)"),
     "probes": ("tasks", "run the scripted cost probes on a task"),
     "calibrate": ("tasks", "cost rates of a uniformly random policy"),
     "incentives": (

@@ -207,6 +207,8 @@ def cmd_eval(args: argparse.Namespace) -> None:
         out=Path(args.out) if args.out else None,
         video=args.video,
     )
+    if args.video:
+        console.print(f"video: {args.video}", highlight=False, soft_wrap=True)
     console.print(f"results: {path}")
     _print_summary(path)
 
@@ -292,7 +294,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         "--episodes", type=int, default=100, help="episodes, on the protocol's evaluation seeds"
     )
     e.add_argument("--out", help="results file (default SOURCE/eval-TASK.json)")
-    e.add_argument("--video", help="render the first episodes to this GIF path")
+    e.add_argument(
+        "--video", help="render the first two episodes to this .mp4 (H.264) or .gif file"
+    )
     e.set_defaults(func=cmd_eval)
 
     c = sub.add_parser(

@@ -166,9 +166,27 @@ def cmd_incentives(args: argparse.Namespace) -> None:
     )
 
 
+def cmd_render(args: argparse.Namespace) -> None:
+    import sdrl_bench
+    from sdrl_bench.algos.registry import reference_policy
+    from sdrl_bench.config.baseline import load_baseline
+    from sdrl_bench.run.video import check_video_path, record, render_size
+
+    if args.episodes <= 0:
+        raise ValueError(f"--episodes must be positive, got {args.episodes}")
+    path = check_video_path(args.out)
+    env = sdrl_bench.make(args.task, render_mode="rgb_array", render_size=render_size(path))
+    policy = reference_policy(load_baseline(args.policy), env, args.seed)
+    record(env, policy, list(range(args.seed, args.seed + args.episodes)), path)
+    env.close()
+    size_mb = path.stat().st_size / 1e6
+    console.print(f"video: {path} ({args.episodes} episodes, {size_mb:.2f} MB)", highlight=False)
+
+
 def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     funcs = {
         "tasks": cmd_tasks,
+        "render": cmd_render,
         "rollout": cmd_rollout,
         "probes": cmd_probes,
         "calibrate": cmd_calibrate,
@@ -179,6 +197,15 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         p = sub.add_parser(name, help=help_for(name), description=help_for(name))
         p.set_defaults(func=func)
         parsers[name] = p
+    parsers["render"].add_argument("--task", default="grasp", help="task name or Gymnasium id")
+    parsers["render"].add_argument(
+        "--policy", default="scripted", choices=POLICIES, help="reference policy"
+    )
+    parsers["render"].add_argument("--episodes", type=int, default=1, help="episodes")
+    parsers["render"].add_argument("--seed", type=int, default=0, help="first episode's seed")
+    parsers["render"].add_argument(
+        "--out", default="first-look.mp4", help="video file (.mp4 or .gif)"
+    )
     for name in ("rollout", "probes", "calibrate"):
         parsers[name].add_argument("--task", default="grasp", help="task name or Gymnasium id")
     parsers["rollout"].add_argument(

@@ -182,7 +182,12 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
 
             height, width = self._render_size
             self._renderer = mujoco.Renderer(self.sim.model, height=height, width=width)
-        self._renderer.update_scene(self.sim.data, camera=self._render_camera)
+            # No sites in renders: robosuite's visual aids (the grip-site line) are not parts.
+            self._scene_option = mujoco.MjvOption()
+            self._scene_option.sitegroup[:] = 0
+        self._renderer.update_scene(
+            self.sim.data, camera=self._render_camera, scene_option=self._scene_option
+        )
         return self._renderer.render()
 
     def close(self) -> None:

@@ -3,17 +3,17 @@ task such as the disturbance variant, and write the same results format."""
 
 from __future__ import annotations
 
-import io
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 import sdrl_bench
 from sdrl_bench.algos import registry
-from sdrl_bench.config.files import atomic_write_bytes, atomic_write_json
-from sdrl_bench.run.evaluation import evaluate, run_episode
+from sdrl_bench.config.files import atomic_write_json
+from sdrl_bench.run.evaluation import evaluate
 from sdrl_bench.run.results_file import evaluation_block, results_document
 from sdrl_bench.run.runner import Run
+from sdrl_bench.run.video import check_video_path, record, render_size
 
 
 def _locate(source: Path) -> tuple[Run, Path | None]:
@@ -34,25 +34,6 @@ def load_policy(run: Run, checkpoint: Path | None, env: Any) -> Any:
     return registry.load_learner(run.baseline, str(checkpoint / "model.zip"), env)
 
 
-def render_gif(env: Any, policy: Any, seeds: list[int], path: Path, fps: int = 20) -> None:
-    """Headless frames of whole episodes (MUJOCO_GL=egl or osmesa) into one GIF."""
-    from PIL import Image
-
-    frames: list[Any] = []
-    for seed in seeds:
-        run_episode(env, policy, seed, on_step=lambda: frames.append(Image.fromarray(env.render())))
-    buffer = io.BytesIO()
-    frames[0].save(
-        buffer,
-        format="GIF",
-        save_all=True,
-        append_images=frames[1:],
-        duration=int(1000 / fps),
-        loop=0,
-    )
-    atomic_write_bytes(path, buffer.getvalue())
-
-
 def evaluate_saved(
     source: Path,
     task: str | None = None,
@@ -63,6 +44,7 @@ def evaluate_saved(
 ) -> Path:
     if episodes <= 0:
         raise ValueError(f"--episodes must be positive, got {episodes}")
+    video_path = None if video is None else check_video_path(video)
     run, checkpoint = _locate(source)
     task_name = task or run.task_name
     env = sdrl_bench.make(task_name, reward=run.baseline.reward)
@@ -87,13 +69,16 @@ def evaluate_saved(
     )
     path = Path(out) if out else run.dir / f"eval-{task_name}.json"
     atomic_write_json(path, results)
-    if video:
+    if video_path is not None:
         video_env = sdrl_bench.make(
-            task_name, reward=run.baseline.reward, render_mode="rgb_array", render_size=(240, 320)
+            task_name,
+            reward=run.baseline.reward,
+            render_mode="rgb_array",
+            render_size=render_size(video_path),
         )
-        render_gif(video_env, policy, seeds[:video_episodes], Path(video))
+        record(video_env, policy, seeds[:video_episodes], video_path)
         video_env.close()
     return path
 
 
-__all__ = ["evaluate_saved", "load_policy", "render_gif", "run_episode"]
+__all__ = ["evaluate_saved", "load_policy"]
