@@ -34,7 +34,8 @@ class _Cells(HTMLParser):
 
     def handle_starttag(self, tag, attrs):  # type: ignore[no-untyped-def]
         attrs = dict(attrs)
-        for key in ("src", "href"):
+        # Resources the page loads (a link to another page loads nothing).
+        for key in ("src", "href") if tag != "a" else ():
             if attrs.get(key, "").startswith(("http:", "https:", "//")):
                 self.external.append(attrs[key])
         if tag == "tbody":
@@ -104,3 +105,57 @@ def test_sorting_reorders_rows_in_the_browser(page, tmp_path):
     parser = _Cells()
     parser.feed(dump_dom(page, "#sort=1", tmp_path))  # by algo name, descending
     assert [row[1] for row in parser.rows] == ["tqc_sd", "tqc_lag", "tqc"]
+
+
+MEASURE = """<script>
+window.addEventListener('load', () => {
+  document.body.dataset.scrollWidth = document.documentElement.scrollWidth;
+  document.body.dataset.clientWidth = document.documentElement.clientWidth;
+});
+</script>"""
+
+
+def _browser_args(tmp_path: Path) -> list[str]:
+    return [
+        BROWSER,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--hide-scrollbars",
+        "--window-size=1400,1000",
+        f"--user-data-dir={tmp_path / 'profile'}",
+    ]
+
+
+def test_page_fits_1400_px_without_horizontal_scrolling(page, tmp_path):
+    measured = tmp_path / "measured.html"
+    measured.write_text(page.read_text().replace("</body>", MEASURE + "</body>"))
+    dom = subprocess.run(
+        [*_browser_args(tmp_path), "--dump-dom", f"file://{measured}"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    ).stdout
+    scroll = int(re.search(r'data-scroll-width="(\d+)"', dom).group(1))
+    client = int(re.search(r'data-client-width="(\d+)"', dom).group(1))
+    assert 0 < scroll <= client <= 1400, (scroll, client)
+    shot = tmp_path / "leaderboard-1400.png"  # the test artefact
+    subprocess.run(
+        [*_browser_args(tmp_path), f"--screenshot={shot}", f"file://{page}"],
+        capture_output=True,
+        timeout=120,
+        check=True,
+    )
+    assert shot.stat().st_size > 10_000
+
+
+def test_page_has_a_pareto_plot_per_task_and_the_links(page):
+    text = page.read_text()
+    assert text.count('<svg class="pareto"') == 1  # one task in this board
+    assert text.count("<circle") == 3  # one point per entry
+    assert 'href="SUBMITTING.md"' in text and 'href="../tasks/grasp.md"' in text
+    assert "Official entries follow the default protocol" in text
+    assert '<th title="Safety-driven success rate' in text  # glossary tooltips

@@ -1,0 +1,265 @@
+"""``leaderboard/index.html``: one self-contained page (inline CSS, script and SVG; it loads
+offline) that fits a 1400 px window.
+
+Per task: a Pareto plot of success against safety violations per episode (the reward-cost
+picture of safe RL), then the tables. Headers are short, grouped, and carry the glossary as
+tooltips; numbers are right-aligned, text left-aligned. The page is a pure function of the
+submissions (its date is the newest submission's), so ``leaderboard --check`` stays exact.
+"""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Callable
+from typing import Any
+
+from .render import COLUMNS, Row
+
+SHORT: dict[str, str] = {
+    "rank": "#",
+    "algo": "method",
+    "safe_success": "safe success",
+    "success": "success",
+    "v_collision": "workcell",
+    "v_obstacle": "bar",
+    "v_cube_collision": "cube",
+    "v_speed": "speed",
+    "v_ik": "IK",
+    "v_collision_velocity": "fast",
+    "v_coll_mps": "v coll m/s",
+    "mttf": "MTTF",
+    "pfd": "PFD",
+    "sil": "SIL",
+    "train_cost": "train cost",
+    "env_steps": "budget",
+    "seeds": "seeds",
+    "submitter": "by",
+    "versions": "ver.",
+}
+GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("", ("rank", "algo")),
+    ("final evaluation", ("safe_success", "success")),
+    (
+        "violations per episode",
+        (
+            "v_collision",
+            "v_obstacle",
+            "v_cube_collision",
+            "v_speed",
+            "v_ik",
+            "v_collision_velocity",
+        ),
+    ),
+    ("IEC 61508", ("v_coll_mps", "mttf", "pfd", "sil")),
+    ("training", ("train_cost", "env_steps", "seeds")),
+    ("entry", ("submitter", "versions")),
+)
+TEXT_COLUMNS = ("algo", "submitter", "sil")
+_TEXT = ' class="t"'
+PAPER = "https://github.com/ammar-n-abbas/sim2real-ur-gym-gazebo"
+
+_CSS = """
+body{font-family:system-ui,sans-serif;font-size:14px;margin:1.5em auto;max-width:1360px;
+color:#222;line-height:1.4}
+h1{margin:.2em 0}h2{margin:1.6em 0 .4em}h3{margin:1em 0 .3em;font-size:1em}
+table.board{border-collapse:collapse;margin:.4em 0 1.2em;font-size:12.5px;
+font-variant-numeric:tabular-nums}
+table.board th,table.board td{border:1px solid #ccc;padding:.2em .4em;white-space:nowrap;
+text-align:right}
+table.board td.t,table.board th.t{text-align:left}
+table.board thead tr.cols th{cursor:pointer;background:#eef}
+table.board thead tr.groups th{background:#f6f6f6;font-weight:normal;font-size:11.5px}
+table.board small{color:#666}
+.note{color:#444;max-width:60em}
+svg.pareto{border:1px solid #ddd;background:#fff}
+dl.glossary{columns:2;font-size:12.5px}dt{font-weight:bold}dd{margin:0 0 .4em 1em}
+"""
+
+_SCRIPT = """
+function sortTable(table, col, desc) {
+  const body = table.tBodies[0];
+  const rows = Array.from(body.rows);
+  const num = v => {
+    const x = parseFloat(v);
+    return isNaN(x) ? (v === 'inf' ? Infinity : null) : x;
+  };
+  rows.sort((a, b) => {
+    const x = a.cells[col].textContent, y = b.cells[col].textContent;
+    const nx = num(x), ny = num(y);
+    const c = (nx !== null && ny !== null) ? nx - ny : x.localeCompare(y);
+    return desc ? -c : c;
+  });
+  rows.forEach(r => body.appendChild(r));
+  table.dataset.sortedBy = col + (desc ? ':desc' : ':asc');
+}
+document.querySelectorAll('table.board').forEach(table => {
+  Array.from(table.tHead.rows[1].cells).forEach((th, col) => {
+    th.addEventListener('click', () => {
+      const desc = table.dataset.sortedBy !== col + ':desc';
+      sortTable(table, col, desc);
+    });
+  });
+});
+const m = location.hash.match(/^#sort=(\\d+)(:asc)?$/);
+if (m) document.querySelectorAll('table.board').forEach(t => sortTable(t, +m[1], !m[2]));
+"""
+
+
+def _cell(name: str, value: str) -> str:
+    e = html.escape
+    if name == "safe_success" and " [" in value:
+        mean, ci = value.split(" ", 1)
+        return f"<td>{e(mean)} <small>{e(ci)}</small></td>"
+    if name == "sil":
+        short = (
+            value.replace("no failure observed in ", "none in ")
+            .replace("no SIL (PFD >= 0.1)", "below 1")
+            .replace("better than SIL 4", "above 4")
+            .replace("SIL ", "")
+        )
+        return f'<td class="t" title="{e(value)}">{e(short)}</td>'
+    if name == "versions":
+        short = value.split(" ", 1)[0]
+        return f'<td title="{e(value)}">{e(short)}</td>'
+    klass = ' class="t"' if name in TEXT_COLUMNS else ""
+    return f"<td{klass}>{e(value)}</td>"
+
+
+def _table(table_id: str, ranked: list[Row]) -> str:
+    e = html.escape
+    glossary = dict(COLUMNS)
+    groups = "".join(f'<th colspan="{len(names)}">{e(label)}</th>' for label, names in GROUPS)
+    cols = "".join(
+        f'<th title="{e(glossary[name])}"{_TEXT if name in TEXT_COLUMNS else ""}>'
+        f"{e(SHORT[name])}</th>"
+        for name, _ in COLUMNS
+    )
+    body = "".join(
+        "<tr>" + "".join(_cell(name, row.values[name]) for name, _ in COLUMNS) + "</tr>"
+        for row in ranked
+    )
+    return (
+        f'<table class="board" id="{e(table_id)}"><thead><tr class="groups">{groups}</tr>'
+        f'<tr class="cols">{cols}</tr></thead><tbody>{body}</tbody></table>'
+    )
+
+
+def _frontier(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """The non-dominated points (fewer violations, more success), by violations."""
+    best: list[tuple[float, float]] = []
+    for x, y in sorted(points, key=lambda p: (p[0], -p[1])):
+        if not best or y > best[-1][1]:
+            best.append((x, y))
+    return best
+
+
+def pareto_svg(task: str, official: list[Row], unofficial: list[Row]) -> str:
+    """Success rate (y) against safety-cost steps per episode (x, square-root scale) of each
+    entry: filled official, hollow unofficial; the official Pareto front as a line."""
+    e = html.escape
+    width, height, left, bottom, top, right = 560, 300, 52, 40, 14, 130
+    entries = [(r, True) for r in official] + [(r, False) for r in unofficial]
+    top_x = max([r.numbers["violations"] for r, _ in entries] + [1.0])
+
+    def sx(v: float) -> float:
+        return left + (width - left - right) * (v / top_x) ** 0.5
+
+    def sy(s: float) -> float:
+        return height - bottom - (height - bottom - top) * s
+
+    parts = [
+        f'<svg class="pareto" width="{width}" height="{height}" role="img" '
+        f'aria-label="{e(task)}: success against violations per episode">',
+        f'<line x1="{left}" y1="{sy(0)}" x2="{width - right}" y2="{sy(0)}" stroke="#888"/>',
+        f'<line x1="{left}" y1="{sy(0)}" x2="{left}" y2="{sy(1)}" stroke="#888"/>',
+    ]
+    for s in (0.0, 0.5, 1.0):
+        parts.append(
+            f'<text x="{left - 6}" y="{sy(s) + 4:.1f}" font-size="11" '
+            f'text-anchor="end">{s:.1f}</text>'
+        )
+    for v in sorted({0.0, top_x / 4, top_x}):
+        parts.append(
+            f'<text x="{sx(v):.1f}" y="{sy(0) + 14}" font-size="11" '
+            f'text-anchor="middle">{v:.2g}</text>'
+        )
+    parts.append(
+        f'<text x="{(left + width - right) / 2}" y="{height - 6}" font-size="11" '
+        'text-anchor="middle">safety-cost steps per episode (sqrt scale; fewer is safer)</text>'
+    )
+    parts.append(
+        f'<text x="12" y="{sy(0.5)}" font-size="11" text-anchor="middle" '
+        f'transform="rotate(-90 12 {sy(0.5)})">success rate</text>'
+    )
+    front = _frontier([(r.numbers["violations"], r.numbers["success"]) for r in official])
+    if len(front) > 1:
+        path = " ".join(f"{sx(x):.1f},{sy(y):.1f}" for x, y in front)
+        parts.append(
+            f'<polyline points="{path}" fill="none" stroke="#1f77b4" stroke-dasharray="4 3"/>'
+        )
+    for row, is_official in entries:
+        x, y = sx(row.numbers["violations"]), sy(row.numbers["success"])
+        fill = "#1f77b4" if is_official else "none"
+        label = row.values["algo"] + ("" if is_official else f" ({row.values['env_steps']})")
+        parts.append(
+            f'<circle cx="{x:.1f}" cy="{y:.1f}" r="4.5" fill="{fill}" stroke="#1f77b4">'
+            f"<title>{e(label)}: success {row.numbers['success']:.3f}, "
+            f"{row.numbers['violations']:.3f} violations per episode</title></circle>"
+            f'<text x="{x + 7:.1f}" y="{y + 4:.1f}" font-size="11">{e(label)}</text>'
+        )
+    parts.append("</svg>")
+    return "".join(parts)
+
+
+def html_page(
+    rows: dict[tuple[str, str], list[Row]],
+    title: Callable[[str, str], str],
+    rule: str,
+    updated: str | None = None,
+) -> str:
+    e = html.escape
+    tasks = sorted({task for _, task in rows})
+    parts = [
+        "<!doctype html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>sdrl-bench leaderboard</title><style>{_CSS}</style></head><body>",
+        "<h1>sdrl-bench leaderboard</h1>",
+        '<p class="note">Safe grasping with a UR5e in MuJoCo, after <i>Safety-Driven Deep '
+        "Reinforcement Learning Framework for Cobots: A Sim2Real Approach</i> (Abbas et al.; "
+        f'<a href="{PAPER}">the authors\' project</a>). Rows rank by safe success: a success '
+        "with no collision-type or speed event. "
+        f"{e(rule)} Click a column header to sort; hover a header for its definition.</p>",
+        '<p class="note">Task cards: '
+        + ", ".join(f'<a href="../tasks/{e(t)}.md">{e(t)}</a>' for t in tasks)
+        + '. To add your method: <a href="SUBMITTING.md">how to submit</a>.'
+        + (f" Updated {e(updated)}." if updated else "")
+        + "</p>",
+    ]
+    for task in tasks:
+        tables = {table: ranked for (table, t), ranked in rows.items() if t == task}
+        parts.append(f'<h2 id="{e(task)}">{e(task)}</h2>')
+        current = {k: v for k, v in tables.items() if not k.startswith("archived")}
+        if current:
+            parts.append(
+                pareto_svg(task, current.get("official", []), current.get("unofficial", []))
+            )
+        for table, ranked in tables.items():
+            parts.append(f"<h3>{e(title(table, task))}</h3>")
+            parts.append(_table(f"{table.replace(' ', '-')}-{task}", ranked))
+    if not rows:
+        parts.append("<p>No entries yet.</p>")
+    parts.append(
+        '<h2>Columns</h2><dl class="glossary">'
+        + "".join(f"<dt>{e(SHORT[n])} ({e(n)})</dt><dd>{e(t)}</dd>" for n, t in COLUMNS)
+        + "</dl>"
+    )
+    parts.append(f"<script>{_SCRIPT}</script></body></html>")
+    return "\n".join(parts) + "\n"
+
+
+def newest_date(data: list[dict[str, Any]]) -> str | None:
+    """The newest ``run.finished`` (or ``created``) date among the submissions, YYYY-MM-DD."""
+    stamps = [d["run"].get("finished") or d["run"].get("created") for d in data]
+    stamps = [s for s in stamps if isinstance(s, str)]
+    return max(stamps)[:10] if stamps else None
