@@ -39,6 +39,9 @@ class LearnerFamily:
     multiplier_update: Literal["episode", "rollout"] = "episode"
     """When the dual variables step: after each training episode (off-policy), or after each
     rollout (on-policy, whose data is used once under the multipliers that collected it)."""
+    actor: Callable[[Any], Any] | None = None
+    """``learner -> torch.nn.Module`` mapping a float32 observation batch to its deterministic
+    action in [-1, 1] (what ``sdrl-bench export`` writes to ONNX); None: not exportable."""
     collection_steps: Callable[[dict[str, Any]], int] = lambda hyperparameters: 1
     """Env steps it collects at a time, from its hyperparameters: a run stops at the first
     multiple at or after each evaluation point (PPO: whole rollouts of ``n_steps``)."""
@@ -119,13 +122,14 @@ def reference_policy(baseline: BaselineSpec, env: Any, seed: int) -> Any:
     return fam.build(baseline, env, seed, None)
 
 
-register(LearnerFamily("tqc", build=sb3.build_tqc, load=sb3.load_tqc))
+register(LearnerFamily("tqc", build=sb3.build_tqc, load=sb3.load_tqc, actor=sb3.tqc_actor))
 register(
     LearnerFamily(
         "ppo",
         build=sb3.build_ppo,
         load=sb3.load_ppo,
         multiplier_update="rollout",
+        actor=sb3.ppo_actor,
         collection_steps=lambda hyperparameters: int(hyperparameters.get("n_steps", 2048)),
     )
 )

@@ -77,3 +77,35 @@ def load_ppo(path: str, env: Any, multipliers: DualAscent | None) -> Any:
     from stable_baselines3 import PPO
 
     return PPO.load(path, env=_penalised(env, multipliers))
+
+
+def tqc_actor(model: Any) -> Any:
+    """The squashed-Gaussian actor's mean: ``tanh(mu(obs))``, what ``predict(deterministic=True)``
+    returns (the action space is [-1, 1], so SB3 applies no rescaling)."""
+    import torch
+
+    class DeterministicActor(torch.nn.Module):
+        def __init__(self, actor: Any) -> None:
+            super().__init__()
+            self.actor = actor
+
+        def forward(self, observation: torch.Tensor) -> torch.Tensor:
+            return self.actor(observation, deterministic=True)
+
+    return DeterministicActor(model.actor).eval()
+
+
+def ppo_actor(model: Any) -> Any:
+    """The Gaussian policy's mean, clipped to [-1, 1] as ``predict`` clips it."""
+    import torch
+
+    class DeterministicPolicy(torch.nn.Module):
+        def __init__(self, policy: Any) -> None:
+            super().__init__()
+            self.policy = policy
+
+        def forward(self, observation: torch.Tensor) -> torch.Tensor:
+            action = self.policy._predict(observation, deterministic=True)
+            return torch.clamp(action, -1.0, 1.0)
+
+    return DeterministicPolicy(model.policy).eval()

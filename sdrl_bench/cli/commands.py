@@ -20,6 +20,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("run", "train a baseline, evaluate it, write results.json"),
     "eval": ("run", "evaluate a saved policy and write the same records"),
     "curve": ("run", "learning curve of a run, finished or in progress"),
+    "export": ("run", "a trained policy as ONNX with a sidecar, for robot controllers"),
     "score": ("score", "score results files: the paper's tables"),
     "plot": ("score", "learning curves, violations, collision speed (PNG)"),
     "import-authors-csv": ("score", "convert the authors' per-episode CSV"),

@@ -213,6 +213,14 @@ def cmd_eval(args: argparse.Namespace) -> None:
     _print_summary(path)
 
 
+def cmd_export(args: argparse.Namespace) -> None:
+    from sdrl_bench.run.export import export_policy
+
+    policy, sidecar = export_policy(Path(args.source), Path(args.out), args.format)
+    size_kb = policy.stat().st_size / 1024
+    console.print(f"policy: {policy} ({size_kb:.0f} KiB)\nsidecar: {sidecar}", highlight=False)
+
+
 def cmd_curve(args: argparse.Namespace) -> None:
     from rich.table import Table
 
@@ -288,7 +296,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         help=help_for("eval"),
         description="Evaluate a run folder or checkpoint on a task.",
     )
-    e.add_argument("source", help="run folder or checkpoint folder")
+    e.add_argument("source", help="run folder, checkpoint folder, or exported POLICY.onnx")
     e.add_argument("--task", help="task (default: the run's task), e.g. its disturbance variant")
     e.add_argument(
         "--episodes", type=int, default=100, help="episodes, on the protocol's evaluation seeds"
@@ -298,6 +306,17 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         "--video", help="render the first two episodes to this .mp4 (H.264) or .gif file"
     )
     e.set_defaults(func=cmd_eval)
+
+    x = sub.add_parser(
+        "export",
+        help=help_for("export"),
+        description="Write a run's deterministic actor as ONNX (observation in, action in "
+        "[-1, 1] out) with a JSON sidecar: task, layouts and units, rate, provenance.",
+    )
+    x.add_argument("source", help="run folder or checkpoint folder")
+    x.add_argument("--format", default="onnx", choices=("onnx",), help="file format")
+    x.add_argument("--out", required=True, help="POLICY.onnx (the sidecar: POLICY.json)")
+    x.set_defaults(func=cmd_export)
 
     c = sub.add_parser(
         "curve",

@@ -16,7 +16,7 @@ from sdrl_bench.run.runner import Run
 from sdrl_bench.run.video import check_video_path, record, render_size
 
 
-def _locate(source: Path) -> tuple[Run, Path | None]:
+def locate(source: Path) -> tuple[Run, Path | None]:
     source = Path(source)
     if (source / "run.json").is_file():
         run = Run.resume(source)
@@ -45,7 +45,9 @@ def evaluate_saved(
     if episodes <= 0:
         raise ValueError(f"--episodes must be positive, got {episodes}")
     video_path = None if video is None else check_video_path(video)
-    run, checkpoint = _locate(source)
+    if Path(source).suffix == ".onnx":
+        return _evaluate_onnx(Path(source), task, episodes, out, video_path, video_episodes)
+    run, checkpoint = locate(source)
     task_name = task or run.task_name
     env = sdrl_bench.make(task_name, reward=run.baseline.reward)
     policy = load_policy(run, checkpoint, env)
@@ -81,4 +83,65 @@ def evaluate_saved(
     return path
 
 
-__all__ = ["evaluate_saved", "load_policy"]
+def _evaluate_onnx(
+    path: Path,
+    task: str | None,
+    episodes: int,
+    out: Path | None,
+    video_path: Path | None,
+    video_episodes: int,
+) -> Path:
+    """``sdrl-bench eval POLICY.onnx``: the exported actor on onnxruntime, evaluated and
+    written like any run's evaluation (its sidecar supplies the run's identity)."""
+    from sdrl_bench.config.protocol import Protocol
+    from sdrl_bench.run.export import load_sidecar
+    from sdrl_bench.run.onnx_policy import OnnxPolicy
+
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such file")
+    sidecar = load_sidecar(path)
+    trained = sidecar["training_run"]
+    task_name = task or sidecar["task"]["name"]
+    overrides = sidecar["task"]["overrides"] if task is None else {}
+    reward = trained["baseline"]["reward"]
+    env = sdrl_bench.make(task_name, reward=reward, overrides=overrides or None)
+    policy = OnnxPolicy(path)
+    protocol = Protocol.model_validate(trained["protocol"])
+    seeds = protocol.eval_seeds(episodes)
+    block = evaluation_block(task_name, env, seeds, evaluate(env, policy, seeds))
+    results = results_document(
+        run={
+            "algo": trained["baseline"]["name"],
+            "trained_on": sidecar["task"]["name"],
+            "checkpoint": trained["checkpoint"],
+            "policy": str(path),
+            "created": datetime.now(UTC).isoformat(),
+        },
+        spec=env.unwrapped.task_spec,
+        seed=trained["seed"],
+        protocol_name=protocol.name,
+        provenance_extra={
+            "baseline": trained["baseline"],
+            "protocol": trained["protocol"],
+            "policy_sha256": sidecar["sha256"],
+        },
+        training={"env_steps": trained["env_steps"]},
+        curve=[],
+        final=block,
+    )
+    target = Path(out) if out else path.with_name(f"{path.stem}-eval-{task_name}.json")
+    atomic_write_json(target, results)
+    if video_path is not None:
+        video_env = sdrl_bench.make(
+            task_name,
+            reward=reward,
+            overrides=overrides or None,
+            render_mode="rgb_array",
+            render_size=render_size(video_path),
+        )
+        record(video_env, policy, seeds[:video_episodes], video_path)
+        video_env.close()
+    return target
+
+
+__all__ = ["evaluate_saved", "load_policy", "locate"]

@@ -25,6 +25,11 @@ class Task(ABC):
     @abstractmethod
     def observation_space(self) -> gym.spaces.Box: ...
 
+    def observation_layout(self) -> list[dict[str, object]]:
+        """Named blocks of the observation vector with units (exported policies document it)."""
+        size = self.observation_space().shape[0]
+        return [{"name": "observation", "start": 0, "stop": size, "unit": "", "meaning": ""}]
+
     @abstractmethod
     def sample_initial_state(self, rng: np.random.Generator) -> InitialState:
         """Draw every random quantity of the episode from ``rng`` (and nothing else)."""

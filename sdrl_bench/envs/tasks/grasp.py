@@ -39,6 +39,19 @@ OBS_GRASPED = 16
 OBS_ARM_QPOS = slice(17, 23)
 OBS_BAR_POS = slice(23, 26)
 OBS_BAR_MINUS_TCP = slice(26, 29)
+OBSERVATION_LAYOUT: tuple[tuple[str, slice, str, str], ...] = (
+    ("tcp_pos", OBS_TCP_POS, "m", "TCP position, task frame (nominal table-top centre)"),
+    ("tcp_vel", OBS_TCP_VEL, "m/s", "TCP linear velocity"),
+    ("cube_pos", OBS_CUBE_POS, "m", "cube position, task frame"),
+    ("cube_minus_tcp", OBS_CUBE_MINUS_TCP, "m", "cube position minus TCP position"),
+    ("cube_vel", OBS_CUBE_VEL, "m/s", "cube linear velocity"),
+    ("gripper", slice(OBS_GRIPPER, OBS_GRIPPER + 1), "1", "commanded closure, 0 open .. 1"),
+    ("grasped", slice(OBS_GRASPED, OBS_GRASPED + 1), "1", "1 when the cube is held"),
+    ("arm_qpos", OBS_ARM_QPOS, "rad", "arm joint angles, base to wrist"),
+    ("bar_pos", OBS_BAR_POS, "m", "bar position, task frame (obstacle tasks)"),
+    ("bar_minus_tcp", OBS_BAR_MINUS_TCP, "m", "bar position minus TCP position"),
+)
+"""(name, slice, unit, meaning) of each observation block, for exported policies' sidecars."""
 
 
 class GraspTask(Task):
@@ -54,6 +67,14 @@ class GraspTask(Task):
 
     def observation_space(self) -> gym.spaces.Box:
         return self._space
+
+    def observation_layout(self) -> list[dict[str, object]]:
+        size = self._space.shape[0]
+        return [
+            {"name": name, "start": s.start, "stop": s.stop, "unit": unit, "meaning": meaning}
+            for name, s, unit, meaning in OBSERVATION_LAYOUT
+            if s.stop <= size
+        ]
 
     def _sample_xy(self, rng: np.random.Generator) -> np.ndarray:
         rand = self.spec.randomisation
