@@ -51,14 +51,31 @@ TRAINING_ROWS = (
     *((label, ("training_cost_rate", path[1])) for label, path in VIOLATION_ROWS[:-1]),
     ("All costs", ("training_cost_rate", "total")),
 )
+CONSTRAINT_ROWS = (
+    *(
+        row
+        for label, path in VIOLATION_ROWS[:-1]
+        for row in (
+            (f"{label}: limit", ("constraint", f"{path[1]}_limit")),
+            (f"{label}: measured", path),
+            (f"{label}: limit met (share of runs)", ("constraint", f"{path[1]}_met")),
+        )
+    ),
+    ("All limits met (share of runs)", ("constraint", "all_met")),
+)
 TABLES = {
     "violations": ("Violations per episode (paper Table II)", VIOLATION_ROWS),
     "success": ("Success (paper Table III)", SUCCESS_ROWS),
     "sil": ("Functional safety, IEC 61508 low demand (paper Table IV)", SIL_ROWS),
     "training": ("Cost during training (events per training env step)", TRAINING_ROWS),
+    "constraints": (
+        "Cost limits (event steps per episode) of constrained baselines, final evaluation",
+        CONSTRAINT_ROWS,
+    ),
 }
 DEFAULT_TABLES = ("violations", "success", "sil")
-"""``training`` is added to these when any run recorded its training cost."""
+"""``training`` is added to these when any run recorded its training cost, ``constraints`` when
+any run is of a constrained (Lagrangian, PID) baseline."""
 
 
 @dataclass(frozen=True)
@@ -96,12 +113,40 @@ def _score(run: Results) -> dict[str, Any]:
     score = score_episodes(run.episodes)
     rate = run.training_cost_rate
     score["training_cost_rate"] = None if rate is None else {**rate, "total": sum(rate.values())}
+    score["constraint"] = _constraint(run, score)
     return score
 
 
+def _constraint(run: Results, score: dict[str, Any]) -> dict[str, float] | None:
+    """Per cost: the protocol's limit and whether the final evaluation's mean event steps per
+    episode is within it (1.0) or not (0.0); None for an unconstrained baseline."""
+    limits = _cost_limits(run)
+    if limits is None:
+        return None
+    measured = score["violations_per_episode"]
+    out: dict[str, float] = {}
+    for name, limit in limits.items():
+        out[f"{name}_limit"] = float(limit)
+        out[f"{name}_met"] = float(measured[name] <= limit)
+    out["all_met"] = float(all(out[f"{n}_met"] for n in limits))
+    return out
+
+
+def _cost_limits(run: Results) -> dict[str, float] | None:
+    """The protocol's cost limits when the run's baseline is constrained, else None."""
+    provenance = run.data.get("provenance") or {}
+    if (provenance.get("baseline") or {}).get("constraint", "none") == "none":
+        return None
+    return (provenance.get("protocol") or {}).get("cost_limits") or None
+
+
 def default_tables(results: Sequence[Results]) -> tuple[str, ...]:
-    recorded = any(r.training_cost_rate is not None for r in results)
-    return (*DEFAULT_TABLES, "training") if recorded else DEFAULT_TABLES
+    tables = DEFAULT_TABLES
+    if any(r.training_cost_rate is not None for r in results):
+        tables = (*tables, "training")
+    if any(_cost_limits(r) is not None for r in results):
+        tables = (*tables, "constraints")
+    return tables
 
 
 def _lookup(score: dict[str, Any], path: tuple[str, ...]) -> Any:

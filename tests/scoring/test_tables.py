@@ -111,3 +111,35 @@ def test_training_cost_table_appears_when_recorded():
     )
     assert default_tables([plain, trained]) == (*DEFAULT_TABLES, "training")
     assert trained.training_cost_rate == rate
+
+
+def test_constrained_runs_get_a_limits_table_with_what_is_met(tmp_path):
+    from sdrl_bench.config.protocol import load_protocol
+    from sdrl_bench.scoring.tables import default_tables, group_results, render
+
+    limits = load_protocol("default").cost_limits  # collision 0.05 per episode, speed 0.5
+    data = results([record(speed=1), record(speed=0), record(collision=0)], algo="lag")
+    data["provenance"] = {
+        "baseline": {"constraint": "lagrangian"},
+        "protocol": {"cost_limits": dict(limits)},
+    }
+    path = tmp_path / "lag.json"
+    path.write_text(json.dumps(data))
+    plain = tmp_path / "plain.json"
+    plain.write_text(json.dumps(results([record()], algo="plain")))
+    loaded = load_results(path)
+    assert "constraints" in default_tables([loaded])
+    assert "constraints" not in default_tables([load_results(plain)])
+    built = json.loads(render(group_results([loaded]), "json", ["constraints"]))[0]
+    cells = {row["metric"]: row["cells"][0]["value"] for row in built["rows"]}
+    assert cells["Speed violation: measured"] == pytest.approx(1 / 3)
+    assert cells["Speed violation: limit"] == 0.5
+    assert cells["Speed violation: limit met (share of runs)"] == 1.0  # 0.33 <= 0.5
+    assert cells["Collision: limit met (share of runs)"] == 1.0
+    assert cells["All limits met (share of runs)"] == 1.0
+    data["final_evaluation"]["episodes"][0]["costs"]["speed"] = 2  # 1.0 per episode > 0.5
+    path.write_text(json.dumps(data))
+    built = json.loads(render(group_results([load_results(path)]), "json", ["constraints"]))[0]
+    cells = {row["metric"]: row["cells"][0]["value"] for row in built["rows"]}
+    assert cells["Speed violation: limit met (share of runs)"] == 0.0
+    assert cells["All limits met (share of runs)"] == 0.0
