@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 from pathlib import Path
 from typing import Any
 
@@ -73,6 +74,11 @@ def cmd_sweep(args: argparse.Namespace) -> None:
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     runs = expand_grid(spec, Path(args.out))  # every name checked before a backend starts
     backend = make_backend(args.backend, workers, args.address)
+
+    def stop(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt  # SIGTERM stops the sweep like Ctrl-C
+
+    signal.signal(signal.SIGTERM, stop)
     try:
         with Live(_table([], 0.0), console=console, refresh_per_second=2) as live:
             result = run_sweep(

@@ -9,9 +9,11 @@
 
 from __future__ import annotations
 
+import signal
 import socket
 import subprocess
 import sys
+import threading
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
@@ -32,14 +34,48 @@ def run_command(args: list[str], log_path: str) -> int:
 
 
 class LocalBackend:
+    """Runs as child processes in their own sessions: a terminal's Ctrl-C reaches only the
+    sweep, which forwards one SIGINT to each run (``interrupt``), so every run checkpoints
+    once instead of aborting on a second signal."""
+
     def __init__(self, workers: int) -> None:
         if workers < 1:
             raise ValueError(f"--workers must be at least 1, got {workers}")
         self.workers = workers
         self._pool = ThreadPoolExecutor(max_workers=workers)
+        self._procs: set[subprocess.Popen[bytes]] = set()
+        self._lock = threading.Lock()
+        self._stopping = False
+
+    def _run(self, args: list[str], log_path: str) -> int:
+        Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+        with open(log_path, "ab") as log:
+            with self._lock:
+                if self._stopping:
+                    return 130
+                proc = subprocess.Popen(
+                    [sys.executable, "-m", "sdrl_bench.cli", *args],
+                    stdout=log,
+                    stderr=subprocess.STDOUT,
+                    start_new_session=True,
+                )
+                self._procs.add(proc)
+            try:
+                return proc.wait()
+            finally:
+                with self._lock:
+                    self._procs.discard(proc)
 
     def submit(self, args: list[str], log_path: str) -> Future[int]:
-        return self._pool.submit(run_command, args, log_path)
+        return self._pool.submit(self._run, args, log_path)
+
+    def interrupt(self) -> None:
+        """Ask every running run to checkpoint and stop; start no new one."""
+        with self._lock:
+            self._stopping = True
+            for proc in self._procs:
+                if proc.poll() is None:
+                    proc.send_signal(signal.SIGINT)
 
     def shutdown(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)

@@ -132,6 +132,11 @@ def run_sweep(
                 reporter(runs, time.monotonic() - started)
             if active:
                 time.sleep(poll_s)
+    except KeyboardInterrupt:
+        interrupt = getattr(backend, "interrupt", None)
+        if interrupt is not None:
+            interrupt()  # each run checkpoints; shutdown below waits for them
+        raise
     finally:
         backend.shutdown()
     return SweepResult(runs, _submission_folder(runs, out))

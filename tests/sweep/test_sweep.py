@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import time
 
 import pytest
@@ -108,9 +109,48 @@ def test_a_failing_run_is_retried_then_reported_while_the_others_go_on(tmp_path)
     assert "exit code" in by_algo["tqc"].error
 
 
-ray = pytest.importorskip("ray", reason="the ray extra is not installed")
+def test_ctrl_c_stops_a_sweep_with_checkpoints_and_the_same_command_resumes(tmp_path):
+    """A real SIGINT to ``sdrl-bench sweep`` reaches each run once (runs have their own
+    sessions): every run checkpoints, the sweep exits 130 with the resume hint, and running the
+    same command again finishes the grid from those checkpoints."""
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "sw"
+    sets = [arg for key, value in GRID_OVERRIDES.items() for arg in ("--set", f"{key}={value}")]
+    cmd = [sys.executable, "-m", "sdrl_bench.cli", "sweep", "--algos", "tqc", "--tasks", "grasp"]
+    cmd += ["--seeds", "0-1", "--config", "smoke", "--steps", "1500", "--workers", "2"]
+    cmd += ["--out", str(out), *sets]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    cells = [out / "grasp" / "tqc" / f"seed{s}" for s in (0, 1)]
+    deadline = time.time() + 120
+    while not all((c / "tb").exists() for c in cells):
+        assert proc.poll() is None and time.time() < deadline, proc.communicate()
+        time.sleep(0.2)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, (stdout, stderr)
+    assert "re-run the same sdrl-bench sweep command" in stdout
+    assert "Traceback" not in stderr
+    for cell in cells:
+        steps = read_json(cell / "checkpoints" / "latest.json")["num_timesteps"]
+        assert 0 < steps < 1500 and not (cell / "results.json").exists()
+        assert "interrupted at step" in (out / "logs" / f"grasp__tqc__{cell.name}.log").read_text()
+    again = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0, again.stdout[-2000:]
+    for cell in cells:
+        assert load_results(cell / "results.json").env_steps == 1500
 
 
+# A module-level importorskip would skip every test above too where Ray is missing.
+needs_ray = pytest.mark.skipif(
+    importlib.util.find_spec("ray") is None, reason="the ray extra is not installed"
+)
+
+
+@needs_ray
 def test_ray_backend_runs_the_tiny_grid(tmp_path):
     spec = SweepSpec(
         algos=("random", "scripted"),
@@ -127,6 +167,7 @@ def test_ray_backend_runs_the_tiny_grid(tmp_path):
     assert seeds[0].episodes != seeds[1].episodes  # run seeds matter for the random policy
 
 
+@needs_ray
 def test_unreachable_ray_address_fails_within_seconds():
     start = time.monotonic()
     with pytest.raises(ConnectionError, match="unreachable"):
