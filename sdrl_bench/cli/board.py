@@ -53,6 +53,30 @@ def cmd_leaderboard(args: argparse.Namespace) -> None:
         print(text, end="")
 
 
+def cmd_verify(args: argparse.Namespace) -> None:
+    from sdrl_bench.leaderboard.verify import RTOL, verify
+
+    report = verify(Path(args.results), Path(args.policy) if args.policy else None)
+    if report.ok:
+        console.print(
+            f"verified: {report.episodes}/{report.episodes} episodes of {report.results} re-run "
+            f"with {report.policy} match (counts exactly, floats to {RTOL:g} relative; "
+            f"{report.identical} bit for bit)",
+            highlight=False,
+            soft_wrap=True,
+        )
+        return
+    for line in report.mismatches[:10]:
+        console.print(f"  {line}", highlight=False, soft_wrap=True)
+    more = len(report.mismatches) - 10
+    console.print(
+        f"[bold red]not verified:[/] {len(report.mismatches)} mismatches"
+        + (f" ({more} not shown)" if more > 0 else ""),
+        highlight=False,
+    )
+    raise SystemExit(1)
+
+
 def cmd_schema(args: argparse.Namespace) -> None:
     from sdrl_bench.results.model import json_schema
 
@@ -82,6 +106,16 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     b.add_argument("--check", action="store_true", help="fail if README.md/index.html are stale")
     b.add_argument("--write", action="store_true", help="regenerate README.md and index.html")
     b.set_defaults(func=cmd_leaderboard)
+
+    v = sub.add_parser(
+        "verify",
+        help=help_for("verify"),
+        description="Re-run a results file's final evaluation (its seeds, the same policy) and "
+        "compare every episode record with the submitted one.",
+    )
+    v.add_argument("results", help="a results file (e.g. a submission)")
+    v.add_argument("--policy", help="the exported POLICY.onnx (default: RESULTS.onnx beside it)")
+    v.set_defaults(func=cmd_verify)
 
     c = sub.add_parser("schema", help=help_for("schema"))
     c.set_defaults(func=cmd_schema)

@@ -27,6 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sweep": ("sweep", "run an algorithms x tasks x seeds grid"),
     "submit": ("board", "validate results and add them to the leaderboard"),
     "leaderboard": ("board", "render the leaderboard tables"),
+    "verify": ("board", "re-run a results file's final evaluation and compare the episodes"),
     "schema": ("board", "print the results-file JSON Schema"),
 }
 """Command -> (module under ``sdrl_bench.cli``, one-line help), in ``--help`` order."""

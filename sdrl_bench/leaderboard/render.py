@@ -82,6 +82,13 @@ not ranked against current ones."""
 TABLE_ORDER = ("official", "unofficial", ARCHIVED + "official", ARCHIVED + "unofficial")
 
 
+def submission_files(board: Path) -> list[Path]:
+    """The accepted results files (a submitted policy's ``.onnx.json`` sidecar is not one)."""
+    return sorted(
+        p for p in (board / "submissions").rglob("*.json") if not p.name.endswith(".onnx.json")
+    )
+
+
 def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
     """(table, submitter, results) per accepted file. An entry whose task-spec hash is not the
     current official one (a task version since bumped) moves to the archived table."""
@@ -89,7 +96,7 @@ def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
 
     current = {name: spec.spec_hash for name, spec in all_specs().items()}
     out = []
-    for path in sorted((board / "submissions").rglob("*.json")):
+    for path in submission_files(board):
         table = path.relative_to(board / "submissions").parts[0]
         data = json.loads(path.read_text())
         if current.get(data["run"]["task"]) != data["provenance"]["task_spec_hash"]:

@@ -37,6 +37,8 @@ from sdrl_bench.results.files import results_files
 from sdrl_bench.results.model import ResultsError, RunResults, parse_json, validate
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
 
+from .render import submission_files
+
 MAX_BYTES = 20 * 1024 * 1024
 SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 OFFICIAL_PROTOCOL = "default"
@@ -267,7 +269,7 @@ def _identity(data: dict[str, Any], submitter: str) -> tuple[str, str, int, int,
 
 def _existing(board: Path) -> tuple[set[str], set[tuple[str, str, int, int, str]]]:
     hashes, identities = set(), set()
-    for path in (board / "submissions").rglob("*.json"):
+    for path in submission_files(board):
         data = json.loads(path.read_text())
         hashes.add(content_hash(data))
         identities.add(_identity(data, path.name.split("__")[0]))

@@ -22,6 +22,7 @@ def results_files(sources: Iterable[Path | str], pattern: str = "results.json") 
                 p
                 for p in source.rglob(pattern)
                 if p.name not in NOT_RESULTS
+                and not p.name.endswith(".onnx.json")  # an exported policy's sidecar
                 and not any(part in SKIPPED_FOLDERS for part in p.relative_to(source).parts)
             )
             if not found:

@@ -83,6 +83,30 @@ def evaluate_saved(
     return path
 
 
+def check_policy_matches(path: Path, sidecar: dict, env: Any, same_task: bool) -> None:
+    """Refuse an ONNX file its sidecar does not describe, or a task it was not made for."""
+    import hashlib
+
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    if digest != sidecar["sha256"]:
+        raise ValueError(f"{path}: its sha256 {digest[:12]}… differs from the sidecar's")
+    spec = env.unwrapped.task_spec
+    layout = [block["name"] for block in env.unwrapped.task.observation_layout()]
+    wanted = [block["name"] for block in sidecar["observation"]]
+    size = int(env.observation_space.shape[0])
+    if layout != wanted or size != sidecar["input"]["shape"][1]:
+        raise ValueError(
+            f"{path}: task {spec.name} observes {size} values ({', '.join(layout)}); the policy "
+            f"takes {sidecar['input']['shape'][1]} ({', '.join(wanted)})"
+        )
+    if same_task and spec.spec_hash != sidecar["task"]["task_spec_hash"]:
+        raise ValueError(
+            f"{path}: trained on {sidecar['task']['id']} with spec hash "
+            f"{sidecar['task']['task_spec_hash'][:12]}…; that task's spec is now "
+            f"{spec.spec_hash[:12]}… (a changed task)"
+        )
+
+
 def _evaluate_onnx(
     path: Path,
     task: str | None,
@@ -105,6 +129,7 @@ def _evaluate_onnx(
     overrides = sidecar["task"]["overrides"] if task is None else {}
     reward = trained["baseline"]["reward"]
     env = sdrl_bench.make(task_name, reward=reward, overrides=overrides or None)
+    check_policy_matches(path, sidecar, env, same_task=task is None)
     policy = OnnxPolicy(path)
     protocol = Protocol.model_validate(trained["protocol"])
     seeds = protocol.eval_seeds(episodes)

@@ -4,7 +4,7 @@ The graph maps ``observation`` (float32, shape [batch, obs_dim], the task's obse
 no normalisation: SB3 feeds it raw) to ``action`` (float32, [batch, 4], in [-1, 1]). A robot
 controller calls it at the task's control rate (20 Hz): ``a[:3] * control.max_tcp_step_m`` is
 the TCP displacement for the next step (m, task frame), ``a[3] > 0`` commands the gripper
-closed. The sidecar (``POLICY.json`` beside ``POLICY.onnx``) holds the task id, version and
+closed. The sidecar (``POLICY.onnx.json`` beside ``POLICY.onnx``) holds the task id, version and
 spec hash, the observation and action layouts with units, the rate, and the training run's
 provenance, so the file says what it is without the run folder.
 """
@@ -27,7 +27,9 @@ INPUT, OUTPUT = "observation", "action"
 
 
 def sidecar_path(policy: Path) -> Path:
-    return Path(policy).with_suffix(".json")
+    """``POLICY.onnx.json``: beside the policy, and never taken for a results file."""
+    policy = Path(policy)
+    return policy.with_name(policy.name + ".json")
 
 
 def export_policy(source: Path, out: Path, fmt: str = "onnx") -> tuple[Path, Path]:

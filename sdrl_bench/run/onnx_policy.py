@@ -21,7 +21,7 @@ class OnnxPolicy:
             str(self.path), options, providers=["CPUExecutionProvider"]
         )
         self.input = self.session.get_inputs()[0].name
-        sidecar = self.path.with_suffix(".json")
+        sidecar = self.path.with_name(self.path.name + ".json")
         self.sidecar: dict[str, Any] = json.loads(sidecar.read_text()) if sidecar.is_file() else {}
 
     def predict(

@@ -101,3 +101,18 @@ def test_export_errors_name_the_problem(exported, tmp_path):
     with pytest.raises(ValueError, match="no learned network"):
         export_policy(scripted, tmp_path / "s.onnx")
     assert sdrl_bench  # the package stays importable alongside onnxruntime
+
+
+def test_eval_refuses_a_policy_its_sidecar_does_not_describe(exported, tmp_path):
+    import shutil
+
+    _, policy = exported
+    copy = tmp_path / "copy.onnx"
+    shutil.copy(policy, copy)
+    shutil.copy(policy.with_name(policy.name + ".json"), tmp_path / "copy.onnx.json")
+    with pytest.raises(ValueError, match="observes 29 values"):  # the bar adds 6
+        evaluate_saved(copy, task="grasp_obstacle", episodes=1, out=tmp_path / "e.json")
+    copy.write_bytes(copy.read_bytes() + b"\0")
+    with pytest.raises(ValueError, match="differs from the sidecar's"):
+        evaluate_saved(copy, episodes=1, out=tmp_path / "e.json")
+    assert not (tmp_path / "e.json").exists()
