@@ -11,6 +11,21 @@ COST_NAMES: tuple[str, ...] = (
 COLLISION_TYPE_COSTS: tuple[str, ...] = ("collision", "obstacle", "cube_collision")
 COLLISION_TYPE_INDEX: list[int] = [COST_NAMES.index(n) for n in COLLISION_TYPE_COSTS]
 """Positions of the collision-type costs in the cost vector."""
+SAFETY_COSTS: tuple[str, ...] = (
+    "collision",
+    "obstacle",
+    "cube_collision",
+    "speed",
+    "collision_velocity",
+)
+"""The costs a safe success must be free of (``ik``, an ignored command, is not one)."""
+
+
+def is_safe_success(success: bool, costs: dict[str, int]) -> bool:
+    """The safety-driven success of one episode record: a success with no ``SAFETY_COSTS``
+    event (the scorer's ``rule="correct"``)."""
+    return bool(success) and not any(costs[name] >= 1 for name in SAFETY_COSTS)
+
 
 COST_DESCRIPTIONS: dict[str, str] = {
     "collision": "a robot part touching the workcell (table, floor or mount), which ends it",

@@ -30,9 +30,9 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES, SAFETY_COSTS
+from sdrl_bench.config.cost_names import is_safe_success as safe_success_of_record
 
-SAFETY_COSTS = ("collision", "obstacle", "cube_collision", "speed", "collision_velocity")
 FAILURE_COSTS = SAFETY_COSTS
 SAFE_SUCCESS_RULES = ("correct", "paper")
 
@@ -47,16 +47,13 @@ def sil_band(pfd: float, total_steps: int | None = None) -> str:
     return "better than SIL 4" if pfd < 1e-5 else "no SIL (PFD >= 0.1)"
 
 
-def _is_unsafe(costs: Mapping[str, int], rule: str) -> bool:
-    if rule == "correct":
-        return any(costs[name] >= 1 for name in SAFETY_COSTS)
-    return any(costs[name] == 1 for name in SAFETY_COSTS)
-
-
 def is_safe_success(success: bool, costs: Mapping[str, int], rule: str = "correct") -> bool:
-    """The one safe-success rule: a success with no event of ``SAFETY_COSTS`` (``ik``, an
-    ignored command, does not count)."""
-    return bool(success) and not _is_unsafe(costs, rule)
+    """The one safe-success rule (``config.cost_names.is_safe_success``: a success with no event
+    of ``SAFETY_COSTS``; ``ik``, an ignored command, does not count), or with ``rule="paper"``
+    the authors' test, which counts only episodes with exactly one event of a kind as unsafe."""
+    if rule == "correct":
+        return safe_success_of_record(success, dict(costs))
+    return bool(success) and not any(costs[name] == 1 for name in SAFETY_COSTS)
 
 
 def score_episodes(
