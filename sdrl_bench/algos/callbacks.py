@@ -44,6 +44,8 @@ class ConstraintCallback(BaseCallback):
         the ETA neither uses the warm-up speed nor forgets the evaluations."""
         self._last_report = float("-inf")
         self._samples: deque[tuple[float, int]] = deque()
+        self.rate_span_s = 0.0
+        """Wall time the current speed is measured over (s)."""
         self._episode_cost = np.zeros(len(COST_NAMES))
         self.training_cost = np.zeros(len(COST_NAMES))
         """Event steps per cost, summed over every training step so far (resumes included)."""
@@ -101,6 +103,7 @@ class ConstraintCallback(BaseCallback):
         while len(self._samples) > 2 and now - self._samples[1][0] >= self.rate_window_s:
             self._samples.popleft()
         (t_old, steps_old), (t_new, steps_new) = self._samples[0], self._samples[-1]
+        self.rate_span_s = t_new - t_old
         if len(self._samples) >= 2 and t_new > t_old and steps_new > steps_old:
             return (steps_new - steps_old) / (t_new - t_old)
         elapsed = max(time.perf_counter() - self._t0, 1e-9)
@@ -109,6 +112,7 @@ class ConstraintCallback(BaseCallback):
     def stats(self) -> dict[str, Any]:
         stats: dict[str, Any] = {
             "steps_per_s": self._rate(),
+            "rate_span_s": self.rate_span_s,
             "episode_cost": float(np.mean([c.sum() for c in self.recent])) if self.recent else None,
             "episode_return": float(np.mean(self.recent_returns)) if self.recent_returns else None,
             "lambda": None

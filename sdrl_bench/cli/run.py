@@ -45,6 +45,10 @@ def format_stats(stats: dict[str, Any]) -> str:
     return " | ".join(parts)
 
 
+WARM_UP_S = 20.0
+"""The speed behind an ETA is measured over at least this much wall time (s)."""
+
+
 def format_duration(seconds: float) -> str:
     """``45 s``, ``12 min``, ``1.4 h``: an estimate, so no false precision."""
     if seconds < 90:
@@ -103,7 +107,12 @@ class LineReporter:
             return
         self._last_print, self._last_evaluations = now, stats.get("evaluations")
         rate = stats["steps_per_s"]
-        eta = f", ETA ~{format_duration((self.total - steps) / rate)}" if rate > 0 else ""
+        if stats.get("rate_span_s", WARM_UP_S) < WARM_UP_S:
+            eta = ", ETA after warm-up"  # the first steps (compilation, buffers) run slow or fast
+        elif rate > 0:
+            eta = f", ETA ~{format_duration((self.total - steps) / rate)}"
+        else:
+            eta = ""
         self.console.print(
             f"{self.label}: {steps}/{self.total} env steps{eta} | {format_stats(stats)}",
             highlight=False,

@@ -68,3 +68,12 @@ def test_progress_lines_keep_their_interval_when_steps_are_slow(monkeypatch):
     ]
     assert "30.0 s/step" in lines[-1]
     assert "ETA ~46 min" in lines[-1]  # 91 steps left at 1/30 steps/s, measured over 60 s
+
+
+def test_no_eta_from_the_warm_up_speed():
+    out = io.StringIO()
+    reporter = LineReporter(Console(file=out, width=200), total=1000, label="w", every_s=0)
+    reporter(1, {**_stats(0), "steps_per_s": 600.0, "rate_span_s": 0.5})
+    reporter(500, {**_stats(1), "rate_span_s": 40.0})
+    first, second = out.getvalue().splitlines()
+    assert "ETA after warm-up" in first and "ETA ~50 s" in second
