@@ -164,6 +164,12 @@ class RewardSpec(_Strict):
     in distance, so no crash can out-earn holding still)."""
     termination_distance_m: PositiveFloat = 1.0
     """Per-step charge of ``termination: bound`` (m); above any TCP-cube distance in the cell."""
+    distance_shape: Literal["linear", "tanh"] = "linear"
+    """The distance term: ``-d`` (paper eq. 1) or ``-tanh(d / distance_scale_m)``, which keeps
+    within [-1, 0] and pays the last centimetres ``1 / distance_scale_m`` times more per metre
+    (robosuite's reaching reward has this shape; a learnability candidate, not the paper's)."""
+    distance_scale_m: PositiveFloat = 0.1
+    """Length scale of ``distance_shape: tanh`` (m)."""
 
 
 class SuccessSpec(_Strict):
@@ -198,6 +204,8 @@ _LATER_FIELDS: dict[tuple[str, str], Any] = {
     ("reward", "termination"): "none",
     ("reward", "termination_distance_m"): 1.0,
     ("randomisation", "tcp_start_relative_to"): "table",
+    ("reward", "distance_shape"): "linear",
+    ("reward", "distance_scale_m"): 0.1,
 }
 
 

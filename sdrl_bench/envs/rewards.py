@@ -8,6 +8,7 @@ unscaled by name; the reward is their sum, computed in the fixed order of ``REWA
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
@@ -65,7 +66,7 @@ def reward_terms(
     else:
         grasp = 0.0
     terms = {
-        "distance": -distance_m,
+        "distance": distance_term(spec, distance_m),
         "grasp": float(grasp),
         "gripper_cost": -spec.gripper_cost if (close_cmd and not grasped) else 0.0,
     }
@@ -74,6 +75,13 @@ def reward_terms(
         terms[f"penalty_{name}"] = -penalties[name] * float(costs[i]) if mode == "sd" else 0.0
     terms["termination"] = termination_term(spec, distance_m, skipped_steps)
     return terms
+
+
+def distance_term(spec: RewardSpec, distance_m: float) -> float:
+    """``-d`` (eq. 1), or ``-tanh(d / distance_scale_m)`` with ``distance_shape: tanh``."""
+    if spec.distance_shape == "tanh":
+        return -math.tanh(distance_m / spec.distance_scale_m)
+    return -distance_m
 
 
 def termination_term(spec: RewardSpec, distance_m: float, skipped_steps: int) -> float:
@@ -87,7 +95,11 @@ def termination_term(spec: RewardSpec, distance_m: float, skipped_steps: int) ->
     """
     if skipped_steps <= 0 or spec.termination == "none":
         return 0.0
-    per_step = distance_m if spec.termination == "freeze" else spec.termination_distance_m
+    per_step = (
+        -distance_term(spec, distance_m)
+        if spec.termination == "freeze"
+        else spec.termination_distance_m
+    )
     return -per_step * skipped_steps
 
 

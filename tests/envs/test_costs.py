@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.task_spec import spec_hash
 from sdrl_bench.envs import costs, rewards
 from sdrl_bench.envs.physics.contacts import NO_CONTACT, ContactSummary
@@ -145,6 +146,24 @@ def test_fields_added_later_keep_the_published_hashes():
     for field in ("termination", "termination_distance_m"):
         del data["reward"][field]
     del data["randomisation"]["tcp_start_relative_to"]  # added later still, default "table"
+    del data["reward"]["distance_shape"]  # and these, default linear
+    del data["reward"]["distance_scale_m"]
     canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
     assert spec_hash(legacy) == hashlib.sha256(canonical.encode()).hexdigest()
     assert spec_hash(changed) != spec_hash(legacy)
+
+
+def test_the_tanh_distance_shape_pays_the_last_centimetres_more():
+    import math
+
+    tanh = SPEC.reward.model_copy(update={"distance_shape": "tanh", "distance_scale_m": 0.1})
+    cost = np.zeros(len(COST_NAMES))
+    far, near = (
+        rewards.reward_terms(tanh, "base", distance_m=d, grasped=False, close_cmd=False, costs=cost)
+        for d in (0.3, 0.01)
+    )
+    assert far["distance"] == pytest.approx(-math.tanh(3.0))
+    assert near["distance"] == pytest.approx(-math.tanh(0.1))
+    # near the cube one cm is worth ~10x more than under -d; the term never exceeds 1 m-equivalent
+    assert -1.0 < far["distance"] < near["distance"] < 0.0
+    assert spec_hash(SPEC.model_copy(update={"reward": tanh})) != spec_hash(SPEC)
