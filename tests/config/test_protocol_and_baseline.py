@@ -1,0 +1,32 @@
+"""A protocol or baseline with a bad cost limit or multiplier setting fails before training
+starts, and the message names the field."""
+
+from __future__ import annotations
+
+import pytest
+
+from sdrl_bench.config.loading import SpecError
+from sdrl_bench.config.protocol import load_protocol
+from sdrl_bench.run.runner import RunRequest, resolve_request
+
+LIMITS = dict(load_protocol("default").cost_limits)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "pattern"),
+    [
+        ({"protocol.cost_limits": {**LIMITS, "collision": -0.1}}, r"cost_limits.collision"),
+        ({"protocol.cost_limits": {**LIMITS, "noise": 0.1}}, r"unknown \['noise'\]"),
+        (
+            {"protocol.cost_limits": {k: v for k, v in LIMITS.items() if k != "ik"}},
+            r"missing \['ik'\]",
+        ),
+        ({"baseline.multiplier.lr": -0.05}, r"multiplier.lr"),
+        ({"baseline.multiplier.max_value": 0.0}, r"multiplier.max_value"),
+        ({"baseline.multiplier.window_episodes": 0}, r"multiplier.window_episodes"),
+        ({"baseline.multiplier.nonsense": 1.0}, r"unknown baseline override"),
+    ],
+)
+def test_bad_limits_and_multipliers_fail_before_training(overrides, pattern):
+    with pytest.raises(SpecError, match=pattern):
+        resolve_request(RunRequest("tqc_lag", "grasp", config="default", overrides=overrides))
