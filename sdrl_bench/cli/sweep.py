@@ -78,6 +78,9 @@ def cmd_sweep(args: argparse.Namespace) -> None:
     def stop(signum: int, frame: object) -> None:
         raise KeyboardInterrupt  # SIGTERM stops the sweep like Ctrl-C
 
+    # Installed explicitly: a process started in the background by a non-interactive shell
+    # inherits SIGINT ignored, and Python then never raises KeyboardInterrupt.
+    signal.signal(signal.SIGINT, stop)
     signal.signal(signal.SIGTERM, stop)
     try:
         with Live(_table([], 0.0), console=console, refresh_per_second=2) as live:
