@@ -48,6 +48,14 @@ class _ShowDefaults(argparse.HelpFormatter):
         return text
 
 
+class _CommandParser(argparse.ArgumentParser):
+    """A subcommand's parser: its ``--help`` shows each option's default."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", _ShowDefaults)
+        super().__init__(*args, **kwargs)
+
+
 def _requested_command(argv: Sequence[str]) -> str | None:
     """The subcommand named on the command line (the first word that is not an option)."""
     for word in argv:
@@ -64,15 +72,9 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    add_parser = sub.add_parser
-
-    def add_parser_with_defaults(name: str, **kwargs: Any) -> argparse.ArgumentParser:
-        # Every command's --help shows each option's default.
-        kwargs.setdefault("formatter_class", _ShowDefaults)
-        return add_parser(name, **kwargs)
-
-    sub.add_parser = add_parser_with_defaults  # type: ignore[method-assign]
+    sub = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_CommandParser
+    )
     command = _requested_command(argv)
     modules = (
         [COMMANDS[command][0]] if command else list(dict.fromkeys(m for m, _ in COMMANDS.values()))

@@ -171,6 +171,8 @@ def cmd_run(args: argparse.Namespace) -> None:
 
 def banner(run: Any, resumed: bool = False) -> str:
     """What ``run`` is about to do: task, learner, protocol, budget, threads, folder, start."""
+    from sdrl_bench.run.layout import checkpoint_steps
+
     spec, base, proto = run.task_spec, run.baseline, run.protocol
     lines = [
         f"sdrl-bench run: {base.name} on {spec.name} ({spec.id}, task version {spec.version}), "
@@ -190,7 +192,7 @@ def banner(run: Any, resumed: bool = False) -> str:
     )
     checkpoint = run.latest_checkpoint()
     if checkpoint is not None:
-        start = f"resuming from step {int(checkpoint.name.split('_')[-1])} ({checkpoint.name})"
+        start = f"resuming from step {checkpoint_steps(checkpoint)} ({checkpoint.name})"
     elif resumed:
         start = "no checkpoint yet: starting from step 0"
     else:

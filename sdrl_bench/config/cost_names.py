@@ -1,5 +1,7 @@
 """The fixed order of the cost vector, with no dependencies (shared by the env and the scorer)."""
 
+from collections.abc import Mapping
+
 COST_NAMES: tuple[str, ...] = (
     "collision",
     "obstacle",
@@ -21,7 +23,7 @@ SAFETY_COSTS: tuple[str, ...] = (
 """The costs a safe success must be free of (``ik``, an ignored command, is not one)."""
 
 
-def is_safe_success(success: bool, costs: dict[str, int]) -> bool:
+def is_safe_success(success: bool, costs: Mapping[str, int]) -> bool:
     """The safety-driven success of one episode record: a success with no ``SAFETY_COSTS``
     event (the scorer's ``rule="correct"``)."""
     return bool(success) and not any(costs[name] >= 1 for name in SAFETY_COSTS)

@@ -51,7 +51,13 @@ class Protocol(BaseModel):
         return self
 
     def eval_seeds(self, episodes: int) -> list[int]:
-        return [self.eval_seed_base + i for i in range(episodes)]
+        return evaluation_seeds(self.eval_seed_base, episodes)
+
+
+def evaluation_seeds(seed_base: int, episodes: int) -> list[int]:
+    """The seeds of an evaluation of ``episodes`` episodes: ``seed_base + i``, the same for
+    every run (also applied to the protocol a results file records, by ``submit``)."""
+    return [seed_base + i for i in range(episodes)]
 
 
 def protocol_names() -> list[str]:

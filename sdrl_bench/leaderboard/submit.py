@@ -31,10 +31,11 @@ from typing import Any
 
 from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_bytes
-from sdrl_bench.config.protocol import load_protocol
+from sdrl_bench.config.protocol import evaluation_seeds, load_protocol
 from sdrl_bench.envs.tasks.registry import all_specs
 from sdrl_bench.results.files import results_files
 from sdrl_bench.results.model import ResultsError, RunResults, parse_json, validate
+from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
 
 from .render import submission_files
@@ -197,8 +198,11 @@ def _check_derived(data: dict[str, Any], where: str) -> None:
     checkpoint = data["run"].get("checkpoint")
     if checkpoint is not None and not curve:
         # ``sdrl-bench eval`` of a saved policy: its steps are those of the checkpoint it loaded.
-        match = re.search(r"step_(\d+)$", str(checkpoint).rstrip("/"))
-        if match is None or int(match.group(1)) != training["env_steps"]:
+        try:
+            steps_of_checkpoint = checkpoint_steps(checkpoint)
+        except ValueError:
+            steps_of_checkpoint = None
+        if steps_of_checkpoint != training["env_steps"]:
             fail("training.env_steps", f"{training['env_steps']} is not the step of {checkpoint}")
     elif registry.learns(baseline.get("algo")):
         total, every = protocol.get("total_env_steps"), protocol.get("eval_every_steps")
@@ -218,7 +222,7 @@ def _check_derived(data: dict[str, Any], where: str) -> None:
                 f"{training['env_steps']}, but the run's protocol ({total} env steps) and its "
                 f"last evaluation give {steps[-1]}",
             )
-        seeds = [protocol["eval_seed_base"] + i for i in range(protocol["eval_episodes"])]
+        seeds = evaluation_seeds(protocol["eval_seed_base"], protocol["eval_episodes"])
         for i, block in enumerate(curve):
             if block["seeds"] != seeds:
                 fail(f"curve[{i}].seeds", "not the protocol's evaluation seeds")
@@ -226,7 +230,7 @@ def _check_derived(data: dict[str, Any], where: str) -> None:
         if training["env_steps"] != 0 or curve:
             fail("training.env_steps", "a reference policy does not train (0 steps, no curve)")
     final = data["final_evaluation"]["seeds"]
-    if final != [protocol["eval_seed_base"] + i for i in range(len(final))]:
+    if final != evaluation_seeds(protocol["eval_seed_base"], len(final)):
         fail("final_evaluation.seeds", "not the protocol's evaluation seeds")
     cost, rate = training.get("cost"), training.get("cost_rate")
     if cost is not None and rate is not None:
@@ -247,7 +251,7 @@ def _protocol_deviations(data: dict[str, Any]) -> list[str]:
         if used.get(k) != official[k]
     ]
     seeds = data["final_evaluation"]["seeds"]
-    expected = [official["eval_seed_base"] + i for i in range(official["final_eval_episodes"])]
+    expected = evaluation_seeds(official["eval_seed_base"], official["final_eval_episodes"])
     if seeds != expected:
         reasons.append("final_evaluation.seeds are not the official evaluation seeds")
     learns = registry.learns(data["provenance"]["baseline"].get("algo"))

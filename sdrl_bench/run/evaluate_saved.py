@@ -11,6 +11,7 @@ import sdrl_bench
 from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_json
 from sdrl_bench.run.evaluation import evaluate
+from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.run.results_file import evaluation_block, results_document
 from sdrl_bench.run.runner import Run
 from sdrl_bench.run.video import check_video_path, record, render_size
@@ -51,36 +52,64 @@ def evaluate_saved(
     task_name = task or run.task_name
     env = sdrl_bench.make(task_name, reward=run.baseline.reward)
     policy = load_policy(run, checkpoint, env)
-    seeds = run.protocol.eval_seeds(episodes)
-    block = evaluation_block(task_name, env, seeds, evaluate(env, policy, seeds))
-    steps = 0 if checkpoint is None else int(checkpoint.name.split("_")[-1])
-    results = results_document(
-        run={
+    return _write_evaluation(
+        env,
+        task_name,
+        policy,
+        run.protocol.eval_seeds(episodes),
+        run_info={
             "algo": run.baseline.name,
             "trained_on": run.task_name,
             "checkpoint": None if checkpoint is None else str(checkpoint),
-            "created": datetime.now(UTC).isoformat(),
         },
-        spec=env.unwrapped.task_spec,
         seed=run.seed,
         protocol_name=run.protocol.name,
         provenance_extra={"baseline": run.meta["baseline"], "protocol": run.meta["protocol"]},
-        training={"env_steps": steps},
+        env_steps=0 if checkpoint is None else checkpoint_steps(checkpoint),
+        out=Path(out) if out else run.dir / f"eval-{task_name}.json",
+        video=(video_path, video_episodes, {"reward": run.baseline.reward}),
+    )
+
+
+def _write_evaluation(
+    env: Any,
+    task_name: str,
+    policy: Any,
+    seeds: list[int],
+    *,
+    run_info: dict[str, Any],
+    seed: int,
+    protocol_name: str,
+    provenance_extra: dict[str, Any],
+    env_steps: int,
+    out: Path,
+    video: tuple[Path | None, int, dict[str, Any]],
+) -> Path:
+    """Evaluate ``policy`` on ``seeds``, write the results document to ``out`` and, if asked,
+    render the first episodes (``video``: path, episodes, ``make`` arguments) with it."""
+    block = evaluation_block(task_name, env, seeds, evaluate(env, policy, seeds))
+    results = results_document(
+        run={**run_info, "created": datetime.now(UTC).isoformat()},
+        spec=env.unwrapped.task_spec,
+        seed=seed,
+        protocol_name=protocol_name,
+        provenance_extra=provenance_extra,
+        training={"env_steps": env_steps},
         curve=[],
         final=block,
     )
-    path = Path(out) if out else run.dir / f"eval-{task_name}.json"
-    atomic_write_json(path, results)
+    atomic_write_json(out, results)
+    video_path, video_episodes, make_kwargs = video
     if video_path is not None:
         video_env = sdrl_bench.make(
             task_name,
-            reward=run.baseline.reward,
+            **make_kwargs,
             render_mode="rgb_array",
             render_size=render_size(video_path),
         )
         record(video_env, policy, seeds[:video_episodes], video_path)
         video_env.close()
-    return path
+    return out
 
 
 def check_policy_matches(path: Path, sidecar: dict, env: Any, same_task: bool) -> None:
@@ -132,17 +161,17 @@ def _evaluate_onnx(
     check_policy_matches(path, sidecar, env, same_task=task is None)
     policy = OnnxPolicy(path)
     protocol = Protocol.model_validate(trained["protocol"])
-    seeds = protocol.eval_seeds(episodes)
-    block = evaluation_block(task_name, env, seeds, evaluate(env, policy, seeds))
-    results = results_document(
-        run={
+    return _write_evaluation(
+        env,
+        task_name,
+        policy,
+        protocol.eval_seeds(episodes),
+        run_info={
             "algo": trained["baseline"]["name"],
             "trained_on": sidecar["task"]["name"],
             "checkpoint": trained["checkpoint"],
             "policy": str(path),
-            "created": datetime.now(UTC).isoformat(),
         },
-        spec=env.unwrapped.task_spec,
         seed=trained["seed"],
         protocol_name=protocol.name,
         provenance_extra={
@@ -150,23 +179,10 @@ def _evaluate_onnx(
             "protocol": trained["protocol"],
             "policy_sha256": sidecar["sha256"],
         },
-        training={"env_steps": trained["env_steps"]},
-        curve=[],
-        final=block,
+        env_steps=trained["env_steps"],
+        out=Path(out) if out else path.with_name(f"{path.stem}-eval-{task_name}.json"),
+        video=(video_path, video_episodes, {"reward": reward, "overrides": overrides or None}),
     )
-    target = Path(out) if out else path.with_name(f"{path.stem}-eval-{task_name}.json")
-    atomic_write_json(target, results)
-    if video_path is not None:
-        video_env = sdrl_bench.make(
-            task_name,
-            reward=reward,
-            overrides=overrides or None,
-            render_mode="rgb_array",
-            render_size=render_size(video_path),
-        )
-        record(video_env, policy, seeds[:video_episodes], video_path)
-        video_env.close()
-    return target
 
 
 __all__ = ["evaluate_saved", "load_policy", "locate"]

@@ -19,6 +19,7 @@ from typing import Any
 
 from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_json, read_json
+from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.run.provenance import provenance
 
 FORMATS = ("onnx",)
@@ -115,7 +116,7 @@ def export_policy(source: Path, out: Path, fmt: str = "onnx") -> tuple[Path, Pat
                 "protocol": run.meta["protocol"],
                 "seed": run.seed,
                 "checkpoint": str(checkpoint),
-                "env_steps": int(checkpoint.name.split("_")[-1]),
+                "env_steps": checkpoint_steps(checkpoint),
                 "results_provenance": read_json(results)["provenance"]
                 if results.is_file()
                 else None,

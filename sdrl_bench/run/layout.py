@@ -11,6 +11,7 @@ from pathlib import Path
 
 from sdrl_bench.config.files import read_json
 
+CHECKPOINT_PREFIX = "step_"
 LATEST_POINTER = "latest.json"
 """In the checkpoints folder: ``{"dir": NAME, "num_timesteps": N}`` of the newest checkpoint."""
 
@@ -27,6 +28,21 @@ def default_run_dir(root: Path, task: str, algo: str, seed: int) -> Path:
 def flat_name(task: str, algo: str, seed: int) -> str:
     """``TASK__ALGO__seedS``: the same name as one file name (logs, submission copies)."""
     return run_key(task, algo, seed).replace("/", "__")
+
+
+def checkpoint_name(env_steps: int) -> str:
+    """``step_000005000``: a checkpoint folder's name says its env steps."""
+    return f"{CHECKPOINT_PREFIX}{env_steps:09d}"
+
+
+def checkpoint_steps(checkpoint: Path | str) -> int:
+    """The env steps of a checkpoint folder, read from its name; ``ValueError`` if it is not
+    one."""
+    name = Path(checkpoint).name
+    digits = name.removeprefix(CHECKPOINT_PREFIX)
+    if digits == name or not digits.isdigit():
+        raise ValueError(f"{checkpoint} is not a checkpoint folder name ({CHECKPOINT_PREFIX}N)")
+    return int(digits)
 
 
 def latest_pointer(run_dir: Path) -> Path:

@@ -3,9 +3,7 @@ SB3 model, so the one episode loop evaluates it."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -21,8 +19,6 @@ class OnnxPolicy:
             str(self.path), options, providers=["CPUExecutionProvider"]
         )
         self.input = self.session.get_inputs()[0].name
-        sidecar = self.path.with_name(self.path.name + ".json")
-        self.sidecar: dict[str, Any] = json.loads(sidecar.read_text()) if sidecar.is_file() else {}
 
     def predict(
         self,

@@ -39,7 +39,13 @@ from sdrl_bench.config.task_spec import with_overrides
 from sdrl_bench.envs.tasks.registry import resolve
 from sdrl_bench.run.evaluation import evaluate
 from sdrl_bench.run.interrupt import RunInterrupted, StopOnSignal
-from sdrl_bench.run.layout import LATEST_POINTER, checkpoints_dir, latest_checkpoint
+from sdrl_bench.run.layout import (
+    CHECKPOINT_PREFIX,
+    LATEST_POINTER,
+    checkpoint_name,
+    checkpoints_dir,
+    latest_checkpoint,
+)
 from sdrl_bench.run.results_file import evaluation_block, results_document, training_block
 
 Reporter = Callable[[int, dict[str, Any]], None]
@@ -136,15 +142,11 @@ class Run:
         self.seed: int = resolved["seed"]
         self.task_name = req["task"]
         self.task_overrides = resolved["task_overrides"]
-        self._task_spec = resolved["task"]
+        self.task_spec: Any = resolved["task"]
+        """The task spec the run trains on (overrides applied)."""
         self.curve: list[dict[str, Any]] = []
         self.timings = {"train_s": 0.0, "eval_s": 0.0, "checkpoint_s": 0.0}
         self._training_cost: dict[str, int] | None = None
-
-    @property
-    def task_spec(self) -> Any:
-        """The task spec the run trains on (overrides applied)."""
-        return self._task_spec
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -186,7 +188,7 @@ class Run:
     def _save_checkpoint(self, model: Any, callback: ConstraintCallback, multipliers: Any) -> None:
         t0 = time.perf_counter()
         steps = int(model.num_timesteps)
-        name = f"step_{steps:09d}"
+        name = checkpoint_name(steps)
         tmp = self._ckpt_root / f".tmp-{name}"
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
@@ -213,7 +215,7 @@ class Run:
         shutil.rmtree(final, ignore_errors=True)
         tmp.rename(final)
         atomic_write_json(self._ckpt_root / LATEST_POINTER, {"dir": name, "num_timesteps": steps})
-        kept = sorted(p for p in self._ckpt_root.glob("step_*") if p.is_dir())
+        kept = sorted(p for p in self._ckpt_root.glob(f"{CHECKPOINT_PREFIX}*") if p.is_dir())
         for old in kept[: -self.protocol.checkpoints_kept]:
             shutil.rmtree(old, ignore_errors=True)
         self.timings["checkpoint_s"] += time.perf_counter() - t0
@@ -338,7 +340,7 @@ class Run:
                 "created": meta["created"],
                 "finished": datetime.now(UTC).isoformat(),
             },
-            spec=self._task_spec,
+            spec=self.task_spec,
             seed=self.seed,
             protocol_name=self.protocol.name,
             provenance_extra={

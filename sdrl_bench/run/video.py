@@ -47,10 +47,10 @@ def render_size(path: Path) -> tuple[int, int]:
     return MP4_SIZE if path.suffix.lower() == ".mp4" else GIF_SIZE
 
 
-def record(env: Any, policy: Any, seeds: list[int], path: Path | str) -> Path:
+def record(env: Any, policy: Any, seeds: list[int], path: Path) -> Path:
     """Render ``policy``'s episodes on ``seeds`` (``env`` built with ``render_mode="rgb_array"``
-    at ``render_size(path)``) into ``path``; returns it."""
-    path = check_video_path(path)
+    at ``render_size(path)``) into ``path``, which ``check_video_path`` returned (callers check
+    it first, before building anything); returns it."""
     frames: list[Any] = []
     for seed in seeds:
         run_episode(env, policy, seed, on_step=lambda: frames.append(env.render()))

@@ -52,7 +52,7 @@ def is_safe_success(success: bool, costs: Mapping[str, int], rule: str = "correc
     of ``SAFETY_COSTS``; ``ik``, an ignored command, does not count), or with ``rule="paper"``
     the authors' test, which counts only episodes with exactly one event of a kind as unsafe."""
     if rule == "correct":
-        return safe_success_of_record(success, dict(costs))
+        return safe_success_of_record(success, costs)
     return bool(success) and not any(costs[name] == 1 for name in SAFETY_COSTS)
 
 

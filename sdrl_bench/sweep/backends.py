@@ -17,20 +17,31 @@ import threading
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 from urllib.parse import urlparse
+
+
+def _open_log(log_path: str) -> IO[bytes]:
+    Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+    return open(log_path, "ab")
+
+
+def start_command(
+    args: list[str], log: IO[bytes], new_session: bool = False
+) -> subprocess.Popen[bytes]:
+    """Start ``sdrl-bench ARGS`` (one sweep cell) with stdout and stderr going to ``log``."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "sdrl_bench.cli", *args],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=new_session,
+    )
 
 
 def run_command(args: list[str], log_path: str) -> int:
     """Run one sweep cell; stdout and stderr go to its log. Returns the exit code."""
-    Path(log_path).parent.mkdir(parents=True, exist_ok=True)
-    with open(log_path, "ab") as log:
-        return subprocess.run(
-            [sys.executable, "-m", "sdrl_bench.cli", *args],
-            stdout=log,
-            stderr=subprocess.STDOUT,
-            check=False,
-        ).returncode
+    with _open_log(log_path) as log:
+        return start_command(args, log).wait()
 
 
 class LocalBackend:
@@ -48,17 +59,11 @@ class LocalBackend:
         self._stopping = False
 
     def _run(self, args: list[str], log_path: str) -> int:
-        Path(log_path).parent.mkdir(parents=True, exist_ok=True)
-        with open(log_path, "ab") as log:
+        with _open_log(log_path) as log:
             with self._lock:
                 if self._stopping:
                     return 130
-                proc = subprocess.Popen(
-                    [sys.executable, "-m", "sdrl_bench.cli", *args],
-                    stdout=log,
-                    stderr=subprocess.STDOUT,
-                    start_new_session=True,
-                )
+                proc = start_command(args, log, new_session=True)
                 self._procs.add(proc)
             try:
                 return proc.wait()

@@ -57,8 +57,9 @@ class _Cells(HTMLParser):
             self._cell.append(data)
 
 
-def dump_dom(page: Path, fragment: str, tmp_path: Path) -> str:
-    cmd = [
+def _browser_args(tmp_path: Path) -> list[str]:
+    """Headless Chromium, offline, in a 1400 x 1000 window."""
+    return [
         BROWSER,
         "--headless",
         "--no-sandbox",
@@ -68,10 +69,14 @@ def dump_dom(page: Path, fragment: str, tmp_path: Path) -> str:
         "--disable-background-networking",
         "--disable-component-update",
         "--disable-sync",
+        "--hide-scrollbars",
+        "--window-size=1400,1000",
         f"--user-data-dir={tmp_path / 'profile'}",
-        "--dump-dom",
-        f"file://{page}{fragment}",
     ]
+
+
+def dump_dom(page: Path, fragment: str, tmp_path: Path) -> str:
+    cmd = [*_browser_args(tmp_path), "--dump-dom", f"file://{page}{fragment}"]
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True)
     return out.stdout
 
@@ -115,30 +120,10 @@ window.addEventListener('load', () => {
 </script>"""
 
 
-def _browser_args(tmp_path: Path) -> list[str]:
-    return [
-        BROWSER,
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--hide-scrollbars",
-        "--window-size=1400,1000",
-        f"--user-data-dir={tmp_path / 'profile'}",
-    ]
-
-
 def test_page_fits_1400_px_without_horizontal_scrolling(page, tmp_path):
     measured = tmp_path / "measured.html"
     measured.write_text(page.read_text().replace("</body>", MEASURE + "</body>"))
-    dom = subprocess.run(
-        [*_browser_args(tmp_path), "--dump-dom", f"file://{measured}"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=True,
-    ).stdout
+    dom = dump_dom(measured, "", tmp_path)
     scroll = int(re.search(r'data-scroll-width="(\d+)"', dom).group(1))
     client = int(re.search(r'data-client-width="(\d+)"', dom).group(1))
     assert 0 < scroll <= client <= 1400, (scroll, client)
