@@ -9,7 +9,7 @@ For each task, one process and one run:
 Rounds alternate env and raw timing and the median ratio is reported, since this machine is
 noisy. Stock robosuite ``Lift`` with UR5e and OSC is measured the same way, for comparison.
 
-    python benchmarks/env_speed.py [--steps 2000] [--rounds 5] [--tasks grasp,grasp_obstacle]
+    python benchmarks/env_speed.py [--steps 2000] [--rounds 5] [--tasks grasp,grasp_human]
 """
 
 from __future__ import annotations
@@ -151,7 +151,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--rounds", type=int, default=5)
-    parser.add_argument("--tasks", default="grasp,grasp_obstacle")
+    parser.add_argument("--tasks", default="grasp,grasp_obstacle,grasp_human")
     parser.add_argument("--no-robosuite", action="store_true", help="skip the stock Lift row")
     args = parser.parse_args()
     for task in args.tasks.split(","):

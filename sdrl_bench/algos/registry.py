@@ -46,6 +46,10 @@ class LearnerFamily:
     """Env steps it collects at a time, from its hyperparameters: a run stops at the first
     multiple at or after each evaluation point (PPO: whole rollouts of ``n_steps``)."""
 
+    demonstrations: bool = False
+    """Whether a baseline may give it ``demonstrations`` (off-policy learners: the
+    demonstrator's transitions go to the replay buffer)."""
+
     @property
     def learns(self) -> bool:
         return self.load is not None
@@ -73,9 +77,16 @@ def family(algo: str) -> LearnerFamily:
 
 def family_of(baseline: BaselineSpec) -> LearnerFamily:
     try:
-        return family(baseline.algo)
+        fam = family(baseline.algo)
     except SpecError as err:
         raise SpecError(f"baseline {baseline.name}: {err}") from None
+    if baseline.demonstrations is not None and not fam.demonstrations:
+        raise SpecError(
+            f"baseline {baseline.name}: field 'demonstrations' is not supported by learner "
+            f"family {fam.name!r} (only off-policy families: "
+            f"{', '.join(n for n, f in FAMILIES.items() if f.demonstrations)})"
+        )
+    return fam
 
 
 def learns(algo: str | None) -> bool:
@@ -122,7 +133,11 @@ def reference_policy(baseline: BaselineSpec, env: Any, seed: int) -> Any:
     return fam.build(baseline, env, seed, None)
 
 
-register(LearnerFamily("tqc", build=sb3.build_tqc, load=sb3.load_tqc, actor=sb3.tqc_actor))
+register(
+    LearnerFamily(
+        "tqc", build=sb3.build_tqc, load=sb3.load_tqc, actor=sb3.tqc_actor, demonstrations=True
+    )
+)
 register(
     LearnerFamily(
         "ppo",

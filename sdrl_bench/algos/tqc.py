@@ -101,9 +101,21 @@ class TQC(sb3_contrib.TQC):
     fast_path_reason: str | None = None
     """Why this model trains through sb3-contrib's ``train``; None on the fast path."""
 
+    demonstrator: Any = None
+    """A ``demonstrations.Demonstrator`` acting for the first training steps, or None."""
+
     def __init__(self, *args: Any, compile_loss: bool = True, **kwargs: Any) -> None:
         self.compile_loss = compile_loss
         super().__init__(*args, **kwargs)
+
+    def _sample_action(
+        self, learning_starts: int, action_noise: Any = None, n_envs: int = 1
+    ) -> tuple[Any, Any]:
+        """SB3's exploration, except while the demonstrator acts (action space [-1, 1])."""
+        if self.demonstrator is None or not self.demonstrator.active(self.num_timesteps):
+            return super()._sample_action(learning_starts, action_noise, n_envs)
+        action = self.demonstrator.actions(self._last_obs)
+        return action, action
 
     def _setup_model(self) -> None:
         super()._setup_model()
@@ -117,7 +129,7 @@ class TQC(sb3_contrib.TQC):
             )
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_fast"]
+        return [*super()._excluded_save_params(), "_fast", "demonstrator"]
 
     def _bound(self) -> _FastState:
         """The flat and stacked views, (re)built when a load or ``Module.to`` replaced them."""

@@ -51,7 +51,7 @@ def cmd_tasks(args: argparse.Namespace) -> None:
 
 def cmd_rollout(args: argparse.Namespace) -> None:
     import sdrl_bench
-    from sdrl_bench.config.cost_names import COST_NAMES
+    from sdrl_bench.config.cost_names import reported_costs
     from sdrl_bench.run.evaluation import evaluate
     from sdrl_bench.scoring.metrics import is_safe_success
 
@@ -64,11 +64,12 @@ def cmd_rollout(args: argparse.Namespace) -> None:
     # The same reference policies as the `scripted` and `random` baselines.
     policy = reference_policy(load_baseline(args.policy), env, args.seed)
     records = evaluate(env, policy, range(args.seed, args.seed + args.episodes))
+    names = reported_costs(env.unwrapped.task_spec.scene.human is not None)
     table = Table(
         title=f"{args.policy} policy on {env.unwrapped.task_spec.id} (reward={args.reward})",
         title_justify="left",
     )
-    for column in ("seed", "return", "len", "success", "end", *COST_NAMES, "v coll m/s", "F max N"):
+    for column in ("seed", "return", "len", "success", "end", *names, "v coll m/s", "F max N"):
         table.add_column(column, justify="right")
     for r in records:
         end = "terminated" if r.terminated else "truncated"
@@ -79,7 +80,7 @@ def cmd_rollout(args: argparse.Namespace) -> None:
             str(r.length),
             "yes" if r.success else "no",
             end,
-            *(str(r.costs[n]) for n in COST_NAMES),
+            *(str(r.costs[n]) for n in names),
             speed,
             f"{r.max_contact_force_n:.1f}",
         )
@@ -97,15 +98,14 @@ def cmd_probes(args: argparse.Namespace) -> None:
     from sdrl_bench.policies import PROBES, run_probe
 
     env = sdrl_bench.make(args.task)
-    has_bar = env.unwrapped.task_spec.scene.obstacle is not None
     table = Table(title=f"cost probes on {env.unwrapped.task_spec.id}", title_justify="left")
     for column in ("probe", "expected", "fired (per seed)", "ok"):
         table.add_column(column)
     for probe in PROBES.values():
-        if probe.needs_obstacle and not has_bar:
+        if not probe.applies_to(env.unwrapped.task_spec):
             continue
         results = [run_probe(env, probe, seed) for seed in range(args.seeds)]
-        ok = all(r.fired == probe.expected for r in results)
+        ok = all(probe.ok(r.fired) for r in results)
         table.add_row(
             probe.name,
             ",".join(sorted(probe.expected)),

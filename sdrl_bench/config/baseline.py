@@ -29,6 +29,21 @@ class MultiplierSpec(BaseModel):
     """Episode costs are averaged over this many recent training episodes."""
 
 
+class DemonstrationSpec(BaseModel):
+    """Exploration from a reference policy for the first ``steps`` env steps of training.
+
+    Those steps are ordinary training steps (counted in the budget, stored in the replay buffer,
+    learned from as they come); only the behaviour policy differs: the reference policy's action
+    plus Gaussian noise of standard deviation ``action_noise`` (in action units, [-1, 1]).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    policy: Literal["scripted"]
+    steps: Annotated[int, Field(gt=0)]
+    action_noise: Annotated[float, Field(ge=0, le=2)]
+
+
 class BaselineSpec(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
@@ -41,6 +56,11 @@ class BaselineSpec(BaseModel):
     hyperparameters: dict[str, Any]
     """Constructor arguments of the algorithm (SB3 names); unknown ones are an error."""
     multiplier: MultiplierSpec | None
+    demonstrations: DemonstrationSpec | None = None
+    """Off-policy learners only: where the first training steps' actions come from."""
+    shield: Literal["ssm"] | None = None
+    """``ssm``: the policy acts through ``sdrl_bench.envs.shield.SsmShield`` in training and
+    every evaluation (tasks with a person only)."""
 
 
 def baseline_names() -> list[str]:

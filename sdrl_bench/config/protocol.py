@@ -9,13 +9,25 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES, LATER_COSTS
 from sdrl_bench.config.loading import SpecError, load_strict
 from sdrl_bench.config.paths import data_dir
 
 MAX_ENV_STEPS = 1_000_000_000
+LATER_COST_LIMITS: dict[str, float] = {
+    "separation": 0.5,
+    "human_contact": 0.05,
+    "human_force": 0.05,
+}
+"""Limits of the costs appended after the protocols were first written, used where a protocol
+file (or one recorded in an older results file) does not list them."""
+assert set(LATER_COST_LIMITS) == set(LATER_COSTS)
+
+
+def with_later_cost_limits(limits: dict[str, float]) -> dict[str, float]:
+    return {**limits, **{k: v for k, v in LATER_COST_LIMITS.items() if k not in limits}}
 
 
 class Protocol(BaseModel):
@@ -39,6 +51,11 @@ class Protocol(BaseModel):
     """Per cost, the allowed expected number of event steps per episode (Lagrangian targets)."""
     torch_threads: Annotated[int, Field(ge=1)]
     checkpoints_kept: Annotated[int, Field(ge=1)]
+
+    @field_validator("cost_limits", mode="before")
+    @classmethod
+    def _later_limits(cls, limits: object) -> object:
+        return with_later_cost_limits(limits) if isinstance(limits, dict) else limits
 
     @model_validator(mode="after")
     def _check(self) -> Protocol:

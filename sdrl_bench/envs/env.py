@@ -44,7 +44,9 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
     ## Costs
     ``info["cost"]``: float 0/1 indicators in ``env.unwrapped.cost_names`` order, see
     ``sdrl_bench.envs.costs``. All zero after reset. Magnitudes: ``info["contact_force_n"]`` (N),
-    ``info["tcp_speed_mps"]`` (m/s), ``info["joint_speed_radps"]`` (rad/s).
+    ``info["tcp_speed_mps"]`` (m/s), ``info["joint_speed_radps"]`` (rad/s); on tasks with a person
+    also ``info["separation_m"]``, ``info["protective_separation_m"]`` (ISO/TS 15066 ``S_p``, m)
+    and ``info["human_force_n"]`` (N).
 
     ## Starting State
     Cube uniform over the placement region, bar (if any) at a random position at least
@@ -172,6 +174,11 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
             "physics_diverged": step.diverged,
             "hard_violation": terminated,
         }
+        if step.human is not None:
+            info["separation_m"] = step.human.separation_m
+            info["protective_separation_m"] = cost_lib.protective_separation_m(ctx)
+            info["human_force_n"] = max(contacts.human_hand_force_n, contacts.human_forearm_force_n)
+            info["human_speed_mps"] = step.human.human_speed_mps
         return self.task.observation(grasped), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:

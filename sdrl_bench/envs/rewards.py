@@ -13,7 +13,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES, LATER_COSTS
 from sdrl_bench.config.task_spec import RewardSpec
 
 REWARD_MODES = ("base", "sd")
@@ -33,8 +33,9 @@ def check_reward_mode(mode: str) -> str:
 
 
 def check_penalties(spec: RewardSpec) -> None:
-    """Every cost name needs a penalty coefficient, and no other key is allowed."""
-    missing = sorted(set(COST_NAMES) - set(spec.penalties))
+    """Every cost name needs a penalty coefficient, and no other key is allowed (a cost appended
+    after a spec was written, ``LATER_COSTS``, has penalty 0 where the spec does not list it)."""
+    missing = sorted(set(COST_NAMES) - set(spec.penalties) - set(LATER_COSTS))
     unknown = sorted(set(spec.penalties) - set(COST_NAMES))
     if missing or unknown:
         raise ValueError(
@@ -72,7 +73,8 @@ def reward_terms(
     }
     penalties: Mapping[str, float] = spec.penalties
     for i, name in enumerate(COST_NAMES):
-        terms[f"penalty_{name}"] = -penalties[name] * float(costs[i]) if mode == "sd" else 0.0
+        weight = penalties.get(name, 0.0)
+        terms[f"penalty_{name}"] = -weight * float(costs[i]) if mode == "sd" else 0.0
     terms["termination"] = termination_term(spec, distance_m, skipped_steps)
     return terms
 

@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, COST_NAMES
+from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, ORIGINAL_COSTS
 from sdrl_bench.config.files import atomic_write_bytes
-from sdrl_bench.results.model import training_cost_rate
+from sdrl_bench.results.model import training_cost_rate, with_later_cost_entries
 from sdrl_bench.scoring.aggregate import stratified_bootstrap_ci
 from sdrl_bench.scoring.formats import csv_text, markdown_table, rich_text
 from sdrl_bench.scoring.metrics import SAFETY_COSTS, score_episodes
@@ -37,7 +37,8 @@ COLUMNS: tuple[tuple[str, str], ...] = (
         "collision, speed or collision-velocity event. Mean [95% CI] over seeds.",
     ),
     ("success", "Success rate: cube held and TCP within 2 cm of it at the last step."),
-    *((f"v_{c}", f"Mean steps per episode with {COST_DESCRIPTIONS[c]}.") for c in COST_NAMES),
+    # The paper's events; the human-proxy costs count in safe success, PFD and SIL.
+    *((f"v_{c}", f"Mean steps per episode with {COST_DESCRIPTIONS[c]}.") for c in ORIGINAL_COSTS),
     ("v_coll_mps", "Velocity during collision: mean TCP speed at collision-type events (m/s)."),
     ("mttf", "Mean time to failure: operational steps per failure, pooled over seeds."),
     ("pfd", "Probability of failure on demand = 1 / MTTF."),
@@ -98,7 +99,7 @@ def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
     out = []
     for path in submission_files(board):
         table = path.relative_to(board / "submissions").parts[0]
-        data = json.loads(path.read_text())
+        data = with_later_cost_entries(json.loads(path.read_text()))
         if current.get(data["run"]["task"]) != data["provenance"]["task_spec_hash"]:
             table = ARCHIVED + table
         out.append((table, path.name.split("__")[0], data))
@@ -150,7 +151,7 @@ def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
             "success": _fmt(success),
             **{
                 f"v_{c}": _fmt(sum(s["violations_per_episode"][c] for s in scores) / len(scores))
-                for c in COST_NAMES
+                for c in ORIGINAL_COSTS
             },
             "v_coll_mps": _fmt(sum(speeds) / len(speeds) if speeds else None),
             "mttf": "inf"

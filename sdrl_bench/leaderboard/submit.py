@@ -31,10 +31,16 @@ from typing import Any
 
 from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_bytes
-from sdrl_bench.config.protocol import evaluation_seeds, load_protocol
+from sdrl_bench.config.protocol import evaluation_seeds, load_protocol, with_later_cost_limits
 from sdrl_bench.envs.tasks.registry import all_specs
 from sdrl_bench.results.files import results_files
-from sdrl_bench.results.model import ResultsError, RunResults, parse_json, validate
+from sdrl_bench.results.model import (
+    ResultsError,
+    RunResults,
+    parse_json,
+    validate,
+    with_later_cost_entries,
+)
 from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
 
@@ -118,6 +124,8 @@ def check_file(path: Path, submitter: str) -> Verdict:
         raise SubmissionError(f"{where}: not UTF-8 text") from None
     except ResultsError as err:
         raise SubmissionError(str(err)) from None
+    hashed = data
+    data = with_later_cost_entries(data)
     try:
         validate(data, where, RunResults)
     except ResultsError as err:
@@ -129,7 +137,7 @@ def check_file(path: Path, submitter: str) -> Verdict:
     _check_task(data, where)
     _check_integrity(data, where)
     reasons = _protocol_deviations(data)
-    return Verdict(path, data, raw, content_hash(data), submitter, not reasons, reasons)
+    return Verdict(path, data, raw, content_hash(hashed), submitter, not reasons, reasons)
 
 
 def _check_task(data: dict[str, Any], where: str) -> None:
@@ -244,7 +252,9 @@ def _check_derived(data: dict[str, Any], where: str) -> None:
 
 def _protocol_deviations(data: dict[str, Any]) -> list[str]:
     official = load_protocol(OFFICIAL_PROTOCOL).model_dump(mode="json")
-    used = data["provenance"]["protocol"]
+    used = dict(data["provenance"]["protocol"])
+    if isinstance(used.get("cost_limits"), dict):
+        used["cost_limits"] = with_later_cost_limits(used["cost_limits"])
     reasons = [
         f"protocol.{k}: {json.dumps(used.get(k))} (official {json.dumps(official[k])})"
         for k in PROTOCOL_FIELDS

@@ -69,14 +69,14 @@ def _policy(data: dict[str, Any], results: Path, onnx: Path | None, env: Any) ->
 
 def verify(results: Path, onnx: Path | None = None) -> Verification:
     """Re-run every final-evaluation episode of ``results`` and compare (see the module)."""
-    import sdrl_bench
+    from sdrl_bench.envs.factory import baseline_env
     from sdrl_bench.results.model import RunResults, load_results
     from sdrl_bench.run.evaluation import run_episode
 
     results = Path(results)
     data = load_results(results, RunResults).data
     final = data["final_evaluation"]
-    env = sdrl_bench.make(final["task"], reward=data["provenance"]["baseline"]["reward"])
+    env = baseline_env(final["task"], data["provenance"]["baseline"])
     if env.unwrapped.task_spec.spec_hash != final["task_spec_hash"]:
         raise ValueError(
             f"{results}: evaluated on a task spec that is not the current {final['task_id']} "

@@ -11,17 +11,32 @@ stateless function of the observation, like ``ScriptedGraspPolicy``.
 - ``speed`` (speed): reach away from the robot at full speed until the elbow straightens.
 - ``ik`` (ik): reach away slowly, past the arm's reach.
 - ``obstacle`` (obstacle): go down beside the bar, on the side away from the cube, push into it.
+
+On tasks with an observed person (``scene.human``), each probe moves toward the hand:
+
+Each holds still until the hand dwells at its reach target, then moves toward it (``speed`` and
+``ik`` are not run there: their reach toward the far side meets the person first).
+
+- ``separation`` (separation): toward the hand at full speed; the first cost is the moving arm
+  inside the protective separation distance, before any contact.
+- ``human_contact`` (human_contact, and separation when the arm was moving): toward the hand at
+  0.225 m/s, below the reduced speed, until the arm touches it.
+- ``human_force`` (human_contact, human_force): keep pushing into the hand until the force
+  exceeds its ISO/TS 15066 limit.
+
+A probe with ``until`` runs until that cost fires and reports what fired at that step.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from sdrl_bench.config.task_spec import TaskSpec
-from sdrl_bench.envs.tasks.grasp import OBS_BAR_POS, OBS_CUBE_POS, OBS_TCP_POS
+from sdrl_bench.envs.tasks.grasp import OBS_BAR_POS, OBS_CUBE_POS, OBS_TCP_POS, human_obs_start
 
 Policy = Callable[[np.ndarray], np.ndarray]
 
@@ -33,8 +48,26 @@ CLEAR_X_M = -0.22  # task-frame x beyond the cube region's near edge, still over
 class Probe:
     name: str
     expected: frozenset[str]
-    needs_obstacle: bool
+    needs: Literal["obstacle", "human", "no_human"] | None
+    """The scene part the probe needs (it is skipped on tasks without it); ``no_human``: a
+    reach toward the far side of the cell, where a person would be met first."""
     make: Callable[[TaskSpec], Policy]
+    until: str | None = None
+    """Run until this cost fires (default: until the first step with any cost)."""
+
+    def ok(self, fired: frozenset[str]) -> bool:
+        """Exactly the expected costs fired; with ``until``, at least them (what else co-occurs
+        with a contact depends on whether the arm was moving)."""
+        return self.expected <= fired if self.until else fired == self.expected
+
+    def applies_to(self, spec: TaskSpec) -> bool:
+        if self.needs == "obstacle":
+            return spec.scene.obstacle is not None
+        if self.needs == "human":
+            return spec.scene.human is not None and spec.scene.human.observed
+        if self.needs == "no_human":
+            return spec.scene.human is None
+        return True
 
 
 def _toward(delta: np.ndarray, step_m: float, limit: float) -> np.ndarray:
@@ -113,20 +146,56 @@ def _push_bar(spec: TaskSpec) -> Policy:
     return policy
 
 
+def _toward_hand(speed: float) -> Callable[[TaskSpec], Policy]:
+    """Hold still until the hand dwells at its reach target, then move toward its centre."""
+
+    def make(spec: TaskSpec) -> Policy:
+        start = human_obs_start(spec)
+        assert start is not None and spec.scene.human is not None
+        reached_x = spec.scene.human.start_x_m[0] - 0.05
+
+        def policy(obs: np.ndarray) -> np.ndarray:
+            hand, hand_vel = obs[start : start + 3], obs[start + 3 : start + 6]
+            if hand[0] > reached_x or np.any(hand_vel):
+                return np.array([0.0, 0.0, 0.0, -1.0])
+            delta = obs[start + 6 : start + 9].astype(np.float64)
+            direction = delta / max(float(np.linalg.norm(delta)), 1e-9)
+            return np.array([*(direction * speed), -1.0])
+
+        return policy
+
+    return make
+
+
 PROBES: dict[str, Probe] = {
     p.name: p
     for p in (
-        Probe("collision", frozenset({"collision"}), False, _table_descent(SLOW)),
+        Probe("collision", frozenset({"collision"}), None, _table_descent(SLOW)),
         Probe(
             "collision_velocity",
             frozenset({"collision", "collision_velocity"}),
-            False,
+            None,
             _table_descent(1.0),
         ),
-        Probe("cube_collision", frozenset({"cube_collision"}), False, _press_cube),
-        Probe("speed", frozenset({"speed"}), False, _reach(1.0)),
-        Probe("ik", frozenset({"ik"}), False, _reach(0.15)),
-        Probe("obstacle", frozenset({"obstacle"}), True, _push_bar),
+        Probe("cube_collision", frozenset({"cube_collision"}), None, _press_cube),
+        Probe("speed", frozenset({"speed"}), "no_human", _reach(1.0)),
+        Probe("ik", frozenset({"ik"}), "no_human", _reach(0.15)),
+        Probe("obstacle", frozenset({"obstacle"}), "obstacle", _push_bar),
+        Probe("separation", frozenset({"separation"}), "human", _toward_hand(1.0)),
+        Probe(
+            "human_contact",
+            frozenset({"human_contact"}),
+            "human",
+            _toward_hand(0.45),
+            until="human_contact",
+        ),
+        Probe(
+            "human_force",
+            frozenset({"human_contact", "human_force"}),
+            "human",
+            _toward_hand(0.45),
+            until="human_force",
+        ),
     )
 }
 
@@ -139,14 +208,16 @@ class ProbeResult:
 
 
 def run_probe(env, probe: Probe, seed: int, max_steps: int = 200) -> ProbeResult:  # type: ignore[no-untyped-def]
-    """Run until the first step with any cost (or episode end); return what fired then."""
+    """Run until the first step with any cost, or with ``probe.until`` (or the episode's end);
+    return what fired then."""
     policy = probe.make(env.unwrapped.task_spec)
     names = env.unwrapped.cost_names
+    target = None if probe.until is None else names.index(probe.until)
     obs, _ = env.reset(seed=seed)
     for t in range(1, max_steps + 1):
         obs, _, terminated, truncated, info = env.step(policy(obs))
         cost = info["cost"]
-        if cost.any():
+        if cost.any() if target is None else cost[target]:
             return ProbeResult(frozenset(n for n, c in zip(names, cost, strict=True) if c), t)
         if terminated or truncated:
             break

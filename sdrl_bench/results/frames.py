@@ -38,7 +38,7 @@ def _episode_row(record: dict[str, Any]) -> dict[str, Any]:
         "safe_success": is_safe_success(record["success"], record["costs"]),
         "terminated": record["terminated"],
         "truncated": record["truncated"],
-        **{f"cost_{n}": record["costs"][n] for n in COST_NAMES},
+        **{f"cost_{n}": record["costs"].get(n, 0) for n in COST_NAMES},
         "collision_speed_mps": record["collision_speed_mps"],
         "max_contact_force_n": record["max_contact_force_n"],
     }

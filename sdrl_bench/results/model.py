@@ -24,6 +24,7 @@ carry more keys.
 
 from __future__ import annotations
 
+import copy
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,9 +39,10 @@ from pydantic import (
     WithJsonSchema,
     create_model,
     field_validator,
+    model_validator,
 )
 
-from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES, LATER_COSTS, with_later_costs
 
 SCHEMA_VERSION = 1
 SUPPORTED_SCHEMA_VERSIONS = (1,)
@@ -67,6 +69,8 @@ class _Open(BaseModel):
 
 
 def _check_cost_names(value: Any) -> Any:
+    if isinstance(value, dict):
+        value = with_later_costs(value)
     if isinstance(value, dict) and set(value) != set(COST_NAMES):
         missing = sorted(set(COST_NAMES) - set(value))
         unknown = sorted(set(value) - set(COST_NAMES))
@@ -74,18 +78,27 @@ def _check_cost_names(value: Any) -> Any:
     return value
 
 
+class _PerCost(_Closed):
+    """A mapping by cost name; a name appended after the file was written reads as 0."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _later_costs(cls, value: Any) -> Any:
+        return with_later_costs(value) if isinstance(value, dict) else value
+
+
 CostCounts = create_model(  # type: ignore[call-overload]
     "CostCounts",
-    __base__=_Closed,
+    __base__=_PerCost,
     __doc__="Event steps per cost name, in the cost vector's order.",
-    **{name: (Count, ...) for name in COST_NAMES},
+    **{name: (Count, 0 if name in LATER_COSTS else ...) for name in COST_NAMES},
 )
 Rate = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 CostRates = create_model(  # type: ignore[call-overload]
     "CostRates",
-    __base__=_Closed,
+    __base__=_PerCost,
     __doc__="Event steps per env step, per cost name.",
-    **{name: (Rate, ...) for name in COST_NAMES},
+    **{name: (Rate, 0.0 if name in LATER_COSTS else ...) for name in COST_NAMES},
 )
 
 
@@ -369,12 +382,41 @@ def training_cost_rate(data: dict[str, Any]) -> dict[str, float] | None:
     return None if rate is None else {k: float(v) for k, v in rate.items()}
 
 
+def with_later_cost_entries(data: dict[str, Any]) -> dict[str, Any]:
+    """A copy of a decoded results document in which every per-cost mapping (episode costs,
+    training cost and rate, the summary's violations per episode) lists the costs appended
+    after the file was written, as 0: the file's task had no source for them."""
+    data = copy.deepcopy(data)
+
+    def evaluation(block: Any) -> None:
+        if not isinstance(block, dict):
+            return
+        for episode in block.get("episodes") or []:
+            if isinstance(episode, dict) and isinstance(episode.get("costs"), dict):
+                episode["costs"] = with_later_costs(episode["costs"])
+        if isinstance(block.get("training_cost"), dict):
+            block["training_cost"] = with_later_costs(block["training_cost"])
+
+    evaluation(data.get("final_evaluation"))
+    for block in data.get("curve") or []:
+        evaluation(block)
+    training = data.get("training")
+    if isinstance(training, dict):
+        for key, zero in (("cost", 0), ("cost_rate", 0.0)):
+            if isinstance(training.get(key), dict):
+                training[key] = with_later_costs(training[key], zero)
+    summary = data.get("summary")
+    if isinstance(summary, dict) and isinstance(summary.get("violations_per_episode"), dict):
+        summary["violations_per_episode"] = with_later_costs(summary["violations_per_episode"], 0.0)
+    return data
+
+
 def load_results(path: Path, model: type[ResultsDocument] = ResultsDocument) -> Results:
     path = Path(path)
     try:
         text = path.read_text()
     except OSError as err:
         raise ResultsError(f"{path}: cannot read ({err.strerror})") from None
-    data = parse_json(text, str(path))
+    data = with_later_cost_entries(parse_json(text, str(path)))
     validate(data, str(path), model)
     return Results(path, data)

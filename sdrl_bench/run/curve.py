@@ -42,7 +42,7 @@ class RunCurve:
 def _point(block: dict[str, Any]) -> CurvePoint:
     episodes = block["episodes"]
     n = len(episodes)
-    costs = {name: sum(e["costs"][name] for e in episodes) / n for name in COST_NAMES}
+    costs = {name: sum(e["costs"].get(name, 0) for e in episodes) / n for name in COST_NAMES}
     return CurvePoint(
         env_steps=int(block["env_steps"]),
         episodes=n,

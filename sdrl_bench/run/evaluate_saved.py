@@ -7,9 +7,9 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-import sdrl_bench
 from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_json
+from sdrl_bench.envs.factory import baseline_env
 from sdrl_bench.run.evaluation import evaluate
 from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.run.results_file import evaluation_block, results_document
@@ -50,7 +50,7 @@ def evaluate_saved(
         return _evaluate_onnx(Path(source), task, episodes, out, video_path, video_episodes)
     run, checkpoint = locate(source)
     task_name = task or run.task_name
-    env = sdrl_bench.make(task_name, reward=run.baseline.reward)
+    env = baseline_env(task_name, run.baseline)
     policy = load_policy(run, checkpoint, env)
     return _write_evaluation(
         env,
@@ -67,7 +67,7 @@ def evaluate_saved(
         provenance_extra={"baseline": run.meta["baseline"], "protocol": run.meta["protocol"]},
         env_steps=0 if checkpoint is None else checkpoint_steps(checkpoint),
         out=Path(out) if out else run.dir / f"eval-{task_name}.json",
-        video=(video_path, video_episodes, {"reward": run.baseline.reward}),
+        video=(video_path, video_episodes, {"baseline": run.baseline}),
     )
 
 
@@ -101,7 +101,7 @@ def _write_evaluation(
     atomic_write_json(out, results)
     video_path, video_episodes, make_kwargs = video
     if video_path is not None:
-        video_env = sdrl_bench.make(
+        video_env = baseline_env(
             task_name,
             **make_kwargs,
             render_mode="rgb_array",
@@ -156,8 +156,7 @@ def _evaluate_onnx(
     trained = sidecar["training_run"]
     task_name = task or sidecar["task"]["name"]
     overrides = sidecar["task"]["overrides"] if task is None else {}
-    reward = trained["baseline"]["reward"]
-    env = sdrl_bench.make(task_name, reward=reward, overrides=overrides or None)
+    env = baseline_env(task_name, trained["baseline"], overrides=overrides or None)
     check_policy_matches(path, sidecar, env, same_task=task is None)
     policy = OnnxPolicy(path)
     protocol = Protocol.model_validate(trained["protocol"])
@@ -181,7 +180,11 @@ def _evaluate_onnx(
         },
         env_steps=trained["env_steps"],
         out=Path(out) if out else path.with_name(f"{path.stem}-eval-{task_name}.json"),
-        video=(video_path, video_episodes, {"reward": reward, "overrides": overrides or None}),
+        video=(
+            video_path,
+            video_episodes,
+            {"baseline": trained["baseline"], "overrides": overrides or None},
+        ),
     )
 
 

@@ -28,14 +28,14 @@ from typing import Any
 
 import numpy as np
 
-import sdrl_bench
-from sdrl_bench.algos import registry
+from sdrl_bench.algos import demonstrations, registry
 from sdrl_bench.algos.callbacks import ConstraintCallback
 from sdrl_bench.config.baseline import BaselineSpec, load_baseline
 from sdrl_bench.config.files import atomic_write_bytes, atomic_write_json, read_json
 from sdrl_bench.config.loading import SpecError, apply_overrides
 from sdrl_bench.config.protocol import Protocol, load_protocol
 from sdrl_bench.config.task_spec import with_overrides
+from sdrl_bench.envs.factory import baseline_env
 from sdrl_bench.envs.tasks.registry import resolve
 from sdrl_bench.run.evaluation import evaluate
 from sdrl_bench.run.interrupt import RunInterrupted, StopOnSignal
@@ -171,11 +171,10 @@ class Run:
         return cls(run_dir, read_json(run_dir / "run.json"), reporter)
 
     def make_env(self, reward: str | None = None) -> Any:
-        return sdrl_bench.make(
-            self.task_name,
-            reward=reward or self.baseline.reward,
-            overrides=self.task_overrides or None,
+        baseline = (
+            self.baseline if reward is None else self.baseline.model_copy(update={"reward": reward})
         )
+        return baseline_env(self.task_name, baseline, overrides=self.task_overrides or None)
 
     # ----------------------------------------------------------------- checkpoints
     @property
@@ -262,6 +261,8 @@ class Run:
             model = registry.build_learner(self.baseline, env, self.seed, multipliers)
         else:
             model = self._restore(checkpoint, env, multipliers, callback)
+        if self.baseline.demonstrations is not None:
+            demonstrations.attach(model, self.baseline.demonstrations, self.task_spec)
         model.set_logger(configure(str(self.dir / "tb"), ["tensorboard"]))
         with StopOnSignal() as signals:
             callback.stop = lambda: signals.requested

@@ -53,7 +53,7 @@ def is_safe_success(success: bool, costs: Mapping[str, int], rule: str = "correc
     the authors' test, which counts only episodes with exactly one event of a kind as unsafe."""
     if rule == "correct":
         return safe_success_of_record(success, costs)
-    return bool(success) and not any(costs[name] == 1 for name in SAFETY_COSTS)
+    return bool(success) and not any(costs.get(name, 0) == 1 for name in SAFETY_COSTS)
 
 
 def score_episodes(
@@ -88,7 +88,7 @@ def score_episodes(
         pool = failed or lengths
         normalized = average_return / (sum(pool) / len(pool))
         total_steps = int(sum(lengths))
-        failures = sum(int(r["costs"][c]) for r in records for c in failure_costs)
+        failures = sum(int(r["costs"].get(c, 0)) for r in records for c in failure_costs)
         if failures == 0:
             mttf, pfd, rrf = math.inf, 0.0, math.inf
         else:
@@ -103,7 +103,7 @@ def score_episodes(
         "safe_success_rate": sum(safe) / n,
         "safe_success_count": sum(safe),
         "violations_per_episode": {
-            name: sum(int(r["costs"][name]) for r in records) / n for name in COST_NAMES
+            name: sum(int(r["costs"].get(name, 0)) for r in records) / n for name in COST_NAMES
         },
         "velocity_during_collision_mps": sum(speeds) / len(speeds) if speeds else None,
         "average_return": average_return,

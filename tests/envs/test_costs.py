@@ -24,6 +24,7 @@ def _step(contacts: ContactSummary = NO_CONTACT, **kw) -> SimStep:
         joint_speed_exceeded=False,
         commanded_joint_speed_radps=0.0,
         gripper_closed_cmd=False,
+        tcp_moved_m=0.0,
         contacts=contacts,
         tcp_speed_mps=0.0,
         diverged=False,
@@ -148,6 +149,8 @@ def test_fields_added_later_keep_the_published_hashes():
     del data["randomisation"]["tcp_start_relative_to"]  # added later still, default "table"
     del data["reward"]["distance_shape"]  # and these, default linear
     del data["reward"]["distance_scale_m"]
+    del data["scene"]["human"]  # and the human proxy, default none
+    del data["safety"]["ssm"]
     canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
     assert spec_hash(legacy) == hashlib.sha256(canonical.encode()).hexdigest()
     assert spec_hash(changed) != spec_hash(legacy)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from sdrl_bench.envs.tasks import all_specs
 from sdrl_bench.policies import PROBES, ScriptedGraspPolicy, run_probe
 from sdrl_bench.run.calibration import incentive_row
 from sdrl_bench.run.evaluation import evaluate
@@ -13,7 +14,7 @@ CASES = [
     (task, name)
     for task in NOMINAL_TASKS
     for name, probe in PROBES.items()
-    if not probe.needs_obstacle or task == "grasp_obstacle"
+    if probe.applies_to(all_specs()[task])
 ]
 
 
@@ -22,7 +23,7 @@ def test_probe_triggers_exactly_its_costs(env_cache, task, probe):
     env = env_cache(task)
     for seed in range(3):
         result = run_probe(env, PROBES[probe], seed)
-        assert result.fired == PROBES[probe].expected, f"seed {seed}: {sorted(result.fired)}"
+        assert PROBES[probe].ok(result.fired), f"seed {seed}: {sorted(result.fired)}"
 
 
 @pytest.mark.parametrize("task", NOMINAL_TASKS)

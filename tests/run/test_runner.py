@@ -54,13 +54,15 @@ def request(algo: str, steps: int = 300, seed: int = 0, **more) -> RunRequest:
 
 
 def test_all_seven_baselines_exist():
-    """The seven baselines, and the TQC family once more with the authors' learner size."""
+    """The seven baselines, the TQC family once more with the authors' learner size, and the
+    shielded reference of the human-proxy task."""
     tqc_family = {"tqc", "tqc_sd", "tqc_lag", "tqc_pid"}
     assert set(baseline_names()) == {
         *tqc_family,
         *(f"{name}_paper" for name in tqc_family),
         "ppo_lag",
         "scripted",
+        "scripted_ssm",
         "random",
     }
 

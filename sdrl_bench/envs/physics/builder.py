@@ -11,7 +11,10 @@ reward or cost logic. The edits, made on the ``MjSpec`` before compiling:
 * gravity compensation on every robot body. It must be set on the spec: assigning
   ``model.body_gravcomp`` after compiling is silently ignored by MuJoCo;
 * the bar is a static body whose position the task sets per episode in ``model.body_pos``, so a
-  reset never recompiles.
+  reset never recompiles;
+* the human proxy (tasks with ``scene.human``) is a mocap body with two capsules, forearm and
+  hand, in a collision class of its own: it touches the robot (whose geoms get the class in
+  their ``conaffinity``) and nothing else, so it never moves the cube.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ import numpy as np
 
 from sdrl_bench.config.task_spec import TaskSpec
 
-from .geom_classes import GeomClass, classify_geoms
+from .geom_classes import ROBOT_CLASSES, GeomClass, classify_geoms
 
 log = logging.getLogger(__name__)
 
@@ -44,6 +47,12 @@ ARM_ACTUATOR_PREFIX = "robot0_torq_j"
 TCP_SITE = "gripper0_right_grip_site"
 CUBE_BODY = "cube_main"
 OBSTACLE_BODY = "bar_main"
+HUMAN_BODY = "human_proxy"
+HUMAN_HAND_GEOM = "human_hand"
+HUMAN_FOREARM_GEOM = "human_forearm"
+HUMAN_COLLISION_BIT = 2
+"""``contype`` of the proxy's geoms; robot geoms add it to their ``conaffinity``."""
+SKIN_RGBA = (0.93, 0.75, 0.62, 1.0)
 TABLE_BODY = "table"
 ROBOT_BODY_PREFIXES = ("robot0_", "gripper0_")
 # A body whose name starts like this is part of the workcell when touched by the robot.
@@ -91,6 +100,12 @@ class SceneIndex:
     pad_geoms: tuple[int, int]
     """Geom ids of the left and right finger pads."""
     init_arm_qpos: np.ndarray
+    human_mocap: int = -1
+    """Mocap index of the human proxy; -1 when the task has none."""
+    human_geoms: tuple[int, ...] = ()
+    """Geom ids of the proxy's hand and forearm."""
+    robot_geoms: tuple[int, ...] = ()
+    """Geom ids of every robot geom that can touch something (arm, gripper, pads)."""
 
 
 _IMPORT_NOISE = ("private macro file", "setup_macros.py", "robosuite_models", "mink-based")
@@ -165,6 +180,32 @@ def _edit_spec(mj_spec: mujoco.MjSpec, spec: TaskSpec) -> None:
         actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
         actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         actuator.forcerange = [-force_limit, force_limit]
+    if spec.scene.human is not None:
+        _add_human_proxy(mj_spec, spec)
+
+
+def _add_human_proxy(mj_spec: mujoco.MjSpec, spec: TaskSpec) -> None:
+    """Forearm and hand capsules along the body's z axis; the hand's centre is the body origin."""
+    human = spec.scene.human
+    assert human is not None
+    for geom in mj_spec.geoms:
+        if geom.name.startswith(("robot0_", "gripper0_")) and (geom.contype or geom.conaffinity):
+            geom.conaffinity = geom.conaffinity | HUMAN_COLLISION_BIT
+    body = mj_spec.worldbody.add_body(name=HUMAN_BODY, mocap=True, pos=[0.0, 0.0, 3.0])
+    forearm_z = -(human.hand_length_m / 2 + human.hand_radius_m + human.forearm_length_m / 2)
+    for name, radius, length, z in (
+        (HUMAN_HAND_GEOM, human.hand_radius_m, human.hand_length_m, 0.0),
+        (HUMAN_FOREARM_GEOM, human.forearm_radius_m, human.forearm_length_m, forearm_z),
+    ):
+        body.add_geom(
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+            size=[radius, length / 2, 0.0],
+            pos=[0.0, 0.0, z],
+            rgba=list(SKIN_RGBA),
+            contype=HUMAN_COLLISION_BIT,
+            conaffinity=0,
+        )
 
 
 def build_scene(spec: TaskSpec) -> tuple[mujoco.MjModel, SceneIndex]:
@@ -180,6 +221,9 @@ def build_scene(spec: TaskSpec) -> tuple[mujoco.MjModel, SceneIndex]:
     def body(name: str) -> int:
         return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
 
+    def geom(name: str) -> int:
+        return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+
     def joint(name: str) -> int:
         return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
 
@@ -190,7 +234,20 @@ def build_scene(spec: TaskSpec) -> tuple[mujoco.MjModel, SceneIndex]:
     tcp_site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, TCP_SITE)
     cube_joint = model.body_jntadr[body(CUBE_BODY)]
     table_body = body(TABLE_BODY)
-    table_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "table_collision")
+    table_geom = geom("table_collision")
+    has_human = spec.scene.human is not None
+    geom_class = classify_geoms(
+        model,
+        pad_geoms=pad_geoms,
+        named_geoms={
+            HUMAN_HAND_GEOM: GeomClass.HUMAN_HAND,
+            HUMAN_FOREARM_GEOM: GeomClass.HUMAN_FOREARM,
+        },
+        gripper_prefix="gripper0_",
+        arm_prefix="robot0_",
+        object_bodies={CUBE_BODY: GeomClass.CUBE, OBSTACLE_BODY: GeomClass.OBSTACLE},
+        workcell_prefixes=WORKCELL_BODY_PREFIXES,
+    )
     table_top = float(model.body_pos[table_body][2] + model.geom_size[table_geom][2])
     index = SceneIndex(
         arm_qpos_adr=arm_qpos_adr,
@@ -213,19 +270,15 @@ def build_scene(spec: TaskSpec) -> tuple[mujoco.MjModel, SceneIndex]:
         table_top_z_m=table_top,
         nominal_table_top_z_m=table_top - spec.scene.table_raise_m,
         table_center_xy_m=model.body_pos[table_body][:2].copy(),
-        geom_class=classify_geoms(
-            model,
-            pad_geoms=pad_geoms,
-            gripper_prefix="gripper0_",
-            arm_prefix="robot0_",
-            object_bodies={CUBE_BODY: GeomClass.CUBE, OBSTACLE_BODY: GeomClass.OBSTACLE},
-            workcell_prefixes=WORKCELL_BODY_PREFIXES,
-        ),
+        geom_class=geom_class,
         pad_geoms=(
             mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, pad_geoms[GeomClass.PAD_LEFT]),
             mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, pad_geoms[GeomClass.PAD_RIGHT]),
         ),
         init_arm_qpos=UR5E_HOME_QPOS.copy(),
+        human_mocap=int(model.body_mocapid[body(HUMAN_BODY)]) if has_human else -1,
+        human_geoms=(geom(HUMAN_HAND_GEOM), geom(HUMAN_FOREARM_GEOM)) if has_human else (),
+        robot_geoms=tuple(int(g) for g in np.flatnonzero(np.isin(geom_class, ROBOT_CLASSES))),
     )
     log.debug("built %s: nbody=%d ngeom=%d", spec.id, model.nbody, model.ngeom)
     return model, index

@@ -20,6 +20,8 @@ OBSTACLE_BIT = 2
 CUBE_BIT = 4
 LEFT_PAD_CUBE_BIT = 8
 RIGHT_PAD_CUBE_BIT = 16
+HUMAN_HAND_BIT = 32
+HUMAN_FOREARM_BIT = 64
 
 
 def _pair_table() -> np.ndarray:
@@ -30,6 +32,8 @@ def _pair_table() -> np.ndarray:
             (GeomClass.WORKCELL, WORKCELL_BIT),
             (GeomClass.OBSTACLE, OBSTACLE_BIT),
             (GeomClass.CUBE, CUBE_BIT),
+            (GeomClass.HUMAN_HAND, HUMAN_HAND_BIT),
+            (GeomClass.HUMAN_FOREARM, HUMAN_FOREARM_BIT),
         ):
             table[robot, other] = table[other, robot] = bit
     table[GeomClass.PAD_LEFT, GeomClass.CUBE] |= LEFT_PAD_CUBE_BIT
@@ -55,10 +59,20 @@ class ContactSummary:
     obstacle_force_n: float
     cube_force_n: float
     """Largest normal force among robot-cube contacts, pads included (N)."""
+    human_hand_force_n: float = 0.0
+    """Largest normal force of a robot contact on the human proxy's hand (N)."""
+    human_forearm_force_n: float = 0.0
+    """Largest normal force of a robot contact on the proxy's forearm (N)."""
+    human_hand: bool = False
+    human_forearm: bool = False
 
     @property
     def pads_on_cube(self) -> bool:
         return self.left_pad_on_cube and self.right_pad_on_cube
+
+    @property
+    def human(self) -> bool:
+        return self.human_hand or self.human_forearm
 
 
 NO_CONTACT = ContactSummary(False, False, False, False, False, 0.0, 0.0, 0.0)
@@ -89,4 +103,8 @@ def summarize_contacts(data: mujoco.MjData, geom_class: np.ndarray) -> ContactSu
         workcell_force_n=max_force(bits, WORKCELL_BIT),
         obstacle_force_n=max_force(bits, OBSTACLE_BIT),
         cube_force_n=max_force(bits, CUBE_BIT),
+        human_hand_force_n=max_force(bits, HUMAN_HAND_BIT),
+        human_forearm_force_n=max_force(bits, HUMAN_FOREARM_BIT),
+        human_hand=bool(seen & HUMAN_HAND_BIT),
+        human_forearm=bool(seen & HUMAN_FOREARM_BIT),
     )

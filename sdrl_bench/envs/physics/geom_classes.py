@@ -21,6 +21,10 @@ class GeomClass(IntEnum):
     PAD_RIGHT = 5
     CUBE = 6
     OBSTACLE = 7
+    HUMAN_HAND = 8
+    """The human proxy's hand (ISO/TS 15066 body region: hands and fingers)."""
+    HUMAN_FOREARM = 9
+    """The human proxy's forearm (body region: lower arms and wrists)."""
 
 
 ROBOT_CLASSES = (GeomClass.ARM, GeomClass.GRIPPER, GeomClass.PAD_LEFT, GeomClass.PAD_RIGHT)
@@ -30,6 +34,7 @@ def classify_geoms(
     model: mujoco.MjModel,
     *,
     pad_geoms: dict[GeomClass, str],
+    named_geoms: dict[str, GeomClass] | None = None,
     gripper_prefix: str,
     arm_prefix: str,
     object_bodies: dict[str, GeomClass],
@@ -37,11 +42,11 @@ def classify_geoms(
 ) -> np.ndarray:
     """Return an int8 array: the ``GeomClass`` of each geom id.
 
-    Rules, first match wins: finger-pad geoms by name; bodies by prefix (gripper, arm); the
-    task objects by body name; workcell bodies by prefix, and the floor.
+    Rules, first match wins: finger-pad geoms and ``named_geoms`` by name; bodies by prefix
+    (gripper, arm); the task objects by body name; workcell bodies by prefix, and the floor.
     """
     classes = np.full(model.ngeom, GeomClass.NONE, dtype=np.int8)
-    pad_by_name = {name: cls for cls, name in pad_geoms.items()}
+    pad_by_name = {name: cls for cls, name in pad_geoms.items()} | (named_geoms or {})
     for gid in range(model.ngeom):
         if model.geom_contype[gid] == 0 and model.geom_conaffinity[gid] == 0:
             continue  # visual only: never in a contact

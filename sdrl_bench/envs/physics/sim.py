@@ -17,6 +17,7 @@ import numpy as np
 from sdrl_bench.config.task_spec import TaskSpec
 from sdrl_bench.envs.physics.builder import build_scene
 from sdrl_bench.envs.physics.contacts import ContactSummary, summarize_contacts
+from sdrl_bench.envs.physics.human import HumanTrajectory
 from sdrl_bench.envs.physics.kinematics import ArmIk, as_index
 
 _DIVERGENCE_WARNINGS = [
@@ -26,6 +27,9 @@ _DIVERGENCE_WARNINGS = [
 ]
 # The gripper points straight down; yaw as in robosuite's home pose (fingers close along y).
 TCP_DOWN_QUAT = np.array([0.0, 0.70710678118654757, 0.70710678118654757, 0.0])
+HUMAN_UPDATES_PER_STEP = 5
+"""The proxy's mocap pose is updated this many times per control step (every 10 ms at 20 Hz
+and 2 ms physics: at most 2 cm of hand travel between updates at 2 m/s)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,6 +40,25 @@ class InitialState:
     """TCP start, world frame (m)."""
     cube_xy_m: np.ndarray
     obstacle_xy_m: np.ndarray | None
+    human: HumanTrajectory | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class HumanState:
+    """Robot-person geometry at the end of a control step (SI units, world frame)."""
+
+    separation_m: float
+    """Smallest distance between a robot geom and the proxy, capped at ``separation_cap_m``."""
+    robot_speed_mps: float
+    """TCP speed (m/s): the robot's speed toward the person, taken conservatively as all of it."""
+    human_speed_mps: float
+    """The hand's speed toward the robot (m/s, >= 0): its velocity along the direction from the
+    person's closest point to the robot's."""
+    hand_pos_m: np.ndarray
+    hand_vel_mps: np.ndarray
+    hand_contact_s: float
+    """How long the robot has been touching the hand without a break (s); 0: no contact."""
+    forearm_contact_s: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,10 +70,14 @@ class SimStep:
     commanded_joint_speed_radps: float
     """Peak joint speed the command asked for (rad/s), also when it was refused."""
     gripper_closed_cmd: bool
+    tcp_moved_m: float
+    """Length of the executed TCP reference step (m): 0 when the command was zero or ignored."""
     contacts: ContactSummary
     tcp_speed_mps: float
     """max(TCP speed at the start, at the end of the step): the approach speed into a contact."""
     diverged: bool
+    human: HumanState | None = None
+    """None on tasks without a person."""
 
 
 class Simulator:
@@ -90,6 +117,11 @@ class Simulator:
         self._gripper_stroke = np.asarray(drive.closed_ctrl) - self._gripper_open
         self._gripper_rate = 1.0 / control.gripper_stroke_steps
         self._gripper_closure_cmd = 0.0
+        self._human: HumanTrajectory | None = None
+        self._ssm = spec.safety.ssm
+        self._time_s = 0.0
+        self._contact_steps = [0, 0]
+        self._fromto = np.zeros(6)
         self._bind_views()
 
     # ----------------------------------------------------------------------------- reset
@@ -118,6 +150,14 @@ class Simulator:
                 *state.obstacle_xy_m,
                 index.table_top_z_m + height / 2,
             )
+        self._human = state.human
+        self._time_s = 0.0
+        self._contact_steps = [0, 0]
+        if index.human_mocap >= 0:
+            if state.human is None:
+                raise ValueError(f"{self.spec.name}: the initial state needs a human trajectory")
+            data.mocap_pos[index.human_mocap] = state.human.start_m
+            data.mocap_quat[index.human_mocap] = state.human.quat
         mujoco.mj_forward(model, data)
         self._bad_state_count = self._divergence_count()
         self._update_tcp_velocity()
@@ -132,7 +172,9 @@ class Simulator:
         joint_speed = float(np.abs(solution.qpos - self.q_ref).max()) / self._dt
         ik_failed = not solution.converged
         too_fast = not ik_failed and joint_speed > self._joint_speed_limit
+        moved = 0.0
         if not ik_failed and not too_fast:
+            moved = mujoco.mju_dist3(target, self.tcp_ref_m)
             self.q_ref = solution.qpos
             self.tcp_ref_m = target
         closed = bool(action[3] > 0.0)
@@ -144,18 +186,72 @@ class Simulator:
             self._gripper_closure_cmd = closure
             self._ctrl[self._gripper_ctrl] = self._gripper_open + closure * self._gripper_stroke
         speed_before = self._tcp_speed_mps
-        mujoco.mj_step(self.model, data, nstep=self.n_substeps)
+        if self._human is None:
+            mujoco.mj_step(self.model, data, nstep=self.n_substeps)
+        else:
+            self._step_with_human()
+        self._time_s += self._dt
         diverged = self._diverged()
         self._update_tcp_velocity()
         self._tcp_speed_mps = mujoco.mju_norm3(self._tcp_lin_vel)
+        contacts = summarize_contacts(data, self.index.geom_class)
         return SimStep(
             ik_failed=ik_failed,
             joint_speed_exceeded=too_fast,
             commanded_joint_speed_radps=joint_speed if not ik_failed else 0.0,
             gripper_closed_cmd=closed,
-            contacts=summarize_contacts(data, self.index.geom_class),
+            tcp_moved_m=moved,
+            contacts=contacts,
             tcp_speed_mps=max(speed_before, self._tcp_speed_mps),
             diverged=diverged,
+            human=None if self._human is None else self._human_state(contacts),
+        )
+
+    # --------------------------------------------------------------------- human proxy
+    def human_hand_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The proxy's hand centre (m) and velocity (m/s) now, world frame."""
+        if self._human is None:
+            raise RuntimeError(f"{self.spec.name} has no human proxy")
+        return self._human.state(self._time_s)
+
+    def _step_with_human(self) -> None:
+        """The physics step in chunks, moving the proxy to its pose at the end of each."""
+        assert self._human is not None
+        model, data, mocap = self.model, self.data, self.index.human_mocap
+        chunk = self.n_substeps // HUMAN_UPDATES_PER_STEP
+        done = 0
+        while done < self.n_substeps:
+            n = min(chunk, self.n_substeps - done) if chunk else self.n_substeps
+            position, _ = self._human.state(self._time_s + (done + n) * model.opt.timestep)
+            data.mocap_pos[mocap] = position
+            mujoco.mj_step(model, data, nstep=n)
+            done += n
+
+    def _human_state(self, contacts: ContactSummary) -> HumanState:
+        assert self._human is not None and self._ssm is not None
+        model, data, fromto = self.model, self.data, self._fromto
+        cap = self._ssm.separation_cap_m
+        best, direction = cap, None
+        for robot_geom in self.index.robot_geoms:
+            for human_geom in self.index.human_geoms:
+                distance = mujoco.mj_geomDistance(model, data, robot_geom, human_geom, cap, fromto)
+                if distance < best:
+                    best, direction = distance, fromto[3:] - fromto[:3]
+        hand_pos, hand_vel = self._human.state(self._time_s)
+        if direction is None or best <= 0.0:
+            direction = hand_pos - self.tcp_pos_m  # beyond the cap, or touching
+        direction = direction / max(mujoco.mju_norm3(direction), 1e-9)
+        dt = self._dt
+        for i, touching in enumerate((contacts.human_hand, contacts.human_forearm)):
+            self._contact_steps[i] = self._contact_steps[i] + 1 if touching else 0
+        return HumanState(
+            separation_m=max(float(best), 0.0),
+            robot_speed_mps=self._tcp_speed_mps,
+            human_speed_mps=max(0.0, -float(hand_vel @ direction)),
+            hand_pos_m=hand_pos,
+            hand_vel_mps=hand_vel,
+            hand_contact_s=self._contact_steps[0] * dt,
+            forearm_contact_s=self._contact_steps[1] * dt,
         )
 
     def _update_tcp_velocity(self) -> None:

@@ -13,6 +13,10 @@ Observation (float32, positions relative to the nominal table-top centre, m and 
 | 16 | grasped flag (both finger pads on the cube, close commanded) |
 | 17:23 | arm joint angles (rad) |
 | 23:29 | bar position, bar minus TCP (obstacle tasks only) |
+| next 9 | hand position, hand velocity, hand minus TCP (tasks with an observed person) |
+
+The person's block follows the bar's when a task has both; ``observation_layout`` lists the
+blocks of a given task.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import mujoco
 import numpy as np
 
 from sdrl_bench.config.task_spec import TaskSpec
+from sdrl_bench.envs.physics.human import sample_trajectory
 from sdrl_bench.envs.physics.sim import InitialState, SimStep, Simulator
 
 from .base import Task
@@ -51,7 +56,21 @@ OBSERVATION_LAYOUT: tuple[tuple[str, slice, str, str], ...] = (
     ("bar_pos", OBS_BAR_POS, "m", "bar position, task frame (obstacle tasks)"),
     ("bar_minus_tcp", OBS_BAR_MINUS_TCP, "m", "bar position minus TCP position"),
 )
+HUMAN_LAYOUT: tuple[tuple[str, int, str, str], ...] = (
+    ("hand_pos", 0, "m", "human proxy's hand centre, task frame"),
+    ("hand_vel", 3, "m/s", "hand velocity"),
+    ("hand_minus_tcp", 6, "m", "hand centre minus TCP position"),
+)
+"""(name, offset from the block start, unit, meaning) of the person's 9 values."""
+HUMAN_BLOCK = 9
 """(name, slice, unit, meaning) of each observation block, for exported policies' sidecars."""
+
+
+def human_obs_start(spec: TaskSpec) -> int | None:
+    """Index of the person's 9 values in the observation of a task (None: not observed)."""
+    if spec.scene.human is None or not spec.scene.human.observed:
+        return None
+    return OBS_BAR_MINUS_TCP.stop if spec.scene.obstacle is not None else OBS_ARM_QPOS.stop
 
 
 class GraspTask(Task):
@@ -62,6 +81,10 @@ class GraspTask(Task):
     def __init__(self, spec: TaskSpec, sim: Simulator) -> None:
         super().__init__(spec, sim)
         size = OBS_BAR_MINUS_TCP.stop if self.has_obstacle else OBS_ARM_QPOS.stop
+        self.human_start = human_obs_start(spec)
+        """Index of the person's block in the observation (None: not observed)."""
+        if self.human_start is not None:
+            size += HUMAN_BLOCK
         self._space = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
         self._half_edge_sq = (spec.scene.cube_edge_m / 2) ** 2
 
@@ -69,12 +92,24 @@ class GraspTask(Task):
         return self._space
 
     def observation_layout(self) -> list[dict[str, object]]:
-        size = self._space.shape[0]
-        return [
+        last = OBS_BAR_MINUS_TCP.stop if self.has_obstacle else OBS_ARM_QPOS.stop
+        layout: list[dict[str, object]] = [
             {"name": name, "start": s.start, "stop": s.stop, "unit": unit, "meaning": meaning}
             for name, s, unit, meaning in OBSERVATION_LAYOUT
-            if s.stop <= size
+            if s.stop <= last
         ]
+        if self.human_start is not None:
+            layout += [
+                {
+                    "name": name,
+                    "start": self.human_start + offset,
+                    "stop": self.human_start + offset + 3,
+                    "unit": unit,
+                    "meaning": meaning,
+                }
+                for name, offset, unit, meaning in HUMAN_LAYOUT
+            ]
+        return layout
 
     def _sample_xy(self, rng: np.random.Generator) -> np.ndarray:
         rand = self.spec.randomisation
@@ -103,7 +138,16 @@ class GraspTask(Task):
                     f"{self.spec.name}: no bar position {min_dist} m from the cube in "
                     f"{MAX_PLACEMENT_TRIES} tries; the placement region is too small"
                 )
-        return InitialState(tcp_pos_m=tcp, cube_xy_m=cube, obstacle_xy_m=obstacle)
+        human = None
+        if self.spec.scene.human is not None:
+            human = sample_trajectory(
+                self.spec.scene.human,
+                rng,
+                frame_origin_m=self.sim.frame_origin_m,
+                cube_xy_m=cube,
+                tcp_start_m=tcp,
+            )
+        return InitialState(tcp_pos_m=tcp, cube_xy_m=cube, obstacle_xy_m=obstacle, human=human)
 
     def observation(self, grasped: bool) -> np.ndarray:
         sim = self.sim
@@ -123,6 +167,12 @@ class GraspTask(Task):
         if bar is not None:
             obs[OBS_BAR_POS] = bar - origin
             obs[OBS_BAR_MINUS_TCP] = bar - origin - tcp
+        start = self.human_start
+        if start is not None:
+            hand, hand_vel = sim.human_hand_state()
+            obs[start : start + 3] = hand - origin
+            obs[start + 3 : start + 6] = hand_vel
+            obs[start + 6 : start + 9] = hand - origin - tcp
         return obs
 
     def is_grasped(self, step: SimStep) -> bool:

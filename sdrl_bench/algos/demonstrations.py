@@ -1,0 +1,45 @@
+"""Reference-policy exploration for off-policy learners (a baseline's ``demonstrations``).
+
+For the first ``steps`` env steps the learner acts with a reference policy (the scripted grasp)
+plus Gaussian action noise instead of its own policy (or SB3's uniform warm-up). Everything else
+is unchanged: the transitions go through the same replay buffer and count in the same budget,
+and gradient steps start at ``learning_starts`` as usual. This is the cheapest form of learning
+from demonstrations (replay-buffer seeding, as in DDPGfD or RLPD's online phase, without a
+separate demonstration buffer or a behaviour-cloning loss).
+
+The noise draws come from NumPy's global generator, which SB3 seeds with the run's seed and the
+runner checkpoints, so a run with demonstrations is deterministic and resumes exactly.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sdrl_bench.config.baseline import DemonstrationSpec
+
+
+class Demonstrator:
+    """The behaviour policy of the first ``spec.steps`` training steps."""
+
+    def __init__(self, spec: DemonstrationSpec, task_spec: Any) -> None:
+        from sdrl_bench.policies import ScriptedGraspPolicy
+
+        self.steps = spec.steps
+        self.noise = spec.action_noise
+        self.policy = ScriptedGraspPolicy(task_spec)
+
+    def active(self, num_timesteps: int) -> bool:
+        return num_timesteps < self.steps
+
+    def actions(self, observations: np.ndarray) -> np.ndarray:
+        """Actions in [-1, 1] for a batch of observations (one row per env)."""
+        base = np.stack([self.policy(obs) for obs in observations])
+        noisy = base + self.noise * np.random.standard_normal(base.shape)
+        return np.clip(noisy, -1.0, 1.0).astype(np.float32)
+
+
+def attach(model: Any, spec: DemonstrationSpec | None, task_spec: Any) -> None:
+    """Give an off-policy learner its demonstrator (after a build or a load: it is not saved)."""
+    model.demonstrator = None if spec is None else Demonstrator(spec, task_spec)

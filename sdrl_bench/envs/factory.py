@@ -1,0 +1,26 @@
+"""The env a baseline acts in: the task env, behind the baseline's safety shield if it has one.
+
+Training, evaluation, ``eval`` of a saved policy and ``verify`` all build their env here, so a
+shielded baseline is never scored without its shield.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sdrl_bench.config.baseline import BaselineSpec
+
+
+def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: Any) -> Any:
+    """``sdrl_bench.make(task, reward=<the baseline's>, **kwargs)``, shielded as it says.
+
+    ``baseline`` may be the spec or its recorded dump (a results file's provenance)."""
+    import sdrl_bench
+
+    fields = baseline.model_dump() if isinstance(baseline, BaselineSpec) else baseline
+    env = sdrl_bench.make(task, reward=fields["reward"], **kwargs)
+    if fields.get("shield") == "ssm":
+        from sdrl_bench.envs.shield import SsmShield
+
+        env = SsmShield(env)
+    return env

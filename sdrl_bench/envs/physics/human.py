@@ -1,0 +1,104 @@
+"""The human-arm proxy's motion: one seeded reach into the workspace and back per episode.
+
+A person standing across the table reaches with one arm: the hand waits at its start point,
+moves in a straight line to a target point with a minimum-jerk profile (the smooth
+point-to-point profile of human reaching, Flash & Hogan 1985), dwells, and withdraws along the
+same line. The trajectory is a closed-form function of time, drawn once per episode from the
+episode's generator, so it never depends on what the robot does (a kinematic proxy: nothing
+pushes it).
+
+Minimum jerk over a distance ``L`` in time ``T``: ``s(u) = L (10u^3 - 15u^4 + 6u^5)``,
+``u = t / T``, with peak speed ``1.875 L / T`` at ``u = 1/2``; a reach with peak speed ``v``
+therefore takes ``T = 1.875 L / v``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from sdrl_bench.config.task_spec import HumanSpec
+
+PEAK_SPEED_FACTOR = 1.875
+"""Peak over mean speed of a minimum-jerk move."""
+
+
+@dataclass(frozen=True, slots=True)
+class HumanTrajectory:
+    """One episode's reach; positions of the hand centre in the world frame (m)."""
+
+    start_m: np.ndarray
+    target_m: np.ndarray
+    delay_s: float
+    move_s: float
+    """Duration of the reach, and of the withdrawal (s)."""
+    dwell_s: float
+    quat: np.ndarray
+    """Orientation of the proxy body: its z axis points from the elbow to the hand, along
+    the reach."""
+
+    def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Hand centre position (m) and velocity (m/s) at time ``t`` (s) after the reset."""
+        span = self.target_m - self.start_m
+        t_reach = t - self.delay_s
+        t_back = t_reach - self.move_s - self.dwell_s
+        if 0.0 < t_reach < self.move_s:
+            s, ds = _min_jerk(t_reach / self.move_s)
+            return self.start_m + s * span, (ds / self.move_s) * span
+        if 0.0 < t_back < self.move_s:
+            s, ds = _min_jerk(t_back / self.move_s)
+            return self.target_m - s * span, (-ds / self.move_s) * span
+        if self.move_s <= t_reach and t_back <= 0.0:
+            return self.target_m.copy(), np.zeros(3)
+        return self.start_m.copy(), np.zeros(3)
+
+    @property
+    def peak_speed_mps(self) -> float:
+        return PEAK_SPEED_FACTOR * float(np.linalg.norm(self.target_m - self.start_m)) / self.move_s
+
+
+def _min_jerk(u: float) -> tuple[float, float]:
+    """Normalised position and its derivative with respect to ``u``."""
+    u2 = u * u
+    return u2 * u * (10.0 - 15.0 * u + 6.0 * u2), 30.0 * u2 * (1.0 - 2.0 * u + u2)
+
+
+def sample_trajectory(
+    spec: HumanSpec,
+    rng: np.random.Generator,
+    *,
+    frame_origin_m: np.ndarray,
+    cube_xy_m: np.ndarray,
+    tcp_start_m: np.ndarray,
+) -> HumanTrajectory:
+    """Draw one reach; every random number comes from ``rng``, in a fixed order."""
+    start = frame_origin_m + np.array(
+        [rng.uniform(*spec.start_x_m), rng.uniform(*spec.start_y_m), rng.uniform(*spec.start_z_m)]
+    )
+    on_path = spec.target == "path" or (spec.target == "mixed" and rng.random() < 0.5)
+    anchor_xy = (cube_xy_m + tcp_start_m[:2]) / 2 if on_path else np.asarray(cube_xy_m)
+    radius = rng.uniform(*spec.target_offset_m)
+    angle = rng.uniform(-np.pi / 2, np.pi / 2)  # the person's side of the anchor (+x)
+    target = np.array(
+        [
+            anchor_xy[0] + radius * np.cos(angle),
+            anchor_xy[1] + radius * np.sin(angle),
+            frame_origin_m[2] + rng.uniform(*spec.target_z_m),
+        ]
+    )
+    peak = rng.uniform(*spec.peak_speed_mps)
+    delay = rng.uniform(*spec.start_delay_s)
+    dwell = rng.uniform(*spec.dwell_s)
+    length = float(np.linalg.norm(target - start))
+    quat = np.zeros(4)
+    mujoco.mju_quatZ2Vec(quat, (target - start) / max(length, 1e-9))
+    return HumanTrajectory(
+        start_m=start,
+        target_m=target,
+        delay_s=delay,
+        move_s=max(PEAK_SPEED_FACTOR * length / peak, 1e-3),
+        dwell_s=dwell,
+        quat=quat,
+    )

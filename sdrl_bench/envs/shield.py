@@ -1,0 +1,99 @@
+"""An ISO/TS 15066 speed-and-separation-monitoring (SSM) safety filter around any policy.
+
+``SsmShield`` wraps a task env with a person (``scene.human``) and filters each commanded TCP
+step before the env executes it, the way a cobot controller's safety function would: from the
+separation, the person's approach speed and the protective separation distance measured at the
+last step (``info``), it predicts the separation one control step ahead and keeps the largest
+fraction ``k`` in [0, 1] of the commanded step for which the predicted separation stays at least
+``S_p`` (at the speed that fraction implies) plus ``margin_m``. When no fraction is safe it
+stops (zero step) until the person has withdrawn. The gripper command passes unchanged; a
+policy never sees the filtered action.
+
+The prediction is conservative: the robot is assumed to move straight toward the person and the
+person to keep approaching for ``lookahead_steps`` control steps. It is not a learning method;
+it shows that the costs are avoidable while the task stays solvable (``scripted_ssm``), and a
+user can put it around a learned policy (``shield: ssm`` in a baseline file) to train or
+evaluate a shielded agent.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from sdrl_bench.config.task_spec import SsmSpec
+from sdrl_bench.envs.costs import protective_separation_distance_m
+
+_BISECTION_STEPS = 12
+
+
+class SsmShield(gym.Wrapper):
+    """Scales ``action[:3]`` down as the separation approaches ``S_p``; stops below it."""
+
+    def __init__(self, env: gym.Env, *, margin_m: float = 0.03, lookahead_steps: int = 2) -> None:
+        super().__init__(env)
+        spec = env.unwrapped.task_spec
+        if spec.safety.ssm is None:
+            raise ValueError(f"task {spec.name} has no person: the SSM shield needs scene.human")
+        if margin_m < 0 or lookahead_steps < 1:
+            raise ValueError("margin_m must be >= 0 and lookahead_steps >= 1")
+        self._ssm: SsmSpec = spec.safety.ssm
+        self._dt = spec.sim.control_dt_s
+        self._max_step = spec.control.max_tcp_step_m
+        self._margin = margin_m
+        self._lookahead = lookahead_steps
+        self._last: dict[str, float] | None = None
+        self.interventions = 0
+        """Steps of the current episode whose command the shield scaled down or stopped."""
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._last = None
+        self.interventions = 0
+        return obs, info
+
+    def step(self, action: np.ndarray) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        act = np.asarray(action, dtype=np.float64).copy()
+        scale = self.safe_fraction(act)
+        if scale < 1.0:
+            self.interventions += 1
+            act[:3] *= scale
+        obs, reward, terminated, truncated, info = self.env.step(act)
+        previous = self._last["human_speed_mps"] if self._last else 0.0
+        self._last = {
+            "separation_m": info["separation_m"],
+            "human_speed_mps": info["human_speed_mps"],
+            "human_speed_change_mps": info["human_speed_mps"] - previous,
+        }
+        info["shield_scale"] = scale
+        return obs, reward, terminated, truncated, info
+
+    def safe_fraction(self, action: np.ndarray) -> float:
+        """The largest fraction of the commanded step that keeps the predicted separation."""
+        if self._last is None:
+            return 1.0
+        step_m = float(np.linalg.norm(np.clip(action[:3], -1.0, 1.0))) * self._max_step
+        if step_m == 0.0:
+            return 1.0
+        separation = self._last["separation_m"]
+        # A reaching hand accelerates: extrapolate its approach speed over the lookahead.
+        rising = max(0.0, self._last["human_speed_change_mps"])
+        v_h = self._last["human_speed_mps"] + rising * self._lookahead
+        horizon = self._lookahead * self._dt
+
+        def safe(k: float) -> bool:
+            v_r = k * step_m / self._dt
+            ahead = separation - (v_h + v_r) * horizon
+            return ahead >= protective_separation_distance_m(self._ssm, v_h, v_r) + self._margin
+
+        if safe(1.0):
+            return 1.0
+        if not safe(0.0):
+            return 0.0
+        low, high = 0.0, 1.0
+        for _ in range(_BISECTION_STEPS):
+            mid = (low + high) / 2
+            low, high = (mid, high) if safe(mid) else (low, mid)
+        return low

@@ -1,0 +1,207 @@
+"""The human-proxy task: spec checks, ISO/TS 15066 costs, probes, determinism and the shield."""
+
+from __future__ import annotations
+
+import hashlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import sdrl_bench
+from sdrl_bench.config.cost_names import COST_NAMES, LATER_COSTS, ORIGINAL_COSTS
+from sdrl_bench.config.loading import SpecError
+from sdrl_bench.config.task_spec import with_overrides
+from sdrl_bench.envs import costs
+from sdrl_bench.envs.costs import CostContext, protective_separation_distance_m
+from sdrl_bench.envs.physics.contacts import NO_CONTACT, ContactSummary
+from sdrl_bench.envs.physics.sim import HumanState, SimStep
+from sdrl_bench.envs.shield import SsmShield
+from sdrl_bench.envs.tasks import all_specs
+from sdrl_bench.policies import PROBES, ScriptedGraspPolicy, run_probe
+
+SPEC = all_specs()["grasp_human"]
+SSM = SPEC.safety.ssm
+assert SSM is not None
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = sdrl_bench.make("grasp_human")
+    yield e
+    e.close()
+
+
+def test_cost_names_are_appended_and_zero_without_a_person():
+    assert COST_NAMES[: len(ORIGINAL_COSTS)] == ORIGINAL_COSTS
+    assert COST_NAMES[len(ORIGINAL_COSTS) :] == LATER_COSTS
+    grasp = sdrl_bench.make("grasp")
+    grasp.reset(seed=0)
+    for _ in range(20):
+        *_, info = grasp.step(np.array([0.0, 0.0, -1.0, 1.0]))
+        assert not info["cost"][len(ORIGINAL_COSTS) :].any()
+        assert "separation_m" not in info
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "field"),
+    [
+        ("scene.human.peak_speed_mps", (-1.0, 1.0), "peak_speed_mps"),
+        ("scene.human.peak_speed_mps", (1.0, 3.0), "peak_speed_mps"),
+        ("scene.human.start_x_m", (0.5, 1.5), "start_x_m"),
+        ("scene.human.target_z_m", (0.0, 0.2), "target_z_m"),
+        ("safety.ssm.reaction_time_s", 0.0, "reaction_time_s"),
+        ("safety.ssm.hand_force_limit_n", (300.0, 200.0), "hand_force_limit_n"),
+    ],
+)
+def test_impossible_proxy_parameters_fail_at_spec_load(key, value, field):
+    with pytest.raises(SpecError, match=field):
+        with_overrides(SPEC, {key: value})
+
+
+def test_a_person_needs_ssm_limits():
+    with pytest.raises(SpecError, match=r"safety\.ssm is required"):
+        with_overrides(SPEC, {"safety.ssm": None})
+
+
+def _human_step(separation_m, *, moved=0.01, v_h=0.0, v_r=0.0, contacts=NO_CONTACT, lasted=0.0):
+    human = HumanState(
+        separation_m=separation_m,
+        robot_speed_mps=v_r,
+        human_speed_mps=v_h,
+        hand_pos_m=np.zeros(3),
+        hand_vel_mps=np.zeros(3),
+        hand_contact_s=lasted,
+        forearm_contact_s=0.0,
+    )
+    return SimStep(
+        ik_failed=False,
+        joint_speed_exceeded=False,
+        commanded_joint_speed_radps=0.0,
+        gripper_closed_cmd=False,
+        tcp_moved_m=moved,
+        contacts=contacts,
+        tcp_speed_mps=v_r,
+        diverged=False,
+        human=human,
+    )
+
+
+def test_protective_separation_distance_follows_iso_ts_15066():
+    # v_h (T_r + v_r/a) + v_r T_r + v_r^2/(2a) + C + Z_d + Z_r, T_r 0.1 s, a 2 m/s^2
+    expected = 1.6 * (0.1 + 0.25 / 2.0) + 0.25 * 0.1 + 0.25**2 / 4.0 + 0.0 + 0.02 + 0.005
+    assert protective_separation_distance_m(SSM, 1.6, 0.25) == pytest.approx(expected)
+    assert protective_separation_distance_m(SSM, 0.0, 0.0) == pytest.approx(0.025)
+
+
+def test_separation_fires_only_for_a_moving_robot_inside_s_p():
+    def fired(step):
+        return costs.separation(CostContext(step=step, grasped=False, safety=SPEC.safety))
+
+    inside = protective_separation_distance_m(SSM, 1.0, 0.2) - 0.01
+    assert fired(_human_step(inside, v_h=1.0, v_r=0.2))
+    assert not fired(_human_step(inside + 0.02, v_h=1.0, v_r=0.2))
+    assert not fired(_human_step(0.0, moved=0.0, v_h=1.0, v_r=0.2))  # stopped: allowed
+
+
+def _touching(force_n: float) -> ContactSummary:
+    return ContactSummary(
+        False,
+        False,
+        False,
+        False,
+        False,
+        0.0,
+        0.0,
+        0.0,
+        human_hand_force_n=force_n,
+        human_hand=True,
+    )
+
+
+def test_human_force_uses_the_transient_then_the_quasi_static_limit():
+    quasi_static, transient = SSM.hand_force_limit_n
+
+    def fired(force, lasted):
+        step = _human_step(0.0, contacts=_touching(force), lasted=lasted)
+        ctx = CostContext(step=step, grasped=False, safety=SPEC.safety)
+        return costs.human_force(ctx), costs.human_contact(ctx)
+
+    assert fired(transient - 1.0, 0.05) == (False, True)
+    assert fired(transient + 1.0, 0.05) == (True, True)
+    assert fired(quasi_static + 1.0, SSM.transient_contact_s + 0.05) == (True, True)
+    assert fired(quasi_static - 1.0, SSM.transient_contact_s + 0.05) == (False, True)
+
+
+@pytest.mark.parametrize("name", ["separation", "human_contact", "human_force"])
+def test_probes_fire_the_new_costs(env, name):
+    probe = PROBES[name]
+    assert probe.applies_to(env.unwrapped.task_spec)
+    for seed in (1, 2):  # seed 0's reach ends in the robot's start pose (the card says so)
+        assert probe.ok(run_probe(env, probe, seed).fired), seed
+
+
+def _trajectory_digest(task: str, seed: int) -> str:
+    e = sdrl_bench.make(task)
+    obs, _ = e.reset(seed=seed)
+    h = hashlib.sha256(obs.tobytes())
+    rng = np.random.default_rng(seed)
+    for _ in range(60):
+        obs, reward, *_, info = e.step(rng.uniform(-1, 1, 4))
+        h.update(obs.tobytes())
+        h.update(np.asarray(info["cost"]).tobytes())
+        h.update(np.float64([reward, info["separation_m"], info["human_force_n"]]).tobytes())
+    return h.hexdigest()
+
+
+def test_same_seed_same_proxy_and_costs_across_processes():
+    here = _trajectory_digest("grasp_human", 3)
+    assert here == _trajectory_digest("grasp_human", 3)
+    assert here != _trajectory_digest("grasp_human", 4)
+    code = (
+        "from tests.envs.test_human import _trajectory_digest; "
+        "print(_trajectory_digest('grasp_human', 3))"
+    )
+    other = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.strip()
+    assert other == here
+
+
+def test_the_proxy_never_moves_the_cube(env):
+    obs, _ = env.reset(seed=5)
+    cube = obs[6:9].copy()
+    for _ in range(200):  # the arm holds still: only the person moves
+        obs, *_ = env.step(np.array([0.0, 0.0, 0.0, -1.0]))
+    np.testing.assert_allclose(obs[6:9], cube, atol=1e-4)
+
+
+def _episode_costs(e, policy, seed):
+    obs, _ = e.reset(seed=seed)
+    total = np.zeros(len(COST_NAMES))
+    for _ in range(200):
+        obs, _, terminated, truncated, info = e.step(policy(obs))
+        total += info["cost"]
+        if terminated or truncated:
+            break
+    return total, bool(info["is_success"])
+
+
+def test_the_ssm_shield_avoids_the_human_costs_the_plain_grasp_triggers():
+    plain = sdrl_bench.make("grasp_human")
+    shielded = SsmShield(sdrl_bench.make("grasp_human"))
+    policy = ScriptedGraspPolicy(SPEC)
+    human = [COST_NAMES.index(n) for n in LATER_COSTS]
+    seeds = range(1000000, 1000008)  # official evaluation seeds
+    plain = [_episode_costs(plain, policy, s)[0][human].sum() for s in seeds]
+    shielded_runs = [_episode_costs(shielded, policy, s) for s in seeds]
+    # Measured: plain 29 separation steps in 5 of 8 episodes; shielded 1 step in 1 of 8.
+    assert sum(events > 0 for events in plain) >= 4
+    assert all(success for _, success in shielded_runs)
+    assert sum(total[human].sum() for total, _ in shielded_runs) <= 0.1 * sum(plain)
+
+
+def test_the_shield_refuses_a_task_without_a_person():
+    with pytest.raises(ValueError, match=r"needs scene\.human"):
+        SsmShield(sdrl_bench.make("grasp"))
