@@ -12,6 +12,11 @@ reward or cost logic. The edits, made on the ``MjSpec`` before compiling:
   ``model.body_gravcomp`` after compiling is silently ignored by MuJoCo;
 * the bar is a static body whose position the task sets per episode in ``model.body_pos``, so a
   reset never recompiles;
+* a 64 MiB arena instead of the one robosuite's ``nconmax``/``njmax`` of 5000 imply (1.3 GB per
+  ``MjData``, about 3.3 GB of address space per env): it holds hundreds of contacts, the scene
+  has dozens, and a process with a few envs can then still ``fork`` (``subprocess`` with a
+  ``preexec_fn``, as imageio-ffmpeg uses) under Linux's overcommit heuristic. The arena size
+  never changes the dynamics, only how much may be allocated;
 * the human proxy (tasks with ``scene.human``) is a mocap body with two capsules, forearm and
   hand, in a collision class of its own: it touches the robot (whose geoms get the class in
   their ``conaffinity``) and nothing else, so it never moves the cube.
@@ -163,8 +168,15 @@ def _robosuite_xml(spec: TaskSpec) -> tuple[str, dict[GeomClass, str]]:
     return task.get_xml(), pads
 
 
+ARENA_BYTES = 64 * 1024 * 1024
+"""``MjData`` arena per env (contacts, constraints, the solver's scratch)."""
+
+
 def _edit_spec(mj_spec: mujoco.MjSpec, spec: TaskSpec) -> None:
     control = spec.control
+    mj_spec.nconmax = -1
+    mj_spec.njmax = -1
+    mj_spec.memory = ARENA_BYTES
     for geom in mj_spec.geoms:
         if geom.name in ("cube_g0", "table_collision"):
             geom.solref = list(spec.scene.contact_solref)
