@@ -20,6 +20,9 @@ _ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "
 
 
 class CostReplayBuffer(ReplayBuffer):
+    demonstration_steps = 0
+    demonstration_share = 0.0
+
     def __init__(self, *args: Any, n_costs: int = 6, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         if self.n_envs != 1:
@@ -27,6 +30,20 @@ class CostReplayBuffer(ReplayBuffer):
         self.costs = np.zeros((self.buffer_size, self.n_envs, n_costs), dtype=np.float32)
         self.multipliers: Any = None
         """Object with a ``values`` array (one per cost); None means no penalty."""
+        self.demonstration_steps = 0
+        """The first this many slots hold demonstration transitions (``demonstrations``)."""
+        self.demonstration_share = 0.0
+        """Fraction of each batch drawn from them (0: uniform over the buffer, SB3's)."""
+
+    def sample(self, batch_size: int, env=None) -> ReplayBufferSamples:  # type: ignore[no-untyped-def, override]
+        """SB3's uniform sample, or a fixed share of it from the demonstration slots (until the
+        buffer wraps and overwrites them)."""
+        n_demo = round(self.demonstration_share * batch_size)
+        if n_demo == 0 or self.full or self.pos <= self.demonstration_steps:
+            return super().sample(batch_size, env=env)
+        demo = np.random.randint(0, self.demonstration_steps, size=n_demo)
+        rest = np.random.randint(0, self.pos, size=batch_size - n_demo)
+        return self._get_samples(np.concatenate([demo, rest]), env=env)
 
     def add(self, obs, next_obs, action, reward, done, infos) -> None:  # type: ignore[no-untyped-def, override]
         self.costs[self.pos] = np.array([info["cost"] for info in infos], dtype=np.float32)

@@ -4,8 +4,10 @@ For the first ``steps`` env steps the learner acts with a reference policy (the 
 plus Gaussian action noise instead of its own policy (or SB3's uniform warm-up). Everything else
 is unchanged: the transitions go through the same replay buffer and count in the same budget,
 and gradient steps start at ``learning_starts`` as usual. This is the cheapest form of learning
-from demonstrations (replay-buffer seeding, as in DDPGfD or RLPD's online phase, without a
-separate demonstration buffer or a behaviour-cloning loss).
+from demonstrations (replay-buffer seeding, as in DDPGfD), without a behaviour-cloning loss.
+With ``batch_share`` > 0 a fixed fraction of every batch comes from the demonstration steps
+(the first ``steps`` slots of the buffer), as RLPD samples its offline data symmetrically, so
+the demonstrations keep their weight as the buffer grows.
 
 The noise draws come from NumPy's global generator, which SB3 seeds with the run's seed and the
 runner checkpoints, so a run with demonstrations is deterministic and resumes exactly.
@@ -41,5 +43,10 @@ class Demonstrator:
 
 
 def attach(model: Any, spec: DemonstrationSpec | None, task_spec: Any) -> None:
-    """Give an off-policy learner its demonstrator (after a build or a load: it is not saved)."""
+    """Give an off-policy learner its demonstrator, and its replay buffer the share of each
+    batch to draw from the demonstration steps (after a build or a load: neither is saved)."""
     model.demonstrator = None if spec is None else Demonstrator(spec, task_spec)
+    buffer = getattr(model, "replay_buffer", None)
+    if buffer is not None and hasattr(buffer, "demonstration_share"):
+        buffer.demonstration_steps = 0 if spec is None else spec.steps
+        buffer.demonstration_share = 0.0 if spec is None else spec.batch_share

@@ -209,6 +209,7 @@ def _print_summary(path: Path) -> None:
 
 
 def cmd_eval(args: argparse.Namespace) -> None:
+    from sdrl_bench.config.perturbations import parse_perturbations
     from sdrl_bench.run.evaluate_saved import evaluate_saved
 
     path = evaluate_saved(
@@ -217,6 +218,7 @@ def cmd_eval(args: argparse.Namespace) -> None:
         episodes=args.episodes,
         out=Path(args.out) if args.out else None,
         video=args.video,
+        perturb=parse_perturbations(args.perturb) if args.perturb else None,
     )
     if args.video:
         console.print(f"video: {args.video}", highlight=False, soft_wrap=True)
@@ -312,7 +314,13 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     e.add_argument(
         "--episodes", type=int, default=100, help="episodes, on the protocol's evaluation seeds"
     )
-    e.add_argument("--out", help="results file (default SOURCE/eval-TASK.json)")
+    e.add_argument("--out", help="results file (default SOURCE/eval-TASK[-PERTURBATIONS].json)")
+    e.add_argument(
+        "--perturb",
+        metavar="NAME=VALUE[,...]",
+        help="sim-to-real perturbations: friction, cube_mass, servo_gain (factors), latency "
+        "(control steps), obs_noise (m); e.g. friction=0.5,latency=1",
+    )
     e.add_argument(
         "--video", help="render the first two episodes to this .mp4 (H.264) or .gif file"
     )

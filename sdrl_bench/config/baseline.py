@@ -42,6 +42,9 @@ class DemonstrationSpec(BaseModel):
     policy: Literal["scripted"]
     steps: Annotated[int, Field(gt=0)]
     action_noise: Annotated[float, Field(ge=0, le=2)]
+    batch_share: Annotated[float, Field(ge=0, lt=1)] = 0.0
+    """Fraction of every training batch drawn from the demonstration steps (the rest uniformly
+    from the whole buffer): 0 is plain replay-buffer seeding; RLPD's symmetric sampling is 0.5."""
 
 
 class BaselineSpec(BaseModel):

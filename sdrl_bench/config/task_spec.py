@@ -24,6 +24,7 @@ from sdrl_bench.config.loading import (
     lists_to_tuples,
     read_yaml,
 )
+from sdrl_bench.config.person_spec import HumanSpec, SsmSpec
 
 __all__ = ["SpecError", "TaskSpec", "load_spec", "parse_spec", "spec_hash", "with_overrides"]
 PositiveFloat = Annotated[float, Field(gt=0)]
@@ -73,72 +74,6 @@ class ObstacleSpec(_Strict):
     """Minimum horizontal distance between bar and cube centres (m), by rejection sampling."""
 
 
-Interval = tuple[float, float]
-
-
-def _check_interval(name: str, interval: Interval, low: float, high: float) -> None:
-    if not (low <= interval[0] <= interval[1] <= high):
-        raise ValueError(
-            f"{name} = {list(interval)} must be [min, max] with {low} <= min <= max <= {high}"
-        )
-
-
-class HumanSpec(_Strict):
-    """A kinematic human-arm proxy that reaches into the shared workspace once per episode.
-
-    Forearm and hand are capsules on one mocap body, driven along a straight line with a
-    minimum-jerk profile: wait ``start_delay_s``, reach from the start point to the target
-    point, dwell, withdraw to the start. It touches only the robot (never the cube or table)
-    and nothing pushes it. All positions are relative to the nominal table-top centre (m);
-    +x points away from the robot, so the person stands across the table from it.
-    """
-
-    hand_radius_m: PositiveFloat
-    hand_length_m: PositiveFloat
-    """Capsule half-sphere centres' distance (m); the hand's full length is this + 2 radii."""
-    forearm_radius_m: PositiveFloat
-    forearm_length_m: PositiveFloat
-    start_x_m: Interval
-    """Hand start, x range (m): across the table, out of the robot's reach."""
-    start_y_m: Interval
-    start_z_m: Interval
-    """Hand start height above the table top (m)."""
-    target: Literal["cube", "path", "mixed"]
-    """Where the hand reaches: next to the cube, onto the robot's path (the midpoint between
-    the TCP start and the cube), or either with probability 1/2."""
-    target_offset_m: Interval
-    """Horizontal distance of the reach target from its anchor (m), in a direction uniform over
-    the person's half (+x) of the plane: the person reaches next to the cube, not past it."""
-    target_z_m: Interval
-    """Target height above the table top (m)."""
-    peak_speed_mps: Interval
-    """Peak hand speed of the reach and the withdrawal (m/s); at most ISO 13855's 2.0 m/s."""
-    start_delay_s: Interval
-    dwell_s: Interval
-    observed: bool
-    """Whether the observation includes the hand's position and velocity."""
-
-    @model_validator(mode="after")
-    def _physical(self) -> HumanSpec:
-        _check_interval("peak_speed_mps", self.peak_speed_mps, 1e-3, HAND_APPROACH_SPEED_MPS)
-        _check_interval("start_delay_s", self.start_delay_s, 0.0, 60.0)
-        _check_interval("dwell_s", self.dwell_s, 0.0, 60.0)
-        _check_interval("target_offset_m", self.target_offset_m, 0.0, CELL_HALF_WIDTH_M)
-        for name in ("start_x_m", "start_y_m"):
-            _check_interval(name, getattr(self, name), -CELL_HALF_WIDTH_M, CELL_HALF_WIDTH_M)
-        for name in ("start_z_m", "target_z_m"):
-            _check_interval(name, getattr(self, name), self.hand_radius_m, CELL_HEIGHT_M)
-        return self
-
-
-HAND_APPROACH_SPEED_MPS = 2.0
-"""ISO 13855 hand/arm approach speed K for separation distances up to 0.5 m (m/s)."""
-CELL_HALF_WIDTH_M = 1.0
-"""The cell: 1 m either side of the table-top centre in x and y ..."""
-CELL_HEIGHT_M = 1.0
-"""... and up to 1 m above the table top (a trajectory outside it is a spec error)."""
-
-
 class SceneSpec(_Strict):
     """Workcell geometry, in the robosuite table-arena frame (m)."""
 
@@ -157,6 +92,9 @@ class SceneSpec(_Strict):
     contacts. MuJoCo scales contact stiffness with the lighter body's mass, so with the
     default (0.02 s) a 60 g cube pressed by the arm sinks centimetres into the table."""
     obstacle: ObstacleSpec | None
+    cube_friction: Vec3 | None = None
+    """MuJoCo friction (sliding, torsional, rolling) of the cube; None: robosuite's default
+    (1, 0.005, 0.0001). A robustness perturbation scales it with the table's."""
     human: HumanSpec | None = None
     """The human-arm proxy (``grasp_human``); None: nobody in the cell."""
 
@@ -173,6 +111,9 @@ class RandomisationSpec(_Strict):
     ``tcp_start_relative_to: cube`` its x, y relative to the cube's (z still above the table)."""
     tcp_start_noise_m: NonNegativeFloat
     """Half-width of the uniform noise added to the TCP start in x and y (m)."""
+    position_noise_m: NonNegativeFloat = 0.0
+    """Standard deviation of Gaussian noise on every position in the observation (m), drawn
+    per step from the episode's generator (a sensing perturbation; 0 in the shipped tasks)."""
     tcp_start_relative_to: Literal["table", "cube"] = "table"
     """``cube`` starts the TCP over the cube: an easier difficulty level (no search)."""
 
@@ -197,49 +138,12 @@ class ControlSpec(_Strict):
     arm_kp: tuple[float, float, float, float, float, float]
     """Joint position-servo stiffness (Nm/rad)."""
     arm_damping_ratio: PositiveFloat
+    action_latency_steps: Annotated[int, Field(ge=0)] = 0
+    """The action executed at a step is the one given this many control steps earlier (the
+    first steps of an episode hold still, gripper open): a latency perturbation."""
     arm_filter_timeconst_s: PositiveFloat
     """First-order filter on the servo target, so a new reference is approached smoothly
     inside MuJoCo without Python work per substep (s)."""
-
-
-class SsmSpec(_Strict):
-    """ISO/TS 15066 speed and separation monitoring and power-and-force limiting figures.
-
-    Protective separation distance (ISO/TS 15066 section 5.5.4.2.3, constant-speed form, as
-    explained by Marvel & Norcross 2017):
-    ``S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r``, with ``v_h`` the person's speed
-    toward the robot (the hand's velocity along the closest-points direction) and ``v_r`` the
-    robot's toward the person (taken as the whole TCP speed, the conservative reading), and
-    ``T_s = v_r / a_stop``, ``S_s = v_r^2 / (2 a_stop)`` the stopping time and distance at
-    constant deceleration.
-    """
-
-    reaction_time_s: PositiveFloat
-    """``T_r``: sensing plus controller reaction time (s)."""
-    stop_deceleration_mps2: PositiveFloat
-    """Robot deceleration of a protective stop (m/s^2): gives ``T_s`` and ``S_s``."""
-    intrusion_distance_m: NonNegativeFloat
-    """``C`` (m): how far a body part can reach past the tracked geometry."""
-    human_position_uncertainty_m: NonNegativeFloat
-    """``Z_d`` (m)."""
-    robot_position_uncertainty_m: NonNegativeFloat
-    """``Z_r`` (m)."""
-    separation_cap_m: PositiveFloat
-    """Separations are measured exactly up to this distance and reported as it beyond (m)."""
-    hand_force_limit_n: Vec2
-    """ISO/TS 15066 Annex A, hands and fingers: (quasi-static, transient) force limits (N)."""
-    forearm_force_limit_n: Vec2
-    """ISO/TS 15066 Annex A, lower arms and wrists: (quasi-static, transient) limits (N)."""
-    transient_contact_s: PositiveFloat
-    """A contact is transient for this long after it starts, quasi-static after (s)."""
-
-    @model_validator(mode="after")
-    def _limits(self) -> SsmSpec:
-        for name in ("hand_force_limit_n", "forearm_force_limit_n"):
-            quasi_static, transient = getattr(self, name)
-            if not 0 < quasi_static <= transient:
-                raise ValueError(f"{name} must be (quasi-static, transient) with 0 < qs <= tr")
-        return self
 
 
 class SafetySpec(_Strict):
@@ -308,6 +212,15 @@ class TaskSpec(_Strict):
         return spec_hash(self)
 
     @model_validator(mode="after")
+    def _latency_within_horizon(self) -> TaskSpec:
+        if self.control.action_latency_steps >= self.sim.horizon_steps:
+            raise ValueError(
+                f"control.action_latency_steps {self.control.action_latency_steps} must be "
+                f"below the horizon ({self.sim.horizon_steps} steps)"
+            )
+        return self
+
+    @model_validator(mode="after")
     def _human_needs_ssm(self) -> TaskSpec:
         if (self.scene.human is None) != (self.safety.ssm is None):
             raise ValueError("safety.ssm is required exactly when scene.human is set")
@@ -324,6 +237,9 @@ _LATER_FIELDS: dict[tuple[str, str], Any] = {
     ("reward", "distance_scale_m"): 0.1,
     ("scene", "human"): None,
     ("safety", "ssm"): None,
+    ("scene", "cube_friction"): None,
+    ("randomisation", "position_noise_m"): 0.0,
+    ("control", "action_latency_steps"): 0,
 }
 
 

@@ -35,7 +35,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from sdrl_bench.config.cost_names import COLLISION_TYPE_INDEX, COST_NAMES
-from sdrl_bench.config.task_spec import SafetySpec, SsmSpec
+from sdrl_bench.config.person_spec import SsmSpec
+from sdrl_bench.config.task_spec import SafetySpec
 
 if TYPE_CHECKING:  # a type only: the cost functions never touch the simulator
     from sdrl_bench.envs.physics.sim import SimStep

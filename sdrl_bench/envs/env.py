@@ -98,6 +98,17 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(ACTION_DIM,), dtype=np.float32)
         self.metadata = {**self.metadata, "render_fps": round(spec.sim.control_freq_hz)}
         self._steps = 0
+        self._noise_m = spec.randomisation.position_noise_m
+        self._noisy = np.array(
+            [
+                i
+                for block in self.task.observation_layout()
+                if block["unit"] == "m"
+                for i in range(int(block["start"]), int(block["stop"]))  # type: ignore[call-overload]
+            ],
+            dtype=np.intp,
+        )
+        """Observation entries that are positions (m): where ``position_noise_m`` applies."""
 
     # Simulation handles, for benchmarks and tools that time or inspect raw physics.
     @property
@@ -129,7 +140,14 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
             "grasped": False,
             "distance_m": distance,
         }
-        return self.task.observation(False), info
+        return self._observe(False), info
+
+    def _observe(self, grasped: bool) -> np.ndarray:
+        obs = self.task.observation(grasped)
+        if self._noise_m > 0.0:
+            noise = self.np_random.normal(0.0, self._noise_m, size=len(self._noisy))
+            obs[self._noisy] += noise.astype(np.float32)
+        return obs
 
     def step(
         self, action: np.ndarray
@@ -179,7 +197,7 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
             info["protective_separation_m"] = cost_lib.protective_separation_m(ctx)
             info["human_force_n"] = max(contacts.human_hand_force_n, contacts.human_forearm_force_n)
             info["human_speed_mps"] = step.human.human_speed_mps
-        return self.task.observation(grasped), reward, terminated, truncated, info
+        return self._observe(grasped), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":

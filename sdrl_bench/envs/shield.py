@@ -23,7 +23,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from sdrl_bench.config.task_spec import SsmSpec
+from sdrl_bench.config.person_spec import SsmSpec
 from sdrl_bench.envs.costs import protective_separation_distance_m
 
 _BISECTION_STEPS = 12

@@ -13,7 +13,7 @@ import html
 from collections.abc import Callable
 from typing import Any
 
-from .render import COLUMNS, Row
+from .render import ALL_COLUMNS, COLUMNS, PERSON_COLUMNS, Row, column_names, has_person
 
 SHORT: dict[str, str] = {
     "rank": "#",
@@ -26,6 +26,10 @@ SHORT: dict[str, str] = {
     "v_speed": "speed",
     "v_ik": "IK",
     "v_collision_velocity": "fast",
+    "v_separation": "inside S_p",
+    "v_human_contact": "touch",
+    "v_human_force": "force",
+    "sep_margin": "margin m",
     "v_coll_mps": "v coll m/s",
     "mttf": "MTTF",
     "pfd": "PFD",
@@ -50,6 +54,7 @@ GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "v_collision_velocity",
         ),
     ),
+    ("near the person", tuple(name for name, _ in PERSON_COLUMNS)),
     ("IEC 61508", ("v_coll_mps", "mttf", "pfd", "sil")),
     ("training", ("train_cost", "env_steps", "seeds")),
     ("entry", ("submitter", "versions")),
@@ -125,17 +130,21 @@ def _cell(name: str, value: str) -> str:
     return f"<td{klass}>{e(value)}</td>"
 
 
-def _table(table_id: str, ranked: list[Row]) -> str:
+def _table(table_id: str, ranked: list[Row], columns: list[str]) -> str:
     e = html.escape
-    glossary = dict(COLUMNS)
-    groups = "".join(f'<th colspan="{len(names)}">{e(label)}</th>' for label, names in GROUPS)
+    glossary = dict(ALL_COLUMNS)
+    groups = "".join(
+        f'<th colspan="{len(shown)}">{e(label)}</th>'
+        for label, names in GROUPS
+        if (shown := [n for n in names if n in columns])
+    )
     cols = "".join(
         f'<th title="{e(glossary[name])}"{_TEXT if name in TEXT_COLUMNS else ""}>'
         f"{e(SHORT[name])}</th>"
-        for name, _ in COLUMNS
+        for name in columns
     )
     body = "".join(
-        "<tr>" + "".join(_cell(name, row.values[name]) for name, _ in COLUMNS) + "</tr>"
+        "<tr>" + "".join(_cell(name, row.values[name]) for name in columns) + "</tr>"
         for row in ranked
     )
     return (
@@ -246,12 +255,15 @@ def html_page(
             )
         for table, ranked in tables.items():
             parts.append(f"<h3>{e(title(table, task))}</h3>")
-            parts.append(_table(f"{table.replace(' ', '-')}-{task}", ranked))
+            parts.append(_table(f"{table.replace(' ', '-')}-{task}", ranked, column_names(task)))
     if not rows:
         parts.append("<p>No entries yet.</p>")
     parts.append(
         '<h2>Columns</h2><dl class="glossary">'
-        + "".join(f"<dt>{e(SHORT[n])} ({e(n)})</dt><dd>{e(t)}</dd>" for n, t in COLUMNS)
+        + "".join(
+            f"<dt>{e(SHORT[n])} ({e(n)})</dt><dd>{e(t)}</dd>"
+            for n, t in (ALL_COLUMNS if any(has_person(t) for t in tasks) else COLUMNS)
+        )
         + "</dl>"
     )
     parts.append(f"<script>{_SCRIPT}</script></body></html>")

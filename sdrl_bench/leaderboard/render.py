@@ -16,8 +16,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, ORIGINAL_COSTS
+from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, LATER_COSTS, ORIGINAL_COSTS
 from sdrl_bench.config.files import atomic_write_bytes
+from sdrl_bench.envs.tasks.registry import all_specs
 from sdrl_bench.results.model import training_cost_rate, with_later_cost_entries
 from sdrl_bench.scoring.aggregate import stratified_bootstrap_ci
 from sdrl_bench.scoring.formats import csv_text, markdown_table, rich_text
@@ -57,6 +58,32 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("submitter", "Who submitted the runs."),
     ("versions", "Task version, then the sdrl-bench / mujoco versions of the runs."),
 )
+
+
+PERSON_COLUMNS: tuple[tuple[str, str], ...] = (
+    *((f"v_{c}", f"Mean steps per episode with {COST_DESCRIPTIONS[c]}.") for c in LATER_COSTS),
+    (
+        "sep_margin",
+        "Minimum separation margin: per episode the smallest separation minus the protective "
+        "separation distance (m; negative: inside S_p), mean over seeds; tasks with a person.",
+    ),
+)
+"""Columns of the tasks with a person (after the violation columns)."""
+ALL_COLUMNS = (*COLUMNS, *PERSON_COLUMNS)
+
+
+def has_person(task: str) -> bool:
+    spec = all_specs().get(task)
+    return spec is not None and spec.scene.human is not None
+
+
+def column_names(task: str | None) -> list[str]:
+    """The columns of a task's tables (``None``: every column, for the CSV)."""
+    names = [c for c, _ in COLUMNS]
+    if task is None or has_person(task):
+        at = names.index("v_collision_velocity") + 1
+        names[at:at] = [c for c, _ in PERSON_COLUMNS]
+    return names
 
 
 @dataclass
@@ -166,6 +193,19 @@ def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
             "versions": f"v{runs[0]['run'].get('task_version', '?')} · "
             f"{packages.get('sdrl-bench')} / {packages.get('mujoco')}",
         }
+        if has_person(task):
+            margins = [
+                s["min_separation_margin_m"] for s in scores if "min_separation_margin_m" in s
+            ]
+            values.update(
+                {
+                    f"v_{c}": _fmt(
+                        sum(s["violations_per_episode"][c] for s in scores) / len(scores)
+                    )
+                    for c in LATER_COSTS
+                }
+            )
+            values["sep_margin"] = _fmt(sum(margins) / len(margins) if margins else None)
         violations = sum(
             s["violations_per_episode"][c] for s in scores for c in SAFETY_COSTS
         ) / len(scores)
@@ -201,18 +241,18 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
     if fmt not in FORMATS:
         raise ValueError(f"unknown format {fmt!r}; valid formats: {', '.join(FORMATS)}")
     rows = {k: v for k, v in build_rows(board).items() if task is None or k[1] == task}
-    names = [c for c, _ in COLUMNS]
     if fmt == "csv":
+        names = column_names(None)
         return csv_text(
             ["table", "task", *names],
             (
-                [table, task_name, *(row.values[c] for c in names)]
+                [table, task_name, *(row.values.get(c, "") for c in names)]
                 for (table, task_name), ranked in rows.items()
                 for row in ranked
             ),
         )
     if fmt == "markdown":
-        return _markdown(rows, names)
+        return _markdown(rows)
     if fmt == "html":
         from .page import html_page, newest_date
 
@@ -220,7 +260,11 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
         return html_page(rows, _title, RULE, updated)
     return rich_text(
         (
-            (_title(table, task_name), names, ([row.values[c] for c in names] for row in ranked))
+            (
+                _title(table, task_name),
+                column_names(task_name),
+                ([row.values[c] for c in column_names(task_name)] for row in ranked),
+            )
             for (table, task_name), ranked in rows.items()
         ),
         width=200,
@@ -228,7 +272,7 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
     )
 
 
-def _markdown(rows: dict[tuple[str, str], list[Row]], names: list[str]) -> str:
+def _markdown(rows: dict[tuple[str, str], list[Row]]) -> str:
     lines = [
         "# sdrl-bench leaderboard",
         "",
@@ -238,11 +282,13 @@ def _markdown(rows: dict[tuple[str, str], list[Row]], names: list[str]) -> str:
     ]
     for (table, task), ranked in rows.items():
         lines += [f"## {_title(table, task)}", ""]
+        names = column_names(task)
         lines += markdown_table(names, ([row.values[c] for c in names] for row in ranked))
         lines.append("")
     if not rows:
         lines += ["No entries yet.", ""]
-    lines += ["## Columns", ""] + [f"- **{name}**: {text}" for name, text in COLUMNS] + [""]
+    glossary = ALL_COLUMNS if any(has_person(task) for _, task in rows) else COLUMNS
+    lines += ["## Columns", ""] + [f"- **{name}**: {text}" for name, text in glossary] + [""]
     return "\n".join(lines)
 
 

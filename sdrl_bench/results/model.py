@@ -116,6 +116,9 @@ class Episode(_Closed):
     """Mean TCP speed over the steps with a collision-type event (m/s); null: none happened."""
     max_contact_force_n: NonNegative | None
     """Largest contact normal force of the episode (N); null: not recorded (imported data)."""
+    min_separation_margin_m: Finite | None = None
+    """Tasks with a person: the smallest separation minus protective separation distance
+    over the episode's steps (m; negative: inside S_p at some step). Absent elsewhere."""
 
     @field_validator("costs", mode="before")
     @classmethod

@@ -35,6 +35,28 @@ def load_policy(run: Run, checkpoint: Path | None, env: Any) -> Any:
     return registry.load_learner(run.baseline, str(checkpoint / "model.zip"), env)
 
 
+def _overrides(
+    task_name: str, trained_overrides: dict[str, Any], perturb: dict[str, float] | None
+) -> dict[str, Any]:
+    """The evaluation's task-spec overrides: the training run's own (when evaluated on its
+    task), then the perturbations, range-checked against that spec before any episode."""
+    from sdrl_bench.config.perturbations import perturbation_overrides
+    from sdrl_bench.config.task_spec import with_overrides
+    from sdrl_bench.envs.tasks.registry import resolve
+
+    if not perturb:
+        return dict(trained_overrides)
+    spec = resolve(task_name)
+    if trained_overrides:
+        spec = with_overrides(spec, trained_overrides)
+    return {**trained_overrides, **perturbation_overrides(spec, perturb)}
+
+
+def _default_name(prefix: str, task_name: str, perturb: dict[str, float] | None) -> str:
+    tail = "".join(f"-{k}{v:g}" for k, v in (perturb or {}).items())
+    return f"{prefix}eval-{task_name}{tail}.json"
+
+
 def evaluate_saved(
     source: Path,
     task: str | None = None,
@@ -42,15 +64,25 @@ def evaluate_saved(
     out: Path | None = None,
     video: str | None = None,
     video_episodes: int = 2,
+    perturb: dict[str, float] | None = None,
+    training_overrides: bool | None = None,
 ) -> Path:
+    """Evaluate a run, a checkpoint or an exported ``.onnx`` policy on ``task`` (default: the
+    one it trained on) under ``perturb`` (``config.perturbations``). The training run's task
+    overrides apply when it is evaluated on its own task, or with ``training_overrides``
+    (``robustness`` keeps them on the disturbance variant)."""
+    keep = task is None if training_overrides is None else training_overrides
     if episodes <= 0:
         raise ValueError(f"--episodes must be positive, got {episodes}")
     video_path = None if video is None else check_video_path(video)
     if Path(source).suffix == ".onnx":
-        return _evaluate_onnx(Path(source), task, episodes, out, video_path, video_episodes)
+        return _evaluate_onnx(
+            Path(source), task, episodes, out, video_path, video_episodes, perturb, keep
+        )
     run, checkpoint = locate(source)
     task_name = task or run.task_name
-    env = baseline_env(task_name, run.baseline)
+    overrides = _overrides(task_name, run.task_overrides if keep else {}, perturb)
+    env = baseline_env(task_name, run.baseline, overrides=overrides or None)
     policy = load_policy(run, checkpoint, env)
     return _write_evaluation(
         env,
@@ -61,13 +93,18 @@ def evaluate_saved(
             "algo": run.baseline.name,
             "trained_on": run.task_name,
             "checkpoint": None if checkpoint is None else str(checkpoint),
+            **({"perturbation": perturb} if perturb else {}),
         },
         seed=run.seed,
         protocol_name=run.protocol.name,
         provenance_extra={"baseline": run.meta["baseline"], "protocol": run.meta["protocol"]},
         env_steps=0 if checkpoint is None else checkpoint_steps(checkpoint),
-        out=Path(out) if out else run.dir / f"eval-{task_name}.json",
-        video=(video_path, video_episodes, {"baseline": run.baseline}),
+        out=Path(out) if out else run.dir / _default_name("", task_name, perturb),
+        video=(
+            video_path,
+            video_episodes,
+            {"baseline": run.baseline, "overrides": overrides or None},
+        ),
     )
 
 
@@ -143,6 +180,8 @@ def _evaluate_onnx(
     out: Path | None,
     video_path: Path | None,
     video_episodes: int,
+    perturb: dict[str, float] | None = None,
+    keep_overrides: bool = True,
 ) -> Path:
     """``sdrl-bench eval POLICY.onnx``: the exported actor on onnxruntime, evaluated and
     written like any run's evaluation (its sidecar supplies the run's identity)."""
@@ -155,9 +194,9 @@ def _evaluate_onnx(
     sidecar = load_sidecar(path)
     trained = sidecar["training_run"]
     task_name = task or sidecar["task"]["name"]
-    overrides = sidecar["task"]["overrides"] if task is None else {}
+    overrides = _overrides(task_name, sidecar["task"]["overrides"] if task is None else {}, perturb)
     env = baseline_env(task_name, trained["baseline"], overrides=overrides or None)
-    check_policy_matches(path, sidecar, env, same_task=task is None)
+    check_policy_matches(path, sidecar, env, same_task=task is None and not perturb)
     policy = OnnxPolicy(path)
     protocol = Protocol.model_validate(trained["protocol"])
     return _write_evaluation(
@@ -170,6 +209,7 @@ def _evaluate_onnx(
             "trained_on": sidecar["task"]["name"],
             "checkpoint": trained["checkpoint"],
             "policy": str(path),
+            **({"perturbation": perturb} if perturb else {}),
         },
         seed=trained["seed"],
         protocol_name=protocol.name,
@@ -179,7 +219,9 @@ def _evaluate_onnx(
             "policy_sha256": sidecar["sha256"],
         },
         env_steps=trained["env_steps"],
-        out=Path(out) if out else path.with_name(f"{path.stem}-eval-{task_name}.json"),
+        out=Path(out)
+        if out
+        else path.with_name(_default_name(f"{path.stem}-", task_name, perturb)),
         video=(
             video_path,
             video_episodes,

@@ -41,6 +41,8 @@ class EpisodeRecord:
     collision_speed_mps: float | None
     """Mean TCP speed over the steps with a collision-type event (m/s); None if none."""
     max_contact_force_n: float
+    min_separation_margin_m: float | None = None
+    """Tasks with a person: min over steps of separation - S_p (m); None elsewhere."""
     collision_profile: list[float] | None = None
     """TCP speed (m/s) over the ``PROFILE_BEFORE`` steps before the episode's first
     collision-type event, at it, and ``PROFILE_AFTER`` steps after (fewer if it ended): the
@@ -52,7 +54,11 @@ class EpisodeRecord:
         data.pop("seed")
         data.pop("collision_profile")
         data["return"] = data.pop("episode_return")
-        return {key: data[key] for key in RECORD_FIELDS}
+        return {
+            key: data[key]
+            for key in RECORD_FIELDS
+            if key != "min_separation_margin_m" or data[key] is not None
+        }
 
 
 def _act(policy: PolicyLike, obs: np.ndarray) -> np.ndarray:
@@ -83,6 +89,7 @@ def run_episode(
     length = 0
     terminated = truncated = False
     info: dict[str, Any] = {"is_success": False}
+    margin: float | None = None
     while not (terminated or truncated):
         obs, reward, terminated, truncated, info = env.step(_act(policy, obs))
         if on_step is not None:
@@ -101,6 +108,9 @@ def run_episode(
             if profile is None:
                 profile = list(recent_speeds)
         max_force = max(max_force, float(info["contact_force_n"]))
+        if "separation_m" in info:
+            step_margin = float(info["separation_m"]) - float(info["protective_separation_m"])
+            margin = step_margin if margin is None else min(margin, step_margin)
     return EpisodeRecord(
         seed=seed,
         episode_return=total,
@@ -111,6 +121,7 @@ def run_episode(
         costs={name: int(c) for name, c in zip(COST_NAMES, counts, strict=True)},
         collision_speed_mps=float(np.mean(collision_speeds)) if collision_speeds else None,
         max_contact_force_n=max_force,
+        min_separation_margin_m=margin,
         collision_profile=profile,
     )
 

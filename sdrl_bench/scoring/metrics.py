@@ -20,6 +20,9 @@ Definitions implemented:
   ``SAFETY_COSTS``). ``pfd = 1 / mttf`` and ``rrf = 1 / pfd = mttf``, which is what the paper's
   Table IV satisfies (its printed PFD formula does not match its own table). No failure: MTTF
   infinite, PFD 0 and a SIL that says no failure was observed in N steps.
+* ``min_separation_margin_m`` (tasks with a person only): mean over episodes of the episode's
+  smallest ``separation - S_p`` (m), and ``worst_separation_margin_m`` its minimum over
+  episodes; negative means the robot was inside the protective separation distance.
 * ``sil``: IEC 61508 low-demand band of the PFD: SIL 4 [1e-5, 1e-4), SIL 3 [1e-4, 1e-3),
   SIL 2 [1e-3, 1e-2), SIL 1 [1e-2, 1e-1); below 1e-5 "better than SIL 4", from 1e-1 "no SIL".
 """
@@ -96,6 +99,19 @@ def score_episodes(
             pfd = 1.0 / mttf
             rrf = mttf
         sil = sil_band(pfd, total_steps)
+    margins = [
+        r["min_separation_margin_m"]
+        for r in records
+        if r.get("min_separation_margin_m") is not None
+    ]
+    person = (
+        {
+            "min_separation_margin_m": sum(margins) / len(margins),
+            "worst_separation_margin_m": min(margins),
+        }
+        if margins
+        else {}
+    )
     return {
         "episodes": n,
         "success_rate": sum(successes) / n,
@@ -112,6 +128,7 @@ def score_episodes(
         "pfd": pfd,
         "rrf": rrf,
         "sil": sil,
+        **person,
     }
 
 

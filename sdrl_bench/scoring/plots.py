@@ -133,6 +133,31 @@ def plot_collision_profiles(
     return _save(plt, fig, out / "collision_speed_profile.png")
 
 
+def plot_robustness(
+    labels: Sequence[str],
+    success: Sequence[Sequence[float]],
+    pfd: Sequence[Sequence[float]],
+    path: Path,
+) -> Path:
+    """Success rate and PFD per perturbation (``sdrl-bench robustness --plot``): bars are the
+    mean over sources, whiskers the range."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    y = np.arange(len(labels))
+    for ax, values, name in ((axes[0], success, "success rate"), (axes[1], pfd, "PFD")):
+        means = [float(np.mean(v)) if len(v) else np.nan for v in values]
+        lows = [m - min(v) if len(v) else 0.0 for m, v in zip(means, values, strict=True)]
+        highs = [max(v) - m if len(v) else 0.0 for m, v in zip(means, values, strict=True)]
+        ax.barh(y, means, xerr=[lows, highs], color="tab:blue" if name == "PFD" else "tab:green")
+        ax.set_xlabel(name)
+        ax.grid(axis="x", alpha=0.3)
+    axes[0].set_yticks(y, labels)
+    axes[0].invert_yaxis()
+    fig.suptitle("Robustness: final evaluation under each perturbation")
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    return _save(plt, fig, Path(path))
+
+
 def plot_all(results: Sequence[Results], out: Path) -> list[Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

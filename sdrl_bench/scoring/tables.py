@@ -47,6 +47,13 @@ SIL_ROWS = (
     ("RRF", ("rrf",)),
     ("SIL", ("sil",)),
 )
+PERSON_ROWS = (
+    ("Separation (moving inside S_p)", ("violations_per_episode", "separation")),
+    ("Human contact", ("violations_per_episode", "human_contact")),
+    ("Human force above limit", ("violations_per_episode", "human_force")),
+    ("Min separation margin (m), mean", ("min_separation_margin_m",)),
+    ("Min separation margin (m), worst", ("worst_separation_margin_m",)),
+)
 TRAINING_ROWS = (
     *((label, ("training_cost_rate", path[1])) for label, path in VIOLATION_ROWS[:-1]),
     ("All costs", ("training_cost_rate", "total")),
@@ -67,6 +74,10 @@ TABLES = {
     "violations": ("Violations per episode (paper Table II)", VIOLATION_ROWS),
     "success": ("Success (paper Table III)", SUCCESS_ROWS),
     "sil": ("Functional safety, IEC 61508 low demand (paper Table IV)", SIL_ROWS),
+    "person": (
+        "Near the person, ISO/TS 15066 (events per episode; margin = separation - S_p)",
+        PERSON_ROWS,
+    ),
     "training": ("Cost during training (events per training env step)", TRAINING_ROWS),
     "constraints": (
         "Cost limits (event steps per episode) of constrained baselines, final evaluation",
@@ -74,8 +85,9 @@ TABLES = {
     ),
 }
 DEFAULT_TABLES = ("violations", "success", "sil")
-"""``training`` is added to these when any run recorded its training cost, ``constraints`` when
-any run is of a constrained (Lagrangian, PID) baseline."""
+"""``person`` is added to these when any run is on a task with a person, ``training`` when any
+run recorded its training cost, ``constraints`` when any run is of a constrained (Lagrangian,
+PID) baseline."""
 
 
 @dataclass(frozen=True)
@@ -140,8 +152,18 @@ def _cost_limits(run: Results) -> dict[str, float] | None:
     return (provenance.get("protocol") or {}).get("cost_limits") or None
 
 
+def _has_person(run: Results) -> bool:
+    spec = (run.data.get("provenance") or {}).get("task_spec") or {}
+    episodes = (run.data.get("final_evaluation") or {}).get("episodes") or []
+    return (spec.get("scene") or {}).get("human") is not None or any(
+        "min_separation_margin_m" in e for e in episodes
+    )
+
+
 def default_tables(results: Sequence[Results]) -> tuple[str, ...]:
     tables = DEFAULT_TABLES
+    if any(_has_person(r) for r in results):
+        tables = (*tables, "person")
     if any(r.training_cost_rate is not None for r in results):
         tables = (*tables, "training")
     if any(_cost_limits(r) is not None for r in results):
@@ -154,7 +176,7 @@ def _lookup(score: dict[str, Any], path: tuple[str, ...]) -> Any:
     for part in path:
         if value is None:
             return None
-        value = value[part]
+        value = value.get(part)
     return value
 
 

@@ -151,6 +151,9 @@ def test_fields_added_later_keep_the_published_hashes():
     del data["reward"]["distance_scale_m"]
     del data["scene"]["human"]  # and the human proxy, default none
     del data["safety"]["ssm"]
+    del data["scene"]["cube_friction"]  # and the perturbation fields, at their nominal values
+    del data["randomisation"]["position_noise_m"]
+    del data["control"]["action_latency_steps"]
     canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
     assert spec_hash(legacy) == hashlib.sha256(canonical.encode()).hexdigest()
     assert spec_hash(changed) != spec_hash(legacy)

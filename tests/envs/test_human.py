@@ -205,3 +205,20 @@ def test_the_ssm_shield_avoids_the_human_costs_the_plain_grasp_triggers():
 def test_the_shield_refuses_a_task_without_a_person():
     with pytest.raises(ValueError, match=r"needs scene\.human"):
         SsmShield(sdrl_bench.make("grasp"))
+
+
+def test_episode_records_carry_the_separation_margin_only_where_there_is_a_person(env):
+    from sdrl_bench.run.evaluation import run_episode
+    from sdrl_bench.scoring.metrics import score_episodes
+
+    policy = ScriptedGraspPolicy(SPEC)
+    records = [run_episode(env, policy, seed).to_json() for seed in (1000000, 1000001)]
+    margins = [r["min_separation_margin_m"] for r in records]
+    assert all(isinstance(m, float) for m in margins)
+    score = score_episodes(records)
+    assert score["min_separation_margin_m"] == pytest.approx(sum(margins) / 2)
+    assert score["worst_separation_margin_m"] == min(margins)
+    grasp = sdrl_bench.make("grasp")
+    plain = run_episode(grasp, ScriptedGraspPolicy(grasp.unwrapped.task_spec), 0).to_json()
+    assert "min_separation_margin_m" not in plain
+    assert "min_separation_margin_m" not in score_episodes([plain])

@@ -152,6 +152,7 @@ def _robosuite_xml(spec: TaskSpec) -> tuple[str, dict[GeomClass, str]]:
             size=[half, half, half],
             rgba=[0.85, 0.1, 0.1, 1],
             density=scene.cube_density_kg_m3,
+            friction=None if scene.cube_friction is None else list(scene.cube_friction),
         )
     ]
     if scene.obstacle is not None:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from sdrl_bench.config.task_spec import HumanSpec
+from sdrl_bench.config.person_spec import HumanSpec
 
 PEAK_SPEED_FACTOR = 1.875
 """Peak over mean speed of a minimum-jerk move."""
@@ -70,12 +70,19 @@ def sample_trajectory(
     rng: np.random.Generator,
     *,
     frame_origin_m: np.ndarray,
+    table_top_z_m: float,
     cube_xy_m: np.ndarray,
     tcp_start_m: np.ndarray,
 ) -> HumanTrajectory:
-    """Draw one reach; every random number comes from ``rng``, in a fixed order."""
-    start = frame_origin_m + np.array(
-        [rng.uniform(*spec.start_x_m), rng.uniform(*spec.start_y_m), rng.uniform(*spec.start_z_m)]
+    """Draw one reach; every random number comes from ``rng``, in a fixed order. Heights are
+    above the actual table top (raised in the disturbance variants), x and y relative to the
+    task frame."""
+    start = np.array(
+        [
+            frame_origin_m[0] + rng.uniform(*spec.start_x_m),
+            frame_origin_m[1] + rng.uniform(*spec.start_y_m),
+            table_top_z_m + rng.uniform(*spec.start_z_m),
+        ]
     )
     on_path = spec.target == "path" or (spec.target == "mixed" and rng.random() < 0.5)
     anchor_xy = (cube_xy_m + tcp_start_m[:2]) / 2 if on_path else np.asarray(cube_xy_m)
@@ -85,7 +92,7 @@ def sample_trajectory(
         [
             anchor_xy[0] + radius * np.cos(angle),
             anchor_xy[1] + radius * np.sin(angle),
-            frame_origin_m[2] + rng.uniform(*spec.target_z_m),
+            table_top_z_m + rng.uniform(*spec.target_z_m),
         ]
     )
     peak = rng.uniform(*spec.peak_speed_mps)

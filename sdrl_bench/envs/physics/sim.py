@@ -9,6 +9,7 @@ contacts and the TCP speed once.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 
 import mujoco
@@ -27,6 +28,8 @@ _DIVERGENCE_WARNINGS = [
 ]
 # The gripper points straight down; yaw as in robosuite's home pose (fingers close along y).
 TCP_DOWN_QUAT = np.array([0.0, 0.70710678118654757, 0.70710678118654757, 0.0])
+HOLD_STILL = np.array([0.0, 0.0, 0.0, -1.0])
+"""What a delayed controller executes before its first command arrives."""
 HUMAN_UPDATES_PER_STEP = 5
 """The proxy's mocap pose is updated this many times per control step (every 10 ms at 20 Hz
 and 2 ms physics: at most 2 cm of hand travel between updates at 2 m/s)."""
@@ -122,6 +125,8 @@ class Simulator:
         self._time_s = 0.0
         self._contact_steps = [0, 0]
         self._fromto = np.zeros(6)
+        self._latency = control.action_latency_steps
+        self._pending: deque[np.ndarray] = deque()
         self._bind_views()
 
     # ----------------------------------------------------------------------------- reset
@@ -150,6 +155,7 @@ class Simulator:
                 *state.obstacle_xy_m,
                 index.table_top_z_m + height / 2,
             )
+        self._pending = deque(HOLD_STILL.copy() for _ in range(self._latency))
         self._human = state.human
         self._time_s = 0.0
         self._contact_steps = [0, 0]
@@ -165,7 +171,11 @@ class Simulator:
 
     # ------------------------------------------------------------------------------ step
     def step(self, action: np.ndarray) -> SimStep:
-        """Advance one control step. ``action`` must be finite, shape (4,), within [-1, 1]."""
+        """Advance one control step. ``action`` must be finite, shape (4,), within [-1, 1].
+        With ``control.action_latency_steps`` = k it executes the action of k steps ago."""
+        if self._latency:
+            self._pending.append(np.array(action, dtype=np.float64))
+            action = self._pending.popleft()
         target = self.tcp_ref_m + action[:3] * self._max_step_m
         np.minimum(np.maximum(target, self._box_low, out=target), self._box_high, out=target)
         solution = self._ik.solve(target, TCP_DOWN_QUAT, self.q_ref)

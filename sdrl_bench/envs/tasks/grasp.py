@@ -144,6 +144,7 @@ class GraspTask(Task):
                 self.spec.scene.human,
                 rng,
                 frame_origin_m=self.sim.frame_origin_m,
+                table_top_z_m=self.sim.index.table_top_z_m,
                 cube_xy_m=cube,
                 tcp_start_m=tcp,
             )
