@@ -151,6 +151,7 @@ def plot_robustness(
         ax.barh(y, means, xerr=[lows, highs], color="tab:blue" if name == "PFD" else "tab:green")
         ax.set_xlabel(name)
         ax.grid(axis="x", alpha=0.3)
+    axes[1].ticklabel_format(axis="x", style="sci", scilimits=(-2, 2))
     axes[0].set_yticks(y, labels)
     axes[0].invert_yaxis()
     fig.suptitle("Robustness: final evaluation under each perturbation")
