@@ -22,6 +22,8 @@ _ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "
 class CostReplayBuffer(ReplayBuffer):
     demonstration_steps = 0
     demonstration_share = 0.0
+    last_demonstration_rows = 0
+    """The last batch's first this many rows came from the demonstration steps."""
 
     def __init__(self, *args: Any, n_costs: int = 6, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -39,8 +41,10 @@ class CostReplayBuffer(ReplayBuffer):
         """SB3's uniform sample, or a fixed share of it from the demonstration slots (until the
         buffer wraps and overwrites them)."""
         n_demo = round(self.demonstration_share * batch_size)
+        self.last_demonstration_rows = 0
         if n_demo == 0 or self.full or self.pos <= self.demonstration_steps:
             return super().sample(batch_size, env=env)
+        self.last_demonstration_rows = n_demo
         demo = np.random.randint(0, self.demonstration_steps, size=n_demo)
         rest = np.random.randint(0, self.pos, size=batch_size - n_demo)
         return self._get_samples(np.concatenate([demo, rest]), env=env)

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from sdrl_bench.config.baseline import DemonstrationSpec
+from sdrl_bench.config.loading import SpecError
 
 
 class Demonstrator:
@@ -46,6 +47,14 @@ def attach(model: Any, spec: DemonstrationSpec | None, task_spec: Any) -> None:
     """Give an off-policy learner its demonstrator, and its replay buffer the share of each
     batch to draw from the demonstration steps (after a build or a load: neither is saved)."""
     model.demonstrator = None if spec is None else Demonstrator(spec, task_spec)
+    if spec is not None and spec.bc_alpha and getattr(model, "fast_path_reason", None):
+        raise SpecError(
+            "field 'demonstrations.bc_alpha' needs our TQC's fast gradient step, which this "
+            f"learner cannot use ({model.fast_path_reason})"
+        )
+    if spec is not None and spec.bc_alpha and not spec.batch_share:
+        raise SpecError("field 'demonstrations.bc_alpha' needs 'batch_share' > 0")
+    model.bc_alpha = 0.0 if spec is None else spec.bc_alpha
     buffer = getattr(model, "replay_buffer", None)
     if buffer is not None and hasattr(buffer, "demonstration_share"):
         buffer.demonstration_steps = 0 if spec is None else spec.steps

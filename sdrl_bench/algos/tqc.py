@@ -103,6 +103,8 @@ class TQC(sb3_contrib.TQC):
 
     demonstrator: Any = None
     """A ``demonstrations.Demonstrator`` acting for the first training steps, or None."""
+    bc_alpha = 0.0
+    """TD3+BC weighting of the actor loss on demonstration rows (``DemonstrationSpec``)."""
 
     def __init__(self, *args: Any, compile_loss: bool = True, **kwargs: Any) -> None:
         self.compile_loss = compile_loss
@@ -129,7 +131,7 @@ class TQC(sb3_contrib.TQC):
             )
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_fast", "demonstrator"]
+        return [*super()._excluded_save_params(), "_fast", "demonstrator", "bc_alpha"]
 
     def _bound(self) -> _FastState:
         """The flat and stacked views, (re)built when a load or ``Module.to`` replaced them."""
@@ -151,6 +153,23 @@ class TQC(sb3_contrib.TQC):
         log_prob = -((gaussian - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI
         log_prob = log_prob.sum(dim=1) - th.log(1 - action**2 + _TANH_EPS).sum(dim=1)
         return action, log_prob
+
+    def _with_behaviour_cloning(
+        self,
+        actor_loss: th.Tensor,
+        critic: StackedCritic,
+        frozen: list[th.Tensor],
+        data: Any,
+        actions_pi: th.Tensor,
+        n_demo: int,
+    ) -> th.Tensor:
+        """TD3+BC: ``alpha / mean|Q| * loss + mean((pi(s) - a)^2)`` over the demonstration rows
+        (the first ``n_demo`` of the batch)."""
+        with th.no_grad():
+            q = critic.forward(data.observations, actions_pi.detach(), frozen)
+            scale = self.bc_alpha / q.abs().mean().clamp_min(1e-6)
+        imitation = ((actions_pi[:n_demo] - data.actions[:n_demo]) ** 2).mean()
+        return scale * actor_loss + imitation
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         if self.fast_path_reason is not None:
@@ -211,6 +230,11 @@ class TQC(sb3_contrib.TQC):
             actor_loss = actor_objective(
                 critic, frozen, data.observations, actions_pi, log_prob, ent_coef
             )
+            n_demo = getattr(self.replay_buffer, "last_demonstration_rows", 0)
+            if self.bc_alpha and n_demo:
+                actor_loss = self._with_behaviour_cloning(
+                    actor_loss, critic, frozen, data, actions_pi, n_demo
+                )
             actor_grads = th.autograd.grad(actor_loss, actor_params)
             fast.actor_adam.step(list(actor_grads))
             losses += [ent_coef.squeeze(), ent_coef_loss, critic_loss.detach(), actor_loss.detach()]

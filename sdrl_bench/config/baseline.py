@@ -45,6 +45,10 @@ class DemonstrationSpec(BaseModel):
     batch_share: Annotated[float, Field(ge=0, lt=1)] = 0.0
     """Fraction of every training batch drawn from the demonstration steps (the rest uniformly
     from the whole buffer): 0 is plain replay-buffer seeding; RLPD's symmetric sampling is 0.5."""
+    bc_alpha: Annotated[float, Field(ge=0)] = 0.0
+    """TD3+BC's alpha (Fujimoto & Gu 2021; they use 2.5): the actor loss becomes
+    ``alpha / mean|Q| * (ent_coef log pi - Q) + mean((pi(s) - a)^2)`` with the squared error
+    on the batch's demonstration rows (needs ``batch_share`` > 0); 0: the plain actor loss."""
 
 
 class BaselineSpec(BaseModel):

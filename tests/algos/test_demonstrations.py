@@ -45,3 +45,60 @@ def test_demonstrator_acts_like_the_noisy_scripted_grasp_and_repeats():
     assert first.shape == (1, 4) and np.all(np.abs(first) <= 1.0)
     quiet = Demonstrator(spec.model_copy(update={"action_noise": 0.0}), env.unwrapped.task_spec)
     np.testing.assert_allclose(quiet.actions(obs[None])[0], demo.policy(obs), atol=1e-6)
+
+
+def test_a_fixed_share_of_each_batch_comes_from_the_demonstration_steps():
+    from sdrl_bench.algos.buffers import CostReplayBuffer
+
+    env = sdrl_bench.make("grasp")
+    buffer = CostReplayBuffer(1000, env.observation_space, env.action_space, n_costs=9)
+    obs, _ = env.reset(seed=0)
+    for step in range(300):
+        mark = np.full(4, step / 1000, dtype=np.float32)  # the action records the slot
+        info = {"cost": np.zeros(9)}
+        buffer.add(obs[None], obs[None], mark[None], np.zeros(1), np.zeros(1), [info])
+    buffer.demonstration_steps, buffer.demonstration_share = 100, 0.5
+    np.random.seed(0)
+    batch = buffer.sample(64)
+    slots = np.round(batch.actions[:, 0].numpy() * 1000).astype(int)
+    assert buffer.last_demonstration_rows == 32
+    assert (slots[:32] < 100).all() and (slots[32:] < 300).all()
+    buffer.demonstration_share = 0.0
+    buffer.sample(64)
+    assert buffer.last_demonstration_rows == 0
+
+
+def test_behaviour_cloning_needs_a_demonstration_share():
+    from sdrl_bench.algos.demonstrations import attach
+
+    spec = DemonstrationSpec(policy="scripted", steps=10, action_noise=0.1, bc_alpha=2.5)
+
+    class Model:
+        fast_path_reason = None
+
+    with pytest.raises(SpecError, match="needs 'batch_share' > 0"):
+        attach(Model(), spec, all_specs_grasp())
+
+
+def all_specs_grasp():
+    from sdrl_bench.envs.tasks import all_specs
+
+    return all_specs()["grasp"]
+
+
+def test_behaviour_cloning_trains_through_the_fast_step():
+    import torch
+
+    from sdrl_bench.algos import registry
+    from sdrl_bench.algos.demonstrations import attach
+
+    torch.manual_seed(0)
+    baseline = load_baseline(str(CANDIDATE.with_name("tqc_rlpd_bc.yaml")))
+    env = sdrl_bench.make("grasp")
+    model = registry.build_learner(baseline, env, seed=0, multipliers=None)
+    spec = baseline.demonstrations.model_copy(update={"steps": 120})
+    attach(model, spec, env.unwrapped.task_spec)
+    model.learning_starts = 100
+    model.learn(300)
+    assert model.fast_path_reason is None and model.bc_alpha == 2.5
+    assert model.replay_buffer.last_demonstration_rows == 128
