@@ -50,3 +50,25 @@ def test_eval_writes_a_gif(trained, tmp_path):
         pytest.skip(f"headless rendering unavailable: {err}")
     evaluate_saved(trained, episodes=1, out=tmp_path / "e.json", video=str(tmp_path / "v.gif"))
     assert (tmp_path / "v.gif").read_bytes()[:6] == b"GIF89a"
+
+
+def test_eval_on_the_runs_own_task_keeps_its_task_overrides(tmp_path):
+    from sdrl_bench.run.runner import RunRequest
+
+    overrides = {
+        "task.randomisation.tcp_start_relative_to": "cube",
+        "protocol.final_eval_episodes": 1,
+    }
+    source = tmp_path / "scripted"
+    results = load_results(
+        run(RunRequest("scripted", "grasp", config="smoke", overrides=overrides), source)
+    )
+    again = load_results(evaluate_saved(source, episodes=1, out=tmp_path / "again.json"))
+    trained_hash = results.data["final_evaluation"]["task_spec_hash"]
+    assert again.data["final_evaluation"]["task_spec_hash"] == trained_hash
+    assert again.episodes == results.episodes
+    perturbed = load_results(
+        evaluate_saved(source, episodes=1, out=tmp_path / "p.json", perturb={"latency": 1.0})
+    )
+    assert perturbed.data["final_evaluation"]["task_spec_hash"] != trained_hash
+    assert perturbed.data["run"]["perturbation"] == {"latency": 1.0}
