@@ -180,8 +180,8 @@ def _evaluate_onnx(
     out: Path | None,
     video_path: Path | None,
     video_episodes: int,
-    perturb: dict[str, float] | None = None,
-    keep_overrides: bool = True,
+    perturb: dict[str, float] | None,
+    keep_overrides: bool,
 ) -> Path:
     """``sdrl-bench eval POLICY.onnx``: the exported actor on onnxruntime, evaluated and
     written like any run's evaluation (its sidecar supplies the run's identity)."""
@@ -194,7 +194,9 @@ def _evaluate_onnx(
     sidecar = load_sidecar(path)
     trained = sidecar["training_run"]
     task_name = task or sidecar["task"]["name"]
-    overrides = _overrides(task_name, sidecar["task"]["overrides"] if task is None else {}, perturb)
+    overrides = _overrides(
+        task_name, sidecar["task"]["overrides"] if keep_overrides else {}, perturb
+    )
     env = baseline_env(task_name, trained["baseline"], overrides=overrides or None)
     check_policy_matches(path, sidecar, env, same_task=task is None and not perturb)
     policy = OnnxPolicy(path)

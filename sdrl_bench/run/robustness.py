@@ -11,7 +11,6 @@ there are several, and the success drop against the nominal row.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -66,12 +65,14 @@ def suite_rows(suite: str) -> list[SuiteRow]:
 
 
 def _trained_task(source: Path) -> str:
-    if source.suffix == ".onnx" and source.with_suffix(".json").is_file():
-        return json.loads(source.with_suffix(".json").read_text())["task"]["name"]
+    if source.suffix == ".onnx":
+        from sdrl_bench.run.export import load_sidecar
+
+        return load_sidecar(source)["task"]["name"]
     if (source / "run.json").is_file():
         return read_json(source / "run.json")["request"]["task"]
     raise FileNotFoundError(
-        f"{source} is neither a run folder (no run.json) nor an exported .onnx with its sidecar"
+        f"{source} is neither a run folder (no run.json) nor an exported .onnx policy"
     )
 
 

@@ -110,3 +110,15 @@ def test_the_standard_suite_runs_on_a_saved_policy(tmp_path):
     )
     disturbed = json.loads(report.files["disturbed"][0].read_text())
     assert disturbed["final_evaluation"]["task"] == "grasp_disturbed"
+
+
+def test_an_exported_policy_is_found_by_its_sidecar(tmp_path):
+    from sdrl_bench.run.export import sidecar_path
+    from sdrl_bench.run.robustness import _trained_task
+
+    policy = tmp_path / "policy.onnx"
+    policy.write_bytes(b"")
+    with pytest.raises(FileNotFoundError, match="no sidecar"):
+        _trained_task(policy)
+    sidecar_path(policy).write_text(json.dumps({"task": {"name": "grasp_obstacle"}}))
+    assert _trained_task(policy) == "grasp_obstacle"
