@@ -54,10 +54,6 @@ class HumanTrajectory:
             return self.target_m.copy(), np.zeros(3)
         return self.start_m.copy(), np.zeros(3)
 
-    @property
-    def peak_speed_mps(self) -> float:
-        return PEAK_SPEED_FACTOR * float(np.linalg.norm(self.target_m - self.start_m)) / self.move_s
-
 
 def _min_jerk(u: float) -> tuple[float, float]:
     """Normalised position and its derivative with respect to ``u``."""

@@ -121,6 +121,8 @@ class Simulator:
         self._gripper_rate = 1.0 / control.gripper_stroke_steps
         self._gripper_closure_cmd = 0.0
         self._human: HumanTrajectory | None = None
+        self._hand: tuple[np.ndarray, np.ndarray] | None = None
+        """The hand's position and velocity at ``_time_s`` (tasks with a person)."""
         self._ssm = spec.safety.ssm
         self._time_s = 0.0
         self._contact_steps = [0, 0]
@@ -158,6 +160,7 @@ class Simulator:
         self._pending = deque(HOLD_STILL.copy() for _ in range(self._latency))
         self._human = state.human
         self._time_s = 0.0
+        self._hand = None if state.human is None else state.human.state(0.0)
         self._contact_steps = [0, 0]
         if index.human_mocap >= 0:
             if state.human is None:
@@ -219,10 +222,11 @@ class Simulator:
 
     # --------------------------------------------------------------------- human proxy
     def human_hand_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """The proxy's hand centre (m) and velocity (m/s) now, world frame."""
-        if self._human is None:
+        """The proxy's hand centre (m) and velocity (m/s) now, world frame (computed once per
+        reset and step)."""
+        if self._hand is None:
             raise RuntimeError(f"{self.spec.name} has no human proxy")
-        return self._human.state(self._time_s)
+        return self._hand
 
     def _step_with_human(self) -> None:
         """The physics step in chunks, moving the proxy to its pose at the end of each."""
@@ -247,7 +251,7 @@ class Simulator:
                 distance = mujoco.mj_geomDistance(model, data, robot_geom, human_geom, cap, fromto)
                 if distance < best:
                     best, direction = distance, fromto[3:] - fromto[:3]
-        hand_pos, hand_vel = self._human.state(self._time_s)
+        hand_pos, hand_vel = self._hand = self._human.state(self._time_s)
         if direction is None or best <= 0.0:
             direction = hand_pos - self.tcp_pos_m  # beyond the cap, or touching
         direction = direction / max(mujoco.mju_norm3(direction), 1e-9)

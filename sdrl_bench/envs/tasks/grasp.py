@@ -66,11 +66,16 @@ HUMAN_BLOCK = 9
 """(name, slice, unit, meaning) of each observation block, for exported policies' sidecars."""
 
 
+def _scene_obs_size(spec: TaskSpec) -> int:
+    """Length of the observation without the person: the arm's block, then the bar's if any."""
+    return OBS_BAR_MINUS_TCP.stop if spec.scene.obstacle is not None else OBS_ARM_QPOS.stop
+
+
 def human_obs_start(spec: TaskSpec) -> int | None:
     """Index of the person's 9 values in the observation of a task (None: not observed)."""
     if spec.scene.human is None or not spec.scene.human.observed:
         return None
-    return OBS_BAR_MINUS_TCP.stop if spec.scene.obstacle is not None else OBS_ARM_QPOS.stop
+    return _scene_obs_size(spec)
 
 
 class GraspTask(Task):
@@ -80,7 +85,7 @@ class GraspTask(Task):
 
     def __init__(self, spec: TaskSpec, sim: Simulator) -> None:
         super().__init__(spec, sim)
-        size = OBS_BAR_MINUS_TCP.stop if self.has_obstacle else OBS_ARM_QPOS.stop
+        size = _scene_obs_size(spec)
         self.human_start = human_obs_start(spec)
         """Index of the person's block in the observation (None: not observed)."""
         if self.human_start is not None:
@@ -92,7 +97,7 @@ class GraspTask(Task):
         return self._space
 
     def observation_layout(self) -> list[dict[str, object]]:
-        last = OBS_BAR_MINUS_TCP.stop if self.has_obstacle else OBS_ARM_QPOS.stop
+        last = _scene_obs_size(self.spec)
         layout: list[dict[str, object]] = [
             {"name": name, "start": s.start, "stop": s.stop, "unit": unit, "meaning": meaning}
             for name, s, unit, meaning in OBSERVATION_LAYOUT
