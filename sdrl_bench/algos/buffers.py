@@ -25,10 +25,18 @@ class CostReplayBuffer(ReplayBuffer):
     last_demonstration_rows = 0
     """The last batch's first this many rows came from the demonstration steps."""
 
-    def __init__(self, *args: Any, n_costs: int = 6, **kwargs: Any) -> None:
+    def __init__(
+        self, *args: Any, n_costs: int = 6, n_steps: int = 1, gamma: float = 0.99, **kwargs: Any
+    ) -> None:
         super().__init__(*args, **kwargs)
         if self.n_envs != 1:
             raise ValueError("CostReplayBuffer supports one env (the runner trains on one)")
+        if n_steps < 1:
+            raise ValueError(f"hyperparameters.n_steps must be >= 1, got {n_steps}")
+        if n_steps > 1 and self.optimize_memory_usage:
+            raise ValueError("hyperparameters.n_steps > 1 needs optimize_memory_usage: false")
+        self.n_steps = n_steps
+        self.gamma = gamma
         self.costs = np.zeros((self.buffer_size, self.n_envs, n_costs), dtype=np.float32)
         self.multipliers: Any = None
         """Object with a ``values`` array (one per cost); None means no penalty."""
@@ -53,16 +61,52 @@ class CostReplayBuffer(ReplayBuffer):
         self.costs[self.pos] = np.array([info["cost"] for info in infos], dtype=np.float32)
         super().add(obs, next_obs, action, reward, done, infos)
 
-    def _get_samples(self, batch_inds: np.ndarray, env=None) -> ReplayBufferSamples:  # type: ignore[no-untyped-def]
-        samples = super()._get_samples(batch_inds, env)
+    def _multiplier_values(self) -> np.ndarray | None:
         if self.multipliers is None:
-            return samples
+            return None
         lam = np.asarray(self.multipliers.values, dtype=np.float32)
-        if not lam.any():
+        return lam if lam.any() else None
+
+    def _get_samples(self, batch_inds: np.ndarray, env=None) -> ReplayBufferSamples:  # type: ignore[no-untyped-def]
+        if getattr(self, "n_steps", 1) > 1:
+            return self._n_step_samples(batch_inds, env)
+        samples = super()._get_samples(batch_inds, env)
+        lam = self._multiplier_values()
+        if lam is None:
             return samples
         penalty = self.costs[batch_inds, 0] @ lam
         rewards = samples.rewards - self.to_torch(penalty.reshape(-1, 1))
         return samples._replace(rewards=rewards.to(th.float32))
+
+    def _n_step_samples(self, batch_inds: np.ndarray, env=None) -> ReplayBufferSamples:  # type: ignore[no-untyped-def]
+        """n-step transitions starting at ``batch_inds`` (one env: column 0)."""
+        np.random.randint(0, self.n_envs, size=batch_inds.shape)  # SB3's env draw: same RNG use
+        n = self.n_steps
+        window = (batch_inds[:, None] + np.arange(n)[None, :]) % self.buffer_size
+        rewards = self._normalize_reward(self.rewards[window, 0], env)
+        lam = self._multiplier_values()
+        if lam is not None:
+            rewards = rewards - self.costs[window, 0] @ lam
+        # The newest slot ends a window (its successor is not written yet, or is the oldest).
+        ends = np.logical_or(self.dones[window, 0], self.timeouts[window, 0])
+        ends |= window == (self.pos - 1) % self.buffer_size
+        stop = np.where(ends.any(axis=1), ends.argmax(axis=1), n - 1)
+        used = np.arange(n)[None, :] <= stop[:, None]
+        powers = self.gamma ** np.arange(n, dtype=np.float32)
+        returns = (rewards * powers * used).sum(axis=1, keepdims=True)
+        last = (batch_inds + stop) % self.buffer_size
+        dones = self.dones[last, 0] * (1.0 - self.timeouts[last, 0])
+        discounts = self.gamma ** (stop + 1).astype(np.float32)
+        return ReplayBufferSamples(
+            observations=self.to_torch(self._normalize_obs(self.observations[batch_inds, 0], env)),
+            actions=self.to_torch(self.actions[batch_inds, 0]),
+            next_observations=self.to_torch(
+                self._normalize_obs(self.next_observations[last, 0], env)
+            ),
+            dones=self.to_torch(dones.reshape(-1, 1).astype(np.float32)),
+            rewards=self.to_torch(returns.astype(np.float32)),
+            discounts=self.to_torch(discounts.reshape(-1, 1)),
+        )
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()

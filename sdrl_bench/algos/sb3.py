@@ -43,14 +43,21 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
     from sdrl_bench.algos.buffers import CostReplayBuffer
     from sdrl_bench.algos.tqc import TQC
 
+    params = plain(dict(baseline.hyperparameters))
+    # n-step returns live in our buffer (SB3 ignores ``n_steps`` with a custom buffer class).
+    n_steps = int(params.pop("n_steps", 1))
     model = TQC(
         "MlpPolicy",
         env,
         seed=seed,
         verbose=0,
         replay_buffer_class=CostReplayBuffer,
-        replay_buffer_kwargs={"n_costs": len(COST_NAMES)},
-        **plain(dict(baseline.hyperparameters)),
+        replay_buffer_kwargs={
+            "n_costs": len(COST_NAMES),
+            "n_steps": n_steps,
+            "gamma": float(params.get("gamma", 0.99)),
+        },
+        **params,
     )
     model.replay_buffer.multipliers = multipliers
     return model

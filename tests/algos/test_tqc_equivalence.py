@@ -19,6 +19,7 @@ import torch
 from stable_baselines3.common.logger import configure
 
 from sdrl_bench.algos.tqc import TQC
+from sdrl_bench.config.cost_names import COST_NAMES
 
 OBS_DIM, ACT_DIM = 23, 4  # the grasp task's spaces
 SIZES = {
@@ -26,6 +27,7 @@ SIZES = {
     "paper": {"net_arch": [512, 512, 512], "n_critics": 5, "n_quantiles": 25},
 }
 STEPS = 20
+N_COSTS = len(COST_NAMES)
 PARAM_ATOL = 1e-5
 LOSS_RTOL = 1e-5
 
@@ -41,7 +43,7 @@ class SpacesOnly(gym.Env):
         return np.zeros(OBS_DIM, np.float32), {}
 
     def step(self, action):
-        return np.zeros(OBS_DIM, np.float32), 0.0, False, False, {"cost": np.zeros(6)}
+        return np.zeros(OBS_DIM, np.float32), 0.0, False, False, {"cost": np.zeros(N_COSTS)}
 
 
 def _model(cls, policy_kwargs, **extra):
