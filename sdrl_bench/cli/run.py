@@ -126,7 +126,9 @@ def cmd_run(args: argparse.Namespace) -> None:
 
     if not args.resume and not args.algo:
         raise ValueError("--algo is required (or --resume RUN_DIR)")
-    if args.resume:
+    if args.resume and args.steps is not None:
+        run = Run.extend(Path(args.resume), args.steps)
+    elif args.resume:
         run = Run.resume(Path(args.resume))
         finished = run.dir / "results.json"
         if finished.is_file() and not args.force:
@@ -296,7 +298,11 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         metavar="KEY=VALUE",
         help="override protocol.*, baseline.* or task.* fields",
     )
-    p.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run")
+    p.add_argument(
+        "--resume",
+        metavar="RUN_DIR",
+        help="continue an interrupted run; with --steps N, extend a run to N env steps",
+    )
     p.add_argument(
         "--force",
         action="store_true",

@@ -16,6 +16,7 @@ evaluation history, so no evaluation record is lost or duplicated.
 
 from __future__ import annotations
 
+import os
 import pickle
 import random
 import shutil
@@ -169,6 +170,38 @@ class Run:
         if not (run_dir / "run.json").is_file():
             raise FileNotFoundError(f"{run_dir} is not a run folder (no run.json)")
         return cls(run_dir, read_json(run_dir / "run.json"), reporter)
+
+    @classmethod
+    def extend(cls, run_dir: Path, steps: int, reporter: Reporter | None = None) -> Run:
+        """Raise a run's budget to ``steps`` env steps; ``execute`` then continues from its
+        last checkpoint like any resumed run (the evaluation interval is pinned, so the curve
+        keeps its grid; like a resume, the episode in progress at the checkpoint restarts from
+        a seed the checkpoint fixes, so an extension is reproducible bit for bit but is not
+        the uninterrupted run of ``steps``). A finished run's results move to
+        ``results-<old steps>.json``; ``run.json`` records the extension."""
+        run = cls.resume(run_dir, reporter)
+        old = run.protocol.total_env_steps
+        if steps <= old:
+            raise ValueError(f"--steps {steps} must exceed the run's budget ({old}) to extend it")
+        meta = dict(run.meta)
+        request = dict(meta["request"])
+        request["overrides"] = {
+            "protocol.eval_every_steps": run.protocol.eval_every_steps,
+            **request["overrides"],
+        }
+        request["steps"] = steps
+        meta["request"] = request
+        meta["extended"] = [
+            *meta.get("extended", []),
+            {"from_steps": old, "to_steps": steps, "at": datetime.now(UTC).isoformat()},
+        ]
+        extended = cls(run.dir, meta, reporter)
+        meta["protocol"] = extended.protocol.model_dump(mode="json")
+        finished = run.dir / "results.json"
+        if finished.is_file():
+            os.replace(finished, run.dir / f"results-{old}.json")
+        atomic_write_json(run.dir / "run.json", meta)
+        return extended
 
     def make_env(self, reward: str | None = None) -> Any:
         baseline = (

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 
+from sdrl_bench.cli import main
 from sdrl_bench.config.baseline import baseline_names
 from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.files import read_json
@@ -178,3 +179,25 @@ def test_kill_and_resume_complete_the_run_without_lost_or_duplicated_evaluations
     kept = state["curve"][-1]["training_cost"]
     assert results.curve[len(state["curve"]) - 1]["training_cost"] == kept
     assert done.points[-1].mean_cost == sum(done.points[-1].costs.values())
+
+
+def test_an_extended_run_continues_its_curve_and_is_reproducible(tmp_path, capsys):
+    """``run --resume DIR --steps N`` continues a finished run to a larger budget: the curve
+    keeps the short run's points and its grid, the short results are kept, and extending the
+    same run twice gives the same results."""
+    import shutil
+
+    short = run(request("tqc_lag", steps=300, seed=5), tmp_path / "a")
+    before = read_json(short)
+    shutil.copytree(short.parent, tmp_path / "b")
+    assert main(["run", "--resume", str(short.parent), "--steps", "600"]) == 0
+    again = Run.extend(tmp_path / "b", 600).execute()
+    extended = read_json(short.parent / "results.json")
+    assert _strip_volatile(extended) == _strip_volatile(read_json(again))
+    assert read_json(short.parent / "results-300.json") == before
+    steps = [block["env_steps"] for block in extended["curve"]]
+    assert steps == [150, 300, 450, 600] and extended["training"]["env_steps"] == 600
+    assert extended["curve"][:2] == before["curve"]
+    assert read_json(short.parent / "run.json")["extended"][0]["from_steps"] == 300
+    with pytest.raises(ValueError, match="must exceed"):
+        Run.extend(short.parent, 600)
