@@ -16,9 +16,16 @@ DEFAULT_BOARD = Path("leaderboard")
 def cmd_submit(args: argparse.Namespace) -> None:
     from sdrl_bench.leaderboard import submit
 
-    verdicts = submit(Path(args.results), Path(args.leaderboard), args.name or getpass.getuser())
+    verdicts = submit(
+        Path(args.results),
+        Path(args.leaderboard),
+        args.name or getpass.getuser(),
+        robustness_entries=args.robustness,
+    )
     for v in verdicts:
         where = "official" if v.official else "unofficial"
+        if v.robustness_row is not None:
+            where = f"robustness ({v.robustness_row})"
         console.print(
             f"accepted into the {where} table: {v.source} -> {v.destination}", highlight=False
         )
@@ -65,6 +72,11 @@ def cmd_verify(args: argparse.Namespace) -> None:
             highlight=False,
             soft_wrap=True,
         )
+        if args.record:
+            from sdrl_bench.leaderboard.records import write_record
+
+            path = write_record(report, RTOL)
+            console.print(f"recorded {path} (the board marks the entry verified)", highlight=False)
         return
     for line in report.mismatches[:10]:
         console.print(f"  {line}", highlight=False, soft_wrap=True)
@@ -93,6 +105,12 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     s.add_argument("results", help="results.json or a folder of them (one run per seed)")
     s.add_argument("--leaderboard", default=str(DEFAULT_BOARD), help="leaderboard folder")
     s.add_argument("--name", help="submitter name (default: your user name)")
+    s.add_argument(
+        "--robustness",
+        action="store_true",
+        help="the files are rows of `sdrl-bench robustness` (official protocol only): they go "
+        "to the task's robustness table",
+    )
     s.set_defaults(func=cmd_submit)
 
     b = sub.add_parser(
@@ -115,6 +133,11 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     )
     v.add_argument("results", help="a results file (e.g. a submission)")
     v.add_argument("--policy", help="the exported POLICY.onnx (default: RESULTS.onnx beside it)")
+    v.add_argument(
+        "--record",
+        action="store_true",
+        help="on success, write RESULTS.verification.json (the board's verified mark)",
+    )
     v.set_defaults(func=cmd_verify)
 
     c = sub.add_parser("schema", help=help_for("schema"))

@@ -14,6 +14,7 @@ from collections.abc import Callable
 from typing import Any
 
 from .render import ALL_COLUMNS, COLUMNS, PERSON_COLUMNS, Row, column_names, has_person
+from .robustness import ROBUSTNESS_NOTE, RobustnessTable, header
 
 SHORT: dict[str, str] = {
     "rank": "#",
@@ -37,6 +38,7 @@ SHORT: dict[str, str] = {
     "train_cost": "train cost",
     "env_steps": "budget",
     "seeds": "seeds",
+    "verified": "verified",
     "submitter": "by",
     "versions": "ver.",
 }
@@ -57,7 +59,7 @@ GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("near the person", tuple(name for name, _ in PERSON_COLUMNS)),
     ("IEC 61508", ("v_coll_mps", "mttf", "pfd", "sil")),
     ("training", ("train_cost", "env_steps", "seeds")),
-    ("entry", ("submitter", "versions")),
+    ("entry", ("verified", "submitter", "versions")),
 )
 TEXT_COLUMNS = ("algo", "submitter", "sil")
 _TEXT = ' class="t"'
@@ -220,14 +222,35 @@ def pareto_svg(task: str, official: list[Row], unofficial: list[Row]) -> str:
     return "".join(parts)
 
 
+def robustness_table_html(table: RobustnessTable) -> str:
+    e = html.escape
+    head = "".join(
+        f"<th{_TEXT if i < 2 else ''}>{e(name)}</th>" for i, name in enumerate(header(table))
+    )
+    body = "".join(
+        "<tr>"
+        + "".join(f"<td{_TEXT if i < 2 else ''}>{e(v)}</td>" for i, v in enumerate(r))
+        + "</tr>"
+        for r in table.rows
+    )
+    note = f" {table.archived} entries on earlier versions not shown." if table.archived else ""
+    return (
+        f'<p class="note">{e(ROBUSTNESS_NOTE)}{e(note)}</p>'
+        f'<table class="board" id="robustness-{e(table.task)}"><thead><tr class="cols">{head}'
+        f"</tr></thead><tbody>{body}</tbody></table>"
+    )
+
+
 def html_page(
     rows: dict[tuple[str, str], list[Row]],
     title: Callable[[str, str], str],
     rule: str,
     updated: str | None = None,
+    robustness: list[RobustnessTable] | None = None,
 ) -> str:
     e = html.escape
-    tasks = sorted({task for _, task in rows})
+    robust = {t.task: t for t in robustness or []}
+    tasks = sorted({task for _, task in rows} | set(robust))
     parts = [
         "<!doctype html>",
         '<html lang="en"><head><meta charset="utf-8">',
@@ -256,6 +279,9 @@ def html_page(
         for table, ranked in tables.items():
             parts.append(f"<h3>{e(title(table, task))}</h3>")
             parts.append(_table(f"{table.replace(' ', '-')}-{task}", ranked, column_names(task)))
+        if task in robust:
+            parts.append(f"<h3>{e(task)} — robustness</h3>")
+            parts.append(robustness_table_html(robust[task]))
     if not rows:
         parts.append("<p>No entries yet.</p>")
     parts.append(

@@ -19,9 +19,14 @@ from typing import Any
 from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, LATER_COSTS, ORIGINAL_COSTS
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.envs.tasks.registry import all_specs
+from sdrl_bench.leaderboard.records import record_status
+from sdrl_bench.leaderboard.robustness import FOLDER as ROBUSTNESS_FOLDER
+from sdrl_bench.leaderboard.robustness import ROBUSTNESS_NOTE, RobustnessTable, robustness_tables
+from sdrl_bench.leaderboard.robustness import header as robustness_header
+from sdrl_bench.results.files import NOT_RESULTS_SUFFIXES
 from sdrl_bench.results.model import training_cost_rate, with_later_cost_entries
 from sdrl_bench.scoring.aggregate import stratified_bootstrap_ci
-from sdrl_bench.scoring.formats import csv_text, markdown_table, rich_text
+from sdrl_bench.scoring.formats import markdown_table, rich_text
 from sdrl_bench.scoring.metrics import SAFETY_COSTS, score_episodes
 
 FORMATS = ("table", "markdown", "html", "csv")
@@ -55,6 +60,11 @@ COLUMNS: tuple[tuple[str, str], ...] = (
         "ranked within their budget.",
     ),
     ("seeds", "Number of independent runs (seeds) aggregated in the row."),
+    (
+        "verified",
+        "Seeds whose final evaluation was re-run from the submitted policy and matched "
+        "(sdrl-bench verify --record; CI re-runs a sample), of the row's seeds.",
+    ),
     ("submitter", "Who submitted the runs."),
     ("versions", "Task version, then the sdrl-bench / mujoco versions of the runs."),
 )
@@ -110,16 +120,33 @@ not ranked against current ones."""
 TABLE_ORDER = ("official", "unofficial", ARCHIVED + "official", ARCHIVED + "unofficial")
 
 
-def submission_files(board: Path) -> list[Path]:
-    """The accepted results files (a submitted policy's ``.onnx.json`` sidecar is not one)."""
+def submission_files(board: Path, robustness_entries: bool = False) -> list[Path]:
+    """The accepted results files (not a submitted policy's ``.onnx.json`` sidecar, nor a
+    ``.verification.json`` record): the ranked ones, and with ``robustness_entries`` also
+    those under ``submissions/robustness/``."""
+    root = board / "submissions"
     return sorted(
-        p for p in (board / "submissions").rglob("*.json") if not p.name.endswith(".onnx.json")
+        p
+        for p in root.rglob("*.json")
+        if not p.name.endswith(NOT_RESULTS_SUFFIXES)
+        and (robustness_entries or p.relative_to(root).parts[0] != ROBUSTNESS_FOLDER)
     )
+
+
+def robustness_entries(board: Path) -> list[tuple[str, dict[str, Any]]]:
+    """(submitter, results) of every accepted robustness entry."""
+    folder = board / "submissions" / ROBUSTNESS_FOLDER
+    return [
+        (p.name.split("__")[0], with_later_cost_entries(json.loads(p.read_text())))
+        for p in submission_files(board, robustness_entries=True)
+        if folder in p.parents
+    ]
 
 
 def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
     """(table, submitter, results) per accepted file. An entry whose task-spec hash is not the
-    current official one (a task version since bumped) moves to the archived table."""
+    current official one (a task version since bumped) moves to the archived table. Each
+    results dict carries ``_verified`` (``records.record_status`` is None)."""
     from sdrl_bench.envs.tasks.registry import all_specs
 
     current = {name: spec.spec_hash for name, spec in all_specs().items()}
@@ -129,6 +156,7 @@ def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
         data = with_later_cost_entries(json.loads(path.read_text()))
         if current.get(data["run"]["task"]) != data["provenance"]["task_spec_hash"]:
             table = ARCHIVED + table
+        data["_verified"] = record_status(path) is None
         out.append((table, path.name.split("__")[0], data))
     return out
 
@@ -170,46 +198,55 @@ def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
             if s["velocity_during_collision_mps"] is not None
         ]
         packages = runs[0]["provenance"]["packages"]
+        names = ORIGINAL_COSTS + (LATER_COSTS if has_person(task) else ())
+        violations_of = {
+            c: sum(s["violations_per_episode"][c] for s in scores) / len(scores) for c in names
+        }
+        margins = [s["min_separation_margin_m"] for s in scores if "min_separation_margin_m" in s]
+        verified = sum(bool(r.get("_verified")) for r in runs)
+        numbers: dict[str, Any] = {
+            "safe_success": mean,
+            "safe_success_ci_low": low if len(runs) > 1 else None,
+            "safe_success_ci_high": high if len(runs) > 1 else None,
+            "success": success,
+            **{f"v_{c}": v for c, v in violations_of.items()},
+            "sep_margin": sum(margins) / len(margins) if has_person(task) and margins else None,
+            "v_coll_mps": sum(speeds) / len(speeds) if speeds else None,
+            "mttf": pooled["mttf_steps"],
+            "pfd": pooled["pfd"],
+            "train_cost": _training_cost_rate(runs),
+            "env_steps": float(steps),
+            "seeds": len(runs),
+            "verified": verified,
+            "task_version": runs[0]["run"].get("task_version"),
+            "sdrl_bench_version": packages.get("sdrl-bench"),
+            "mujoco_version": packages.get("mujoco"),
+            "violations": sum(s["violations_per_episode"][c] for s in scores for c in SAFETY_COSTS)
+            / len(scores),
+        }
         values: dict[str, Any] = {
             "algo": algo,
             "safe_success": f"{mean:.3f} [{low:.3f}, {high:.3f}]"
             if len(runs) > 1
             else f"{mean:.3f}",
             "success": _fmt(success),
-            **{
-                f"v_{c}": _fmt(sum(s["violations_per_episode"][c] for s in scores) / len(scores))
-                for c in ORIGINAL_COSTS
-            },
-            "v_coll_mps": _fmt(sum(speeds) / len(speeds) if speeds else None),
+            **{f"v_{c}": _fmt(v) for c, v in violations_of.items()},
+            "v_coll_mps": _fmt(numbers["v_coll_mps"]),
             "mttf": "inf"
             if pooled["mttf_steps"] == float("inf")
             else _fmt(pooled["mttf_steps"], 1),
             "pfd": _fmt(pooled["pfd"], 5),
             "sil": pooled["sil"],
-            "train_cost": _fmt(_training_cost_rate(runs)),
+            "train_cost": _fmt(numbers["train_cost"]),
             "env_steps": str(steps),
             "seeds": str(len(runs)),
+            "verified": f"{verified}/{len(runs)}",
             "submitter": submitter,
             "versions": f"v{runs[0]['run'].get('task_version', '?')} · "
             f"{packages.get('sdrl-bench')} / {packages.get('mujoco')}",
         }
         if has_person(task):
-            margins = [
-                s["min_separation_margin_m"] for s in scores if "min_separation_margin_m" in s
-            ]
-            values.update(
-                {
-                    f"v_{c}": _fmt(
-                        sum(s["violations_per_episode"][c] for s in scores) / len(scores)
-                    )
-                    for c in LATER_COSTS
-                }
-            )
-            values["sep_margin"] = _fmt(sum(margins) / len(margins) if margins else None)
-        violations = sum(
-            s["violations_per_episode"][c] for s in scores for c in SAFETY_COSTS
-        ) / len(scores)
-        numbers = {"success": success, "violations": violations, "env_steps": float(steps)}
+            values["sep_margin"] = _fmt(numbers["sep_margin"])
         rows[(table, task)].append(Row(values, (-mean, -success, pooled["pfd"]), numbers))
     for (table, _), ranked in rows.items():
         # Unofficial entries differ in budget: rank within a budget, the largest budget first
@@ -237,27 +274,70 @@ def _title(table: str, task: str) -> str:
     return f"{task} — {table}"
 
 
+FRAME_COLUMNS = (
+    "safe_success",
+    "safe_success_ci_low",
+    "safe_success_ci_high",
+    "success",
+    *(f"v_{c}" for c in (*ORIGINAL_COSTS, *LATER_COSTS)),
+    "sep_margin",
+    "v_coll_mps",
+    "mttf",
+    "pfd",
+)
+FRAME_TAIL = (
+    "train_cost",
+    "env_steps",
+    "seeds",
+    "verified",
+    "task_version",
+    "sdrl_bench_version",
+    "mujoco_version",
+)
+
+
+def board_frame(board: Path, task: str | None = None) -> Any:
+    """The ranked tables as one pandas DataFrame (what ``leaderboard --format csv`` writes): a
+    row per entry with its table and task, numbers unformatted (``mttf`` inf when no failure
+    was observed; ``verified`` the count of verified seeds; NaN where a column does not apply)."""
+    import pandas as pd
+
+    records = [
+        {
+            "table": table,
+            "task": task_name,
+            "rank": int(row.values["rank"]),
+            "algo": row.values["algo"],
+            **{c: row.numbers.get(c) for c in FRAME_COLUMNS},
+            "sil": row.values["sil"],
+            **{c: row.numbers.get(c) for c in FRAME_TAIL},
+            "env_steps": int(row.numbers["env_steps"]),
+            "submitter": row.values["submitter"],
+        }
+        for (table, task_name), ranked in build_rows(Path(board)).items()
+        if task is None or task_name == task
+        for row in ranked
+    ]
+    columns = ["table", "task", "rank", "algo", *FRAME_COLUMNS, "sil", *FRAME_TAIL, "submitter"]
+    return pd.DataFrame(records, columns=columns)
+
+
 def render(board: Path, fmt: str, task: str | None = None) -> str:
     if fmt not in FORMATS:
         raise ValueError(f"unknown format {fmt!r}; valid formats: {', '.join(FORMATS)}")
     rows = {k: v for k, v in build_rows(board).items() if task is None or k[1] == task}
     if fmt == "csv":
-        names = column_names(None)
-        return csv_text(
-            ["table", "task", *names],
-            (
-                [table, task_name, *(row.values.get(c, "") for c in names)]
-                for (table, task_name), ranked in rows.items()
-                for row in ranked
-            ),
-        )
+        return board_frame(board, task).to_csv(index=False)
+    robust = [
+        t for t in robustness_tables(robustness_entries(board)) if task is None or t.task == task
+    ]
     if fmt == "markdown":
-        return _markdown(rows)
+        return _markdown(rows, robust)
     if fmt == "html":
         from .page import html_page, newest_date
 
         updated = newest_date([data for _, _, data in _entries(board)])
-        return html_page(rows, _title, RULE, updated)
+        return html_page(rows, _title, RULE, updated, robust)
     return rich_text(
         (
             (
@@ -272,7 +352,7 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
     )
 
 
-def _markdown(rows: dict[tuple[str, str], list[Row]]) -> str:
+def _markdown(rows: dict[tuple[str, str], list[Row]], robust: list[RobustnessTable]) -> str:
     lines = [
         "# sdrl-bench leaderboard",
         "",
@@ -287,6 +367,12 @@ def _markdown(rows: dict[tuple[str, str], list[Row]]) -> str:
         lines.append("")
     if not rows:
         lines += ["No entries yet.", ""]
+    for table in robust:
+        lines += [f"## {table.task} — robustness", "", ROBUSTNESS_NOTE, ""]
+        lines += markdown_table(robustness_header(table), table.rows)
+        if table.archived:
+            lines.append(f"\n({table.archived} entries on earlier task versions not shown.)")
+        lines.append("")
     glossary = ALL_COLUMNS if any(has_person(task) for _, task in rows) else COLUMNS
     lines += ["## Columns", ""] + [f"- **{name}**: {text}" for name, text in glossary] + [""]
     return "\n".join(lines)

@@ -44,6 +44,7 @@ from sdrl_bench.results.model import (
 from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
 
+from . import robustness
 from .render import submission_files
 
 MAX_BYTES = 20 * 1024 * 1024
@@ -72,17 +73,21 @@ class Verdict:
     submitter: str
     official: bool
     reasons: list[str] = field(default_factory=list)
+    robustness_row: str | None = None
+    """The suite row of a robustness entry (``submit --robustness``); None: a ranked entry."""
 
     @property
     def destination(self) -> Path:
         run = self.data["run"]
+        if self.robustness_row is not None:
+            return robustness.destination(self.data, self.submitter, self.content_hash)
         table = "official" if self.official else "unofficial"
         name = f"{self.submitter}__seed{run['seed']}__{self.content_hash[:12]}.json"
         return Path("submissions") / table / run["task"] / run["algo"] / name
 
     @property
-    def identity(self) -> tuple[str, str, int, int, str]:
-        return _identity(self.data, self.submitter)
+    def identity(self) -> tuple[str, ...]:
+        return _identity(self.data, self.submitter, self.robustness_row or "")
 
 
 def content_hash(data: Any) -> str:
@@ -106,7 +111,9 @@ def _same(stored: Any, computed: Any) -> bool:
     return stored == computed
 
 
-def check_file(path: Path, submitter: str) -> Verdict:
+def check_file(path: Path, submitter: str, robustness_entry: bool = False) -> Verdict:
+    """The verdict on one results file; with ``robustness_entry`` it must be a row of
+    ``sdrl-bench robustness`` under the official protocol (``leaderboard.robustness``)."""
     path = Path(path)
     where = str(path)
     if not SAFE_NAME.match(submitter):
@@ -134,10 +141,25 @@ def check_file(path: Path, submitter: str) -> Verdict:
     for key in ("algo", "task"):
         if not SAFE_NAME.match(run[key]):
             raise SubmissionError(f"{where}: field 'run.{key}': unsafe name {run[key]!r}")
-    _check_task(data, where)
+    row = None
+    if robustness_entry:
+        seeds = evaluation_seeds(
+            load_protocol(OFFICIAL_PROTOCOL).eval_seed_base,
+            load_protocol(OFFICIAL_PROTOCOL).final_eval_episodes,
+        )
+        try:
+            row = robustness.check_entry(data, where, seeds)
+        except robustness.RobustnessEntryError as err:
+            raise SubmissionError(str(err)) from None
+    else:
+        _check_task(data, where)
     _check_integrity(data, where)
     reasons = _protocol_deviations(data)
-    return Verdict(path, data, raw, content_hash(hashed), submitter, not reasons, reasons)
+    if row is not None and reasons:
+        raise SubmissionError(
+            f"{where}: a robustness entry needs the official protocol; it has {reasons[0]}"
+        )
+    return Verdict(path, data, raw, content_hash(hashed), submitter, not reasons, reasons, row)
 
 
 def _check_task(data: dict[str, Any], where: str) -> None:
@@ -273,20 +295,22 @@ def _protocol_deviations(data: dict[str, Any]) -> list[str]:
     return reasons
 
 
-def _identity(data: dict[str, Any], submitter: str) -> tuple[str, str, int, int, str]:
-    """One entry per (algo, task, task version, seed, submitter): a run on a bumped task
-    version is a new entry, not a duplicate of the archived one."""
+def _identity(data: dict[str, Any], submitter: str, row: str) -> tuple[str, ...]:
+    """One entry per (algo, task, task version, seed, submitter, robustness row or ""): a run
+    on a bumped task version is a new entry, not a duplicate of the archived one."""
     run = data["run"]
     version = int(run.get("task_version", 0))
-    return (run["algo"], run["task"], version, int(run["seed"]), submitter)
+    return (run["algo"], run["task"], str(version), str(run["seed"]), submitter, row)
 
 
-def _existing(board: Path) -> tuple[set[str], set[tuple[str, str, int, int, str]]]:
+def _existing(board: Path) -> tuple[set[str], set[tuple[str, ...]]]:
     hashes, identities = set(), set()
-    for path in submission_files(board):
+    robustness_folder = board / "submissions" / robustness.FOLDER
+    for path in submission_files(board, robustness_entries=True):
         data = json.loads(path.read_text())
         hashes.add(content_hash(data))
-        identities.add(_identity(data, path.name.split("__")[0]))
+        row = robustness.row_key(data) if robustness_folder in path.parents else ""
+        identities.add(_identity(data, path.name.split("__")[0], row))
     return hashes, identities
 
 
@@ -297,22 +321,25 @@ def _expand(source: Path) -> list[Path]:
         raise SubmissionError(str(err)) from None
 
 
-def submit(source: Path, board: Path, submitter: str) -> list[Verdict]:
-    """Validate every file first; accept all of them, or none (raising the first error)."""
+def submit(
+    source: Path, board: Path, submitter: str, robustness_entries: bool = False
+) -> list[Verdict]:
+    """Validate every file first; accept all of them, or none (raising the first error).
+    ``robustness_entries``: the files are rows of ``sdrl-bench robustness``."""
     from .render import write_tables
 
     board = Path(board)
     hashes, identities = _existing(board)
     verdicts = []
     for path in _expand(Path(source)):
-        verdict = check_file(path, submitter)
+        verdict = check_file(path, submitter, robustness_entries)
         if verdict.content_hash in hashes:
             raise SubmissionError(f"{path}: duplicate: this exact result is already on the board")
         if verdict.identity in identities:
-            algo, task, version, seed, who = verdict.identity
+            algo, task, version, seed, who, row = verdict.identity
             raise SubmissionError(
                 f"{path}: duplicate: {who} already submitted {algo} on {task} with seed {seed} "
-                f"(task version {version})"
+                f"(task version {version}{', row ' + row if row else ''})"
             )
         hashes.add(verdict.content_hash)
         identities.add(verdict.identity)
@@ -322,7 +349,32 @@ def submit(source: Path, board: Path, submitter: str) -> list[Verdict]:
         target = (board / verdict.destination).resolve()
         if root not in target.parents:
             raise SubmissionError(f"{verdict.source}: destination escapes the leaderboard folder")
-    for verdict in verdicts:
-        atomic_write_bytes(board / verdict.destination, verdict.raw)
+    policies = [_policy_files(verdict) for verdict in verdicts]
+    for verdict, files in zip(verdicts, policies, strict=True):
+        target = board / verdict.destination
+        for source, suffix in files:
+            atomic_write_bytes(target.with_name(target.stem + suffix), source.read_bytes())
+        atomic_write_bytes(target, verdict.raw)
     write_tables(board)
     return verdicts
+
+
+def _policy_files(verdict: Verdict) -> list[tuple[Path, str]]:
+    """The exported policy a results file carries (``RESULTS.onnx`` and its sidecar beside it,
+    ``sdrl-bench export``), as (source, destination suffix); it must be the policy the file
+    was evaluated with where the file names one (``provenance.policy_sha256``)."""
+    from sdrl_bench.leaderboard.records import file_sha256
+    from sdrl_bench.run.export import sidecar_path
+
+    policy = verdict.source.with_suffix(".onnx")
+    if not policy.is_file():
+        return []
+    sidecar = sidecar_path(policy)
+    if not sidecar.is_file():
+        raise SubmissionError(f"{policy}: the exported policy has no sidecar {sidecar.name}")
+    expected = verdict.data["provenance"].get("policy_sha256")
+    if expected is not None and file_sha256(policy) != expected:
+        raise SubmissionError(
+            f"{policy} is not the policy {verdict.source.name} was evaluated with (sha256)"
+        )
+    return [(policy, ".onnx"), (sidecar, ".onnx.json")]

@@ -7,6 +7,8 @@ from pathlib import Path
 
 NOT_RESULTS = ("run.json", "latest.json", "state.json")
 """JSON files a run folder holds that are not results documents."""
+NOT_RESULTS_SUFFIXES = (".onnx.json", ".verification.json")
+"""An exported policy's sidecar; a verification record (``leaderboard.records``)."""
 SKIPPED_FOLDERS = ("checkpoints", "tb")
 
 
@@ -22,7 +24,7 @@ def results_files(sources: Iterable[Path | str], pattern: str = "results.json") 
                 p
                 for p in source.rglob(pattern)
                 if p.name not in NOT_RESULTS
-                and not p.name.endswith(".onnx.json")  # an exported policy's sidecar
+                and not p.name.endswith(NOT_RESULTS_SUFFIXES)
                 and not any(part in SKIPPED_FOLDERS for part in p.relative_to(source).parts)
             )
             if not found:

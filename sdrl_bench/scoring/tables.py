@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from sdrl_bench.results.model import Results, load_results
-from sdrl_bench.scoring.formats import csv_text, markdown_table, rich_text
+from sdrl_bench.scoring.formats import markdown_table, rich_text
 
 from .aggregate import stratified_bootstrap_ci
 from .metrics import score_episodes
@@ -266,16 +266,7 @@ def render(groups: Sequence[Group], fmt: str, tables: Sequence[str] = DEFAULT_TA
             indent=2,
         )
     if fmt == "csv":
-        return "".join(
-            csv_text(
-                ["table", "metric", *t["columns"]],
-                (
-                    [t["title"], label, *(_fmt(c, ci=False) for c in cells)]
-                    for label, cells in t["rows"]
-                ),
-            )
-            for t in built
-        )
+        return scores_frame(built).to_csv(index=False)
     if fmt == "markdown":
         parts = []
         for t in built:
@@ -305,6 +296,37 @@ def render(groups: Sequence[Group], fmt: str, tables: Sequence[str] = DEFAULT_TA
             parts.append("\n".join(lines))
         return "\n\n".join(parts) + "\n"
     return _rich_tables(built)
+
+
+def scores_frame(built: list[dict[str, Any]]) -> Any:
+    """Built tables as one tidy pandas DataFrame (what ``score --format csv`` writes): a row
+    per (table, metric, column) with the unformatted value (a string for the SIL band; inf for
+    an MTTF with no failure), its 95 % CI over runs (NaN with one run) and the run count."""
+    import pandas as pd
+
+    records = [
+        {
+            "table": t["title"],
+            "metric": label,
+            "column": column,
+            "value": cell.value,
+            "ci95_low": cell.low,
+            "ci95_high": cell.high,
+            "runs": cell.runs,
+        }
+        for t in built
+        for label, cells in t["rows"]
+        for column, cell in zip(t["columns"], cells, strict=True)
+    ]
+    columns = ["table", "metric", "column", "value", "ci95_low", "ci95_high", "runs"]
+    return pd.DataFrame(records, columns=columns)
+
+
+def summary_frame(paths: Sequence[Path], by: Sequence[str] = GROUP_KEYS) -> Any:
+    """``sdrl-bench score``'s default tables of the results files, as ``scores_frame``."""
+    results = [load_results(p) for p in paths]
+    groups = group_results(results, by)
+    return scores_frame([build_table(groups, name) for name in default_tables(results)])
 
 
 def _latex(text: str) -> str:

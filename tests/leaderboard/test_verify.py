@@ -11,20 +11,37 @@ import pytest
 
 from sdrl_bench.cli import main
 from sdrl_bench.config.paths import repo_root
+from sdrl_bench.leaderboard import render, submit
+from sdrl_bench.leaderboard.records import SUFFIX, record_path, record_status
+from sdrl_bench.leaderboard.render import board_frame, submission_files
 from sdrl_bench.leaderboard.verify import verify
+from sdrl_bench.results.files import NOT_RESULTS_SUFFIXES
 
 EPISODES = 4  # of the entry's 100: enough to compare, quick in CI
 
 
-def _official(algo: str, tmp_path: Path) -> Path:
+CURRENT_IDS = {
+    "grasp": "sdrl/UR5eGrasp-v1",
+    "grasp_obstacle": "sdrl/UR5eGraspObstacle-v1",
+    "grasp_human": "sdrl/UR5eGraspHuman-v1",
+}
+
+
+def _committed(algo: str, task: str = "grasp") -> list[Path]:
+    """The committed official entries of ``algo`` on the current version of ``task``."""
     root = repo_root()
     if root is None:
         pytest.skip("not a source checkout")
-    source = next(
+    folder = root / "leaderboard/submissions/official" / task / algo
+    return [
         p
-        for p in sorted((root / "leaderboard/submissions/official/grasp" / algo).glob("*.json"))
-        if json.loads(p.read_text())["run"]["task_id"] == "sdrl/UR5eGrasp-v1"
-    )
+        for p in submission_files(root / "leaderboard")
+        if p.parent == folder and json.loads(p.read_text())["run"]["task_id"] == CURRENT_IDS[task]
+    ]
+
+
+def _official(algo: str, tmp_path: Path, task: str = "grasp") -> Path:
+    source = _committed(algo, task)[0]
     data = json.loads(source.read_text())
     final = data["final_evaluation"]
     final["episodes"], final["seeds"] = final["episodes"][:EPISODES], final["seeds"][:EPISODES]
@@ -43,6 +60,18 @@ def test_committed_official_entries_reproduce_bit_for_bit(tmp_path, algo, capsys
     assert f"{EPISODES} bit for bit" in capsys.readouterr().out
 
 
+@pytest.mark.parametrize(
+    ("task", "algo"), [("grasp_obstacle", "scripted"), ("grasp_human", "scripted_ssm")]
+)
+def test_recorded_official_entries_are_verified_and_re_run(tmp_path, task, algo):
+    """The board's verified marks are checked, not trusted: every current official entry has a
+    record that matches its file, and a sample of each task's episodes re-runs bit for bit."""
+    for entry in _committed(algo, task) + _committed("random", task):
+        assert record_status(entry) is None, entry
+    report = verify(_official(algo, tmp_path, task))
+    assert report.ok and report.identical == EPISODES, report.mismatches
+
+
 def test_a_tampered_record_is_rejected(tmp_path):
     path = _official("random", tmp_path)
     data = json.loads(path.read_text())
@@ -55,6 +84,37 @@ def test_a_tampered_record_is_rejected(tmp_path):
     with pytest.raises(SystemExit) as exit_:
         main(["verify", str(path)])
     assert exit_.value.code == 1
+
+
+def test_a_record_marks_the_entry_verified_until_its_file_changes(tmp_path, capsys):
+    path = _official("scripted", tmp_path)
+    assert record_status(path) == "no verification record"
+    assert main(["verify", str(path), "--record"]) == 0
+    assert record_status(path) is None
+    board = tmp_path / "board"
+    entry = board / "submissions/official/grasp/scripted/me__seed0__x.json"
+    entry.parent.mkdir(parents=True)
+    shutil.copy(path, entry)
+    shutil.copy(record_path(path), record_path(entry))
+    assert submission_files(board) == [entry]  # the record is not a results file
+    assert board_frame(board).verified.tolist() == [1]
+    assert "| 1/1 |" in render(board, "markdown")
+    data = json.loads(entry.read_text())
+    data["final_evaluation"]["episodes"][0]["return"] += 1.0
+    entry.write_text(json.dumps(data))
+    assert "other contents" in str(record_status(entry))
+    assert board_frame(board).verified.tolist() == [0]
+
+
+def test_a_failed_verification_writes_no_record(tmp_path):
+    path = _official("random", tmp_path)
+    data = json.loads(path.read_text())
+    data["final_evaluation"]["episodes"][0]["length"] += 1
+    path.write_text(json.dumps(data))
+    with pytest.raises(SystemExit):
+        main(["verify", str(path), "--record"])
+    assert not record_path(path).exists()
+    assert SUFFIX in NOT_RESULTS_SUFFIXES
 
 
 def test_a_learned_entry_verifies_from_its_exported_policy(tmp_path):
@@ -78,3 +138,17 @@ def test_a_learned_entry_verifies_from_its_exported_policy(tmp_path):
     shutil.copy(results, alone / "entry.json")
     with pytest.raises(FileNotFoundError, match="needs its exported ONNX file"):
         verify(alone / "entry.json")
+    # Submitted, the entry carries its policy; verified on the board, it is marked.
+    data["final_evaluation"]["episodes"][0]["return"] -= 1.0
+    results.write_text(json.dumps(data))
+    board = tmp_path / "board"
+    (verdict,) = submit(results, board, "me")
+    entry = board / verdict.destination
+    assert entry.with_suffix(".onnx").is_file()
+    assert (entry.parent / (entry.stem + ".onnx.json")).is_file()
+    assert submission_files(board) == [entry]
+    assert main(["verify", str(entry), "--record"]) == 0
+    assert board_frame(board).verified.tolist() == [1]
+    policy = entry.with_suffix(".onnx")
+    policy.write_bytes(policy.read_bytes() + b"\0")
+    assert "policy" in str(record_status(entry))

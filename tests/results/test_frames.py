@@ -41,3 +41,34 @@ def test_the_readme_pandas_example_runs_as_written():
         [sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True
     ).stdout
     assert "scripted" in out and "random" in out and "safe_success" in out
+
+
+def test_the_csv_outputs_are_the_frames(tmp_path, capsys):
+    """``score --format csv`` and ``leaderboard --format csv`` write these DataFrames."""
+    import io
+
+    import pandas as pd
+
+    from sdrl_bench.cli import main
+    from sdrl_bench.results import board_frame, summary_frame
+
+    for seed, successes in ((0, [True, True]), (1, [True, False])):
+        data = results([record(success=s) for s in successes], algo="x", seed=seed)
+        (tmp_path / f"s{seed}").mkdir()
+        (tmp_path / f"s{seed}" / "results.json").write_text(json.dumps(data))
+    frame = summary_frame([tmp_path])
+    rate = frame[(frame.metric == "Success rate") & (frame.column == "grasp / x")]
+    assert rate.value.iloc[0] == 0.75 and rate.runs.iloc[0] == 2
+    assert rate.ci95_low.iloc[0] <= 0.75 <= rate.ci95_high.iloc[0]
+    main(["score", str(tmp_path), "--format", "csv"])
+    printed = pd.read_csv(io.StringIO(capsys.readouterr().out))
+    assert list(printed.columns) == list(frame.columns) and len(printed) == len(frame)
+    root = repo_root()
+    if root is None:
+        pytest.skip("not a source checkout")
+    board = board_frame(root / "leaderboard")
+    grasp = board[(board.table == "official") & (board.task == "grasp")].set_index("algo")
+    assert grasp.loc["scripted", "success"] == 1.0 and grasp.loc["random", "success"] == 0.0
+    main(["leaderboard", "--leaderboard", str(root / "leaderboard"), "--format", "csv"])
+    printed = pd.read_csv(io.StringIO(capsys.readouterr().out))
+    assert list(printed.columns) == list(board.columns) and len(printed) == len(board)

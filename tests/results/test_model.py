@@ -91,7 +91,9 @@ def test_every_committed_submission_is_a_complete_results_file_and_matches_the_s
     root = repo_root()
     if root is None:
         pytest.skip("not a source checkout")
-    files = sorted((root / "leaderboard" / "submissions").rglob("*.json"))
+    from sdrl_bench.leaderboard.render import submission_files
+
+    files = submission_files(root / "leaderboard", robustness_entries=True)
     assert files
     validator = Draft202012Validator(json_schema())
     for path in files:
