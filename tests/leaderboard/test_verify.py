@@ -11,6 +11,7 @@ import pytest
 
 from sdrl_bench.cli import main
 from sdrl_bench.config.paths import repo_root
+from sdrl_bench.envs.tasks.registry import all_specs
 from sdrl_bench.leaderboard import render, submit
 from sdrl_bench.leaderboard.records import SUFFIX, record_path, record_status
 from sdrl_bench.leaderboard.render import board_frame, submission_files
@@ -66,7 +67,17 @@ def test_committed_official_entries_reproduce_bit_for_bit(tmp_path, algo, capsys
 def test_recorded_official_entries_are_verified_and_re_run(tmp_path, task, algo):
     """The board's verified marks are checked, not trusted: every current official entry has a
     record that matches its file, and a sample of each task's episodes re-runs bit for bit."""
-    for entry in _committed(algo, task) + _committed("random", task):
+    root = repo_root()
+    assert root is not None
+    current = {spec.id for spec in all_specs().values()}
+    official = root / "leaderboard/submissions/official"
+    entries = [
+        p
+        for p in submission_files(root / "leaderboard")
+        if official in p.parents and json.loads(p.read_text())["run"]["task_id"] in current
+    ]
+    assert len(entries) >= 21
+    for entry in entries:
         assert record_status(entry) is None, entry
     report = verify(_official(algo, tmp_path, task))
     assert report.ok and report.identical == EPISODES, report.mismatches
