@@ -1,6 +1,6 @@
 """Leaderboard: submission validation and rendering (the data lives in the top-level folder)."""
 
-from .render import render, stale_tables, write_tables
+from .render import board_frame, render, stale_tables, write_tables
 from .submit import SubmissionError, submit
 
-__all__ = ["SubmissionError", "render", "stale_tables", "submit", "write_tables"]
+__all__ = ["SubmissionError", "board_frame", "render", "stale_tables", "submit", "write_tables"]

@@ -322,9 +322,14 @@ def scores_frame(built: list[dict[str, Any]]) -> Any:
     return pd.DataFrame(records, columns=columns)
 
 
-def summary_frame(paths: Sequence[Path], by: Sequence[str] = GROUP_KEYS) -> Any:
-    """``sdrl-bench score``'s default tables of the results files, as ``scores_frame``."""
-    results = [load_results(p) for p in paths]
+def summary_frame(
+    paths: Sequence[Path | str], pattern: str = "results.json", by: Sequence[str] = GROUP_KEYS
+) -> Any:
+    """``sdrl-bench score``'s default tables of the results files (a folder contributes the
+    files below it matching ``pattern``), as one ``scores_frame``."""
+    from sdrl_bench.results.files import results_files
+
+    results = [load_results(p) for p in results_files(paths, pattern)]
     groups = group_results(results, by)
     return scores_frame([build_table(groups, name) for name in default_tables(results)])
 

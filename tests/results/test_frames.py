@@ -50,7 +50,8 @@ def test_the_csv_outputs_are_the_frames(tmp_path, capsys):
     import pandas as pd
 
     from sdrl_bench.cli import main
-    from sdrl_bench.results import board_frame, summary_frame
+    from sdrl_bench.leaderboard import board_frame
+    from sdrl_bench.scoring import summary_frame
 
     for seed, successes in ((0, [True, True]), (1, [True, False])):
         data = results([record(success=s) for s in successes], algo="x", seed=seed)
