@@ -1,7 +1,9 @@
-"""Atomic file writes: a kill at any moment leaves either the old file or the new one."""
+"""Atomic file writes (a kill at any moment leaves either the old file or the new one), JSON
+reads and the content hash of a file."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -32,3 +34,8 @@ def atomic_write_json(path: Path, payload: Any) -> None:
 
 def read_json(path: Path) -> Any:
     return json.loads(Path(path).read_text())
+
+
+def file_sha256(path: Path) -> str:
+    """Hex sha256 of a file's bytes (exported policies, verification records)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()

@@ -11,13 +11,12 @@ a claim anyone could forge; CI re-runs a sample of the recorded official entries
 
 from __future__ import annotations
 
-import hashlib
 import json
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from sdrl_bench.config.files import atomic_write_json
+from sdrl_bench.config.files import atomic_write_json, file_sha256
 
 SUFFIX = ".verification.json"
 SCHEMA = "sdrl-bench/verification/1"
@@ -26,10 +25,6 @@ SCHEMA = "sdrl-bench/verification/1"
 def record_path(results: Path) -> Path:
     results = Path(results)
     return results.with_name(results.stem + SUFFIX)
-
-
-def file_sha256(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def write_record(report: Any, rtol: float) -> Path:

@@ -300,6 +300,12 @@ def board_frame(board: Path, task: str | None = None) -> Any:
     """The ranked tables as one pandas DataFrame (what ``leaderboard --format csv`` writes): a
     row per entry with its table and task, numbers unformatted (``mttf`` inf when no failure
     was observed; ``verified`` the count of verified seeds; NaN where a column does not apply)."""
+    return _frame(
+        {k: v for k, v in build_rows(Path(board)).items() if task is None or k[1] == task}
+    )
+
+
+def _frame(rows: dict[tuple[str, str], list[Row]]) -> Any:
     import pandas as pd
 
     records = [
@@ -314,8 +320,7 @@ def board_frame(board: Path, task: str | None = None) -> Any:
             "env_steps": int(row.numbers["env_steps"]),
             "submitter": row.values["submitter"],
         }
-        for (table, task_name), ranked in build_rows(Path(board)).items()
-        if task is None or task_name == task
+        for (table, task_name), ranked in rows.items()
         for row in ranked
     ]
     columns = ["table", "task", "rank", "algo", *FRAME_COLUMNS, "sil", *FRAME_TAIL, "submitter"]
@@ -327,7 +332,7 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
         raise ValueError(f"unknown format {fmt!r}; valid formats: {', '.join(FORMATS)}")
     rows = {k: v for k, v in build_rows(board).items() if task is None or k[1] == task}
     if fmt == "csv":
-        return board_frame(board, task).to_csv(index=False)
+        return _frame(rows).to_csv(index=False)
     robust = [
         t for t in robustness_tables(robustness_entries(board)) if task is None or t.task == task
     ]

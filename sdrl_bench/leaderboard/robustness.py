@@ -55,8 +55,10 @@ def expected_spec_hash(data: dict[str, Any]) -> str | None:
     return spec.spec_hash
 
 
-def check_entry(data: dict[str, Any], where: str, official_seeds: list[int]) -> str:
-    """The entry's row key, or a ``RobustnessEntryError`` naming the field that is wrong."""
+def check_entry(data: dict[str, Any], where: str) -> str:
+    """The entry's row key, or a ``RobustnessEntryError`` naming the field that is wrong. That
+    it is the official evaluation (protocol, seeds, episode count) ``submit`` checks with its
+    protocol-deviation rule, which rejects a robustness entry with any deviation."""
     run = data["run"]
     base = trained_on(data)
     if base not in all_specs():
@@ -77,11 +79,6 @@ def check_entry(data: dict[str, Any], where: str, official_seeds: list[int]) -> 
                 f"{where}: field '{field}' is not the current {run['task']} spec under the "
                 f"recorded perturbation {run.get('perturbation') or 'none'}"
             )
-    if data["final_evaluation"]["seeds"] != official_seeds:
-        raise RobustnessEntryError(
-            f"{where}: field 'final_evaluation.seeds': a robustness entry is the official "
-            f"final evaluation ({len(official_seeds)} episodes on the official seeds)"
-        )
     return row_key(data)
 
 

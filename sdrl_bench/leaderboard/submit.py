@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from sdrl_bench.algos import registry
-from sdrl_bench.config.files import atomic_write_bytes
+from sdrl_bench.config.files import atomic_write_bytes, file_sha256
 from sdrl_bench.config.protocol import evaluation_seeds, load_protocol, with_later_cost_limits
 from sdrl_bench.envs.tasks.registry import all_specs
 from sdrl_bench.results.files import results_files
@@ -143,12 +143,8 @@ def check_file(path: Path, submitter: str, robustness_entry: bool = False) -> Ve
             raise SubmissionError(f"{where}: field 'run.{key}': unsafe name {run[key]!r}")
     row = None
     if robustness_entry:
-        seeds = evaluation_seeds(
-            load_protocol(OFFICIAL_PROTOCOL).eval_seed_base,
-            load_protocol(OFFICIAL_PROTOCOL).final_eval_episodes,
-        )
         try:
-            row = robustness.check_entry(data, where, seeds)
+            row = robustness.check_entry(data, where)
         except robustness.RobustnessEntryError as err:
             raise SubmissionError(str(err)) from None
     else:
@@ -363,7 +359,6 @@ def _policy_files(verdict: Verdict) -> list[tuple[Path, str]]:
     """The exported policy a results file carries (``RESULTS.onnx`` and its sidecar beside it,
     ``sdrl-bench export``), as (source, destination suffix); it must be the policy the file
     was evaluated with where the file names one (``provenance.policy_sha256``)."""
-    from sdrl_bench.leaderboard.records import file_sha256
     from sdrl_bench.run.export import sidecar_path
 
     policy = verdict.source.with_suffix(".onnx")

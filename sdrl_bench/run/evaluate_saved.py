@@ -151,9 +151,9 @@ def _write_evaluation(
 
 def check_policy_matches(path: Path, sidecar: dict, env: Any, same_task: bool) -> None:
     """Refuse an ONNX file its sidecar does not describe, or a task it was not made for."""
-    import hashlib
+    from sdrl_bench.config.files import file_sha256
 
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    digest = file_sha256(path)
     if digest != sidecar["sha256"]:
         raise ValueError(f"{path}: its sha256 {digest[:12]}… differs from the sidecar's")
     spec = env.unwrapped.task_spec

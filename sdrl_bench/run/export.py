@@ -11,14 +11,13 @@ provenance, so the file says what it is without the run folder.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import warnings
 from pathlib import Path
 from typing import Any
 
 from sdrl_bench.algos import registry
-from sdrl_bench.config.files import atomic_write_json, read_json
+from sdrl_bench.config.files import atomic_write_json, file_sha256, read_json
 from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.run.provenance import provenance
 
@@ -81,7 +80,7 @@ def export_policy(source: Path, out: Path, fmt: str = "onnx") -> tuple[Path, Pat
         {
             "format": "onnx",
             "opset": OPSET,
-            "sha256": hashlib.sha256(out.read_bytes()).hexdigest(),
+            "sha256": file_sha256(out),
             "bytes": out.stat().st_size,
             "input": {"name": INPUT, "dtype": "float32", "shape": ["batch", obs_dim]},
             "output": {"name": OUTPUT, "dtype": "float32", "shape": ["batch", 4]},
