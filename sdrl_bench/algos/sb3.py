@@ -46,6 +46,20 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
     params = plain(dict(baseline.hyperparameters))
     # n-step returns live in our buffer (SB3 ignores ``n_steps`` with a custom buffer class).
     n_steps = int(params.pop("n_steps", 1))
+    # Colored exploration noise (``colored_noise``): beta 0 is SB3's white-noise sampling.
+    noise_beta = float(params.pop("noise_color", 0.0))
+    if noise_beta < 0:
+        raise TypeError(f"noise_color must be >= 0 (0: white noise), got {noise_beta}")
+    if noise_beta > 0:
+        from sdrl_bench.algos.colored_noise import ColoredActionNoise
+
+        params["action_noise"] = ColoredActionNoise(
+            noise_beta,
+            action_dim=int(np.prod(env.action_space.shape)),
+            sequence_steps=_horizon_steps(env),
+            n_envs=getattr(env, "num_envs", 1),
+            seed=int(np.random.SeedSequence([seed, 1]).generate_state(1)[0]),
+        )
     model = TQC(
         "MlpPolicy",
         env,
@@ -61,6 +75,15 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
     )
     model.replay_buffer.multipliers = multipliers
     return model
+
+
+def _horizon_steps(env: Any) -> int:
+    """The episode horizon of our task env inside SB3's vector env (1000 when not ours)."""
+    try:
+        spec = env.get_attr("task_spec")[0] if hasattr(env, "get_attr") else env.task_spec
+    except AttributeError:
+        return 1000
+    return int(spec.sim.horizon_steps)
 
 
 def load_tqc(path: str, env: Any, multipliers: DualAscent | None) -> Any:

@@ -40,6 +40,7 @@ from sb3_contrib.tqc.policies import LOG_STD_MAX, LOG_STD_MIN
 from stable_baselines3.common.preprocessing import is_image_space
 
 from sdrl_bench.algos import critic_ensemble, flat_params
+from sdrl_bench.algos.colored_noise import ColoredActionNoise
 from sdrl_bench.algos.critic_ensemble import StackedCritic, polyak_update_
 from sdrl_bench.algos.critic_loss import CriticLoss, actor_objective
 from sdrl_bench.algos.flat_params import FlatAdam, FlatParams, adam_step
@@ -113,11 +114,25 @@ class TQC(sb3_contrib.TQC):
     def _sample_action(
         self, learning_starts: int, action_noise: Any = None, n_envs: int = 1
     ) -> tuple[Any, Any]:
-        """SB3's exploration, except while the demonstrator acts (action space [-1, 1])."""
-        if self.demonstrator is None or not self.demonstrator.active(self.num_timesteps):
-            return super()._sample_action(learning_starts, action_noise, n_envs)
-        action = self.demonstrator.actions(self._last_obs)
-        return action, action
+        """SB3's exploration, except while the demonstrator acts and, with a
+        ``ColoredActionNoise``, with its correlated draws in place of the policy's white ones
+        (action space [-1, 1])."""
+        if self.demonstrator is not None and self.demonstrator.active(self.num_timesteps):
+            action = self.demonstrator.actions(self._last_obs)
+            return action, action
+        if isinstance(action_noise, ColoredActionNoise) and self.num_timesteps >= learning_starts:
+            action = self._colored_sample(action_noise)
+            return action, action
+        return super()._sample_action(learning_starts, action_noise, n_envs)
+
+    def _colored_sample(self, noise: ColoredActionNoise) -> Any:
+        """``tanh(mu + sigma * eps)`` with the next correlated ``eps`` of each env."""
+        obs, _ = self.policy.obs_to_tensor(self._last_obs)
+        with th.no_grad():
+            mean, log_std, _ = self.actor.get_action_dist_params(obs)
+            eps = th.as_tensor(noise(), dtype=mean.dtype, device=mean.device)
+            action = th.tanh(mean + log_std.exp() * eps)
+        return action.cpu().numpy()
 
     def _setup_model(self) -> None:
         super()._setup_model()

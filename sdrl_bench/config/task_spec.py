@@ -135,6 +135,13 @@ class ControlSpec(_Strict):
     gripper_stroke_steps: Annotated[int, Field(gt=0)]
     """Control steps for a full open-to-closed stroke: the gripper target ramps like
     robosuite's, since a step change of the target flings the cube."""
+    gripper_action: Literal["sign", "position"] = "sign"
+    """How ``a[3]`` drives the gripper. ``sign`` (the paper's open/close command): ``a[3] > 0``
+    ramps the target towards closed, otherwise towards open, one stroke per
+    ``gripper_stroke_steps``. ``position``: ``a[3] <= 0`` asks for fully open and ``a[3]`` in
+    (0, 1] for that closure (1 = closed), approached at the same rate; the closure then varies
+    smoothly with the action, where ``sign`` gives a learner's critic a step at ``a[3] = 0``.
+    Either way ``a[3] > 0`` is the close command of the grasp rule and the gripper cost."""
     arm_kp: tuple[float, float, float, float, float, float]
     """Joint position-servo stiffness (Nm/rad)."""
     arm_damping_ratio: PositiveFloat
@@ -240,6 +247,7 @@ _LATER_FIELDS: dict[tuple[str, str], Any] = {
     ("scene", "cube_friction"): None,
     ("randomisation", "position_noise_m"): 0.0,
     ("control", "action_latency_steps"): 0,
+    ("control", "gripper_action"): "sign",
 }
 
 

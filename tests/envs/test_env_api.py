@@ -197,3 +197,29 @@ def test_start_over_the_cube_difficulty_level():
         assert abs(obs[OBS_TCP_POS][2] - 0.08) < 0.01
     assert env.unwrapped.task_spec.spec_hash != all_specs()["grasp"].spec_hash
     env.close()
+
+
+def test_position_gripper_action_sets_the_closure_target():
+    """``control.gripper_action: position``: ``a[3]`` in (0, 1] is the closure target, ``a[3] <= 0``
+    fully open, approached at one stroke per ``gripper_stroke_steps``; ``sign`` (the default,
+    hash unchanged) ramps to fully closed for any ``a[3] > 0``."""
+    from sdrl_bench.envs.tasks.grasp import OBS_GRIPPER
+
+    def closures(mode: str, commands: list[float]) -> list[float]:
+        env = sdrl_bench.make("grasp", overrides={"control.gripper_action": mode})
+        env.reset(seed=0)
+        seen = []
+        for a3 in commands:
+            obs, *_ = env.step(np.array([0.0, 0.0, 0.0, a3], dtype=np.float32))
+            seen.append(round(float(obs[OBS_GRIPPER]), 6))
+        env.close()
+        return seen
+
+    commands = [0.25] * 4 + [-0.5] * 3
+    assert closures("position", commands) == [0.1, 0.2, 0.25, 0.25, 0.15, 0.05, 0.0]
+    assert closures("sign", commands) == [0.1, 0.2, 0.3, 0.4, 0.3, 0.2, 0.1]
+    spec = all_specs()["grasp"]
+    changed = spec.model_copy(
+        update={"control": spec.control.model_copy(update={"gripper_action": "position"})}
+    )
+    assert spec.control.gripper_action == "sign" and changed.spec_hash != spec.spec_hash

@@ -119,6 +119,7 @@ class Simulator:
         self._gripper_open = np.asarray(drive.open_ctrl)
         self._gripper_stroke = np.asarray(drive.closed_ctrl) - self._gripper_open
         self._gripper_rate = 1.0 / control.gripper_stroke_steps
+        self._gripper_position = control.gripper_action == "position"
         self._gripper_closure_cmd = 0.0
         self._human: HumanTrajectory | None = None
         self._hand: tuple[np.ndarray, np.ndarray] | None = None
@@ -193,8 +194,12 @@ class Simulator:
         closed = bool(action[3] > 0.0)
         data = self.data
         self._ctrl[self._arm_ctrl] = self.q_ref
-        ramp = self._gripper_rate if closed else -self._gripper_rate
-        closure = min(1.0, max(0.0, self._gripper_closure_cmd + ramp))
+        rate, closure = self._gripper_rate, self._gripper_closure_cmd
+        if self._gripper_position:
+            goal = min(1.0, float(action[3])) if closed else 0.0
+            closure += min(rate, max(-rate, goal - closure))
+        else:
+            closure = min(1.0, max(0.0, closure + (rate if closed else -rate)))
         if closure != self._gripper_closure_cmd:
             self._gripper_closure_cmd = closure
             self._ctrl[self._gripper_ctrl] = self._gripper_open + closure * self._gripper_stroke
