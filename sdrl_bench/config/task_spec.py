@@ -185,6 +185,11 @@ class RewardSpec(_Strict):
     in distance, so no crash can out-earn holding still)."""
     termination_distance_m: PositiveFloat = 1.0
     """Per-step charge of ``termination: bound`` (m); above any TCP-cube distance in the cell."""
+    termination_margin_m: NonNegativeFloat = 0.0
+    """Added to ``freeze``'s per-step charge (m): a stop then costs strictly more than staying
+    frozen at the state where it happened, by this much distance per skipped step, without
+    the cliff that ``bound`` puts next to the table (a crash there costs 1 m per step, against
+    a few centimetres for hovering over the cube)."""
     distance_shape: Literal["linear", "tanh"] = "linear"
     """The distance term: ``-d`` (paper eq. 1) or ``-tanh(d / distance_scale_m)``, which keeps
     within [-1, 0] and pays the last centimetres ``1 / distance_scale_m`` times more per metre
@@ -239,6 +244,7 @@ class TaskSpec(_Strict):
 _LATER_FIELDS: dict[tuple[str, str], Any] = {
     ("reward", "termination"): "none",
     ("reward", "termination_distance_m"): 1.0,
+    ("reward", "termination_margin_m"): 0.0,
     ("randomisation", "tcp_start_relative_to"): "table",
     ("reward", "distance_shape"): "linear",
     ("reward", "distance_scale_m"): 0.1,

@@ -122,10 +122,17 @@ def test_reward_eq2_subtracts_one_penalty_per_event():
 
 
 @pytest.mark.parametrize(
-    ("mode", "expected"), [("none", 0.0), ("freeze", -0.2 * 50), ("bound", -1.0 * 50)]
+    ("mode", "margin", "expected"),
+    [
+        ("none", 0.0, 0.0),
+        ("freeze", 0.0, -0.2 * 50),
+        ("freeze", 0.1, -(0.2 + 0.1) * 50),
+        ("bound", 0.0, -1.0 * 50),
+        ("bound", 0.1, -1.0 * 50),  # the margin is freeze's only
+    ],
 )
-def test_termination_term_charges_the_skipped_steps(mode, expected):
-    spec = SPEC.reward.model_copy(update={"termination": mode})
+def test_termination_term_charges_the_skipped_steps(mode, margin, expected):
+    spec = SPEC.reward.model_copy(update={"termination": mode, "termination_margin_m": margin})
     cost = np.zeros(len(costs.COST_NAMES))
     kwargs = {"distance_m": 0.2, "grasped": False, "close_cmd": False, "costs": cost}
     terms = rewards.reward_terms(spec, "base", skipped_steps=50, **kwargs)
@@ -154,6 +161,8 @@ def test_fields_added_later_keep_the_published_hashes():
     del data["scene"]["cube_friction"]  # and the perturbation fields, at their nominal values
     del data["randomisation"]["position_noise_m"]
     del data["control"]["action_latency_steps"]
+    del data["control"]["gripper_action"]  # and the gripper's action mode, default sign
+    del data["reward"]["termination_margin_m"]
     canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
     assert spec_hash(legacy) == hashlib.sha256(canonical.encode()).hexdigest()
     assert spec_hash(changed) != spec_hash(legacy)
