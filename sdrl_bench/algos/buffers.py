@@ -44,6 +44,9 @@ class CostReplayBuffer(ReplayBuffer):
         """The first this many slots hold demonstration transitions (``demonstrations``)."""
         self.demonstration_share = 0.0
         """Fraction of each batch drawn from them (0: uniform over the buffer, SB3's)."""
+        self.reward_scale = 1.0
+        """Factor on each sampled (penalised) reward: the learner's targets, not the task's
+        reward (``hyperparameters.reward_scale``)."""
 
     def sample(self, batch_size: int, env=None) -> ReplayBufferSamples:  # type: ignore[no-untyped-def, override]
         """SB3's uniform sample, or a fixed share of it from the demonstration slots (until the
@@ -72,10 +75,15 @@ class CostReplayBuffer(ReplayBuffer):
             return self._n_step_samples(batch_inds, env)
         samples = super()._get_samples(batch_inds, env)
         lam = self._multiplier_values()
-        if lam is None:
+        scale = getattr(self, "reward_scale", 1.0)
+        if lam is None and scale == 1.0:
             return samples
-        penalty = self.costs[batch_inds, 0] @ lam
-        rewards = samples.rewards - self.to_torch(penalty.reshape(-1, 1))
+        rewards = samples.rewards
+        if lam is not None:
+            penalty = self.costs[batch_inds, 0] @ lam
+            rewards = rewards - self.to_torch(penalty.reshape(-1, 1))
+        if scale != 1.0:
+            rewards = rewards * scale
         return samples._replace(rewards=rewards.to(th.float32))
 
     def _n_step_samples(self, batch_inds: np.ndarray, env=None) -> ReplayBufferSamples:  # type: ignore[no-untyped-def]
@@ -87,6 +95,9 @@ class CostReplayBuffer(ReplayBuffer):
         lam = self._multiplier_values()
         if lam is not None:
             rewards = rewards - self.costs[window, 0] @ lam
+        scale = getattr(self, "reward_scale", 1.0)
+        if scale != 1.0:
+            rewards = rewards * np.float32(scale)
         # The newest slot ends a window (its successor is not written yet, or is the oldest).
         ends = np.logical_or(self.dones[window, 0], self.timeouts[window, 0])
         ends |= window == (self.pos - 1) % self.buffer_size

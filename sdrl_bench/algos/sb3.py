@@ -46,6 +46,10 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
     params = plain(dict(baseline.hyperparameters))
     # n-step returns live in our buffer (SB3 ignores ``n_steps`` with a custom buffer class).
     n_steps = int(params.pop("n_steps", 1))
+    # A factor on the rewards the critic learns from (the env's reward and scores unchanged).
+    reward_scale = float(params.pop("reward_scale", 1.0))
+    if not reward_scale > 0:
+        raise TypeError(f"reward_scale must be > 0, got {reward_scale}")
     # Colored exploration noise (``colored_noise``): beta 0 is SB3's white-noise sampling.
     noise_beta = float(params.pop("noise_color", 0.0))
     if noise_beta < 0:
@@ -74,6 +78,7 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
         **params,
     )
     model.replay_buffer.multipliers = multipliers
+    model.replay_buffer.reward_scale = reward_scale
     return model
 
 

@@ -94,3 +94,46 @@ def test_a_baseline_asks_for_n_step_returns_through_its_hyperparameters():
     assert model.replay_buffer.n_steps == 3 and model.replay_buffer.gamma == 0.9
     model.learn(80)
     assert model.replay_buffer.sample(8).discounts is not None
+
+
+@pytest.mark.parametrize("n_steps", [1, 4])
+def test_reward_scale_multiplies_the_penalised_sampled_rewards(n_steps):
+    """``reward_scale`` scales what the critic learns from, penalty included; other fields and
+    the stored rewards are untouched."""
+
+    class Lam:
+        values = np.array([0.5, 0.0])
+
+    plain, scaled = (
+        CostReplayBuffer(100, OBS, ACT, device="cpu", n_costs=2, n_steps=n_steps, gamma=0.9)
+        for _ in range(2)
+    )
+    _fill([plain, scaled], 60, 100)
+    for buf in (plain, scaled):
+        buf.multipliers = Lam()
+    scaled.reward_scale = 0.1
+    inds = np.arange(60)
+    a, b = plain._get_samples(inds), scaled._get_samples(inds)
+    np.testing.assert_allclose(b.rewards.numpy(), 0.1 * a.rewards.numpy(), rtol=1e-5, atol=1e-6)
+    assert np.array_equal(a.next_observations.numpy(), b.next_observations.numpy())
+    assert np.array_equal(plain.rewards, scaled.rewards)
+
+
+def test_a_baseline_sets_the_reward_scale_and_a_bad_one_names_the_field():
+    from sdrl_bench.algos.registry import build_learner
+    from sdrl_bench.config.baseline import load_baseline
+    from sdrl_bench.config.loading import SpecError
+    from tests.algos.test_tqc_equivalence import SpacesOnly
+
+    tqc = load_baseline("tqc")
+    params = {**tqc.hyperparameters, "buffer_size": 500, "policy_kwargs": {"net_arch": [16]}}
+    model = build_learner(
+        tqc.model_copy(update={"hyperparameters": {**params, "reward_scale": 0.1}}),
+        SpacesOnly(),
+        0,
+        None,
+    )
+    assert model.replay_buffer.reward_scale == 0.1
+    bad = tqc.model_copy(update={"hyperparameters": {**params, "reward_scale": 0.0}})
+    with pytest.raises(SpecError, match="reward_scale"):
+        build_learner(bad, SpacesOnly(), 0, None)
