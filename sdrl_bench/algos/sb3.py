@@ -50,20 +50,9 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
     reward_scale = float(params.pop("reward_scale", 1.0))
     if not reward_scale > 0:
         raise TypeError(f"reward_scale must be > 0, got {reward_scale}")
-    # Colored exploration noise (``colored_noise``): beta 0 is SB3's white-noise sampling.
-    noise_beta = float(params.pop("noise_color", 0.0))
-    if noise_beta < 0:
-        raise TypeError(f"noise_color must be >= 0 (0: white noise), got {noise_beta}")
-    if noise_beta > 0:
-        from sdrl_bench.algos.colored_noise import ColoredActionNoise
-
-        params["action_noise"] = ColoredActionNoise(
-            noise_beta,
-            action_dim=int(np.prod(env.action_space.shape)),
-            sequence_steps=_horizon_steps(env),
-            n_envs=getattr(env, "num_envs", 1),
-            seed=int(np.random.SeedSequence([seed, 1]).generate_state(1)[0]),
-        )
+    noise = _colored_noise(float(params.pop("noise_color", 0.0)), env, seed)
+    if noise is not None:
+        params["action_noise"] = noise
     model = TQC(
         "MlpPolicy",
         env,
@@ -80,6 +69,25 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
     model.replay_buffer.multipliers = multipliers
     model.replay_buffer.reward_scale = reward_scale
     return model
+
+
+def _colored_noise(beta: float, env: Any, seed: int) -> Any:
+    """``hyperparameters.noise_color``: colored exploration noise (``colored_noise``) with
+    power-spectrum exponent ``beta``; None for 0, SB3's white-noise sampling."""
+    if beta < 0:
+        raise TypeError(f"noise_color must be >= 0 (0: white noise), got {beta}")
+    if beta == 0:
+        return None
+    from sdrl_bench.algos.colored_noise import ColoredActionNoise
+
+    return ColoredActionNoise(
+        beta,
+        action_dim=int(np.prod(env.action_space.shape)),
+        sequence_steps=_horizon_steps(env),
+        n_envs=getattr(env, "num_envs", 1),
+        # A stream of its own: the warm-up's uniform actions draw from ``seed`` itself.
+        seed=int(np.random.SeedSequence([seed, 1]).generate_state(1)[0]),
+    )
 
 
 def _horizon_steps(env: Any) -> int:
