@@ -24,6 +24,9 @@ class CostReplayBuffer(ReplayBuffer):
     demonstration_share = 0.0
     last_demonstration_rows = 0
     """The last batch's first this many rows came from the demonstration steps."""
+    reward_scale = 1.0
+    """Factor on each sampled (penalised) reward: the learner's targets, not the task's
+    reward (``hyperparameters.reward_scale``; a class default, so older pickles have it)."""
 
     def __init__(
         self, *args: Any, n_costs: int = 6, n_steps: int = 1, gamma: float = 0.99, **kwargs: Any
@@ -44,9 +47,6 @@ class CostReplayBuffer(ReplayBuffer):
         """The first this many slots hold demonstration transitions (``demonstrations``)."""
         self.demonstration_share = 0.0
         """Fraction of each batch drawn from them (0: uniform over the buffer, SB3's)."""
-        self.reward_scale = 1.0
-        """Factor on each sampled (penalised) reward: the learner's targets, not the task's
-        reward (``hyperparameters.reward_scale``)."""
 
     def sample(self, batch_size: int, env=None) -> ReplayBufferSamples:  # type: ignore[no-untyped-def, override]
         """SB3's uniform sample, or a fixed share of it from the demonstration slots (until the
@@ -75,7 +75,7 @@ class CostReplayBuffer(ReplayBuffer):
             return self._n_step_samples(batch_inds, env)
         samples = super()._get_samples(batch_inds, env)
         lam = self._multiplier_values()
-        scale = getattr(self, "reward_scale", 1.0)
+        scale = self.reward_scale
         if lam is None and scale == 1.0:
             return samples
         rewards = samples.rewards
@@ -95,7 +95,7 @@ class CostReplayBuffer(ReplayBuffer):
         lam = self._multiplier_values()
         if lam is not None:
             rewards = rewards - self.costs[window, 0] @ lam
-        scale = getattr(self, "reward_scale", 1.0)
+        scale = self.reward_scale
         if scale != 1.0:
             rewards = rewards * np.float32(scale)
         # The newest slot ends a window (its successor is not written yet, or is the oldest).

@@ -92,9 +92,8 @@ def termination_term(spec: RewardSpec, distance_m: float, skipped_steps: int) ->
     Eq. 1's per-step reward is ``-d`` at best without a grasp, so an episode that ends at step
     ``t`` saves ``-d`` for each of the ``H - t`` steps left: with ``none`` a crash out-earns
     surviving. ``freeze`` charges the last distance (plus ``termination_margin_m``) per skipped
-    step; ``bound`` charges
-    ``termination_distance_m``, an upper bound of ``d``, so stopping to hold still always beats
-    crashing from the same state.
+    step; ``bound`` charges ``termination_distance_m``, an upper bound of ``d``, so stopping to
+    hold still always beats crashing from the same state.
     """
     if skipped_steps <= 0 or spec.termination == "none":
         return 0.0
