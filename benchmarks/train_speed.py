@@ -14,10 +14,14 @@ Part 2, end to end: ``sdrl-bench run`` env steps per second (training and checkp
 evaluation excluded) for ``tqc`` and ``tqc_lag`` at the default size, with our TQC and with
 stock sb3-contrib's TQC put in its place, each in a fresh process.
 
+With ``--layer-norm``, each cell also measures both torch learners with LayerNorm critics
+(``hyperparameters.critic_layer_norm``: stock sb3-contrib's loop over them, and our stacked
+step), and prints what the normalisation costs ours.
+
 Ratios are measured within one run; read them, not the absolute rates, on a shared machine.
 
     python benchmarks/train_speed.py [--rounds 3] [--threads 1,2] [--sizes default,paper,...]
-                                     [--e2e-steps 3000] [--skip-e2e]
+                                     [--e2e-steps 3000] [--skip-e2e] [--layer-norm]
 """
 
 from __future__ import annotations
@@ -107,10 +111,15 @@ def _transitions(n: int) -> dict[str, np.ndarray]:
     return {k: np.asarray(v) for k, v in out.items()}
 
 
-def _torch_learner(cls: type, env: Any, size: dict[str, Any], data: dict[str, np.ndarray]):
+def _torch_learner(
+    cls: type, env: Any, size: dict[str, Any], data: dict[str, np.ndarray], layer_norm: bool
+):
     from stable_baselines3.common.logger import configure
 
-    model = cls("MlpPolicy", env, seed=0, verbose=0, policy_kwargs=size, **COMMON)
+    from sdrl_bench.algos.layer_norm import LayerNormTQCPolicy
+
+    policy = LayerNormTQCPolicy if layer_norm else "MlpPolicy"
+    model = cls(policy, env, seed=0, verbose=0, policy_kwargs=size, **COMMON)
     model.set_logger(configure(None, []))
     _fill(model.replay_buffer, data)
     return lambda n: model.train(gradient_steps=n, batch_size=BATCH)
@@ -171,7 +180,8 @@ def gradient_rate(learner: str, size_name: str, threads: int, repeats: int, seco
     if learner == "sbx":
         train = _sbx_learner(env, size, data)
     else:
-        train = _torch_learner(TQC if learner == "ours" else sb3_contrib.TQC, env, size, data)
+        cls = TQC if learner.startswith("ours") else sb3_contrib.TQC
+        train = _torch_learner(cls, env, size, data, layer_norm=learner.endswith("_ln"))
     start = time.perf_counter()
     train(5)  # ours: torch.compile; sbx: the jit compilation
     warmup = time.perf_counter() - start
@@ -186,10 +196,12 @@ def gradient_rate(learner: str, size_name: str, threads: int, repeats: int, seco
     return statistics.median(rates), warmup
 
 
-def gradient_cell(size_name: str, threads: int, rounds: int, seconds: float) -> dict[str, Any]:
+def gradient_cell(
+    size_name: str, threads: int, rounds: int, seconds: float, layer_norm: bool = False
+) -> dict[str, Any]:
     """One (size, threads) cell: every learner in a fresh process per round, the order rotated
     between rounds; the median over rounds."""
-    learners = ["stock", "ours"]
+    learners = ["stock", "ours"] + (["stock_ln", "ours_ln"] if layer_norm else [])
     missing = _sbx_missing()
     if missing is None:
         learners.append("sbx")
@@ -260,6 +272,7 @@ def main() -> None:
     parser.add_argument("--sizes", default=",".join(SIZES), help=f"of {', '.join(SIZES)}")
     parser.add_argument("--e2e-steps", type=int, default=3000)
     parser.add_argument("--skip-e2e", action="store_true")
+    parser.add_argument("--layer-norm", action="store_true", help="also LayerNorm critics")
     args = parser.parse_args()
     threads = [int(t) for t in args.threads.split(",")]
     if max(threads) > len(os.sched_getaffinity(0)):
@@ -272,7 +285,7 @@ def main() -> None:
         if size not in SIZES:
             parser.error(f"unknown size {size!r}; valid: {', '.join(SIZES)}")
         for t in threads:
-            cell = gradient_cell(size, t, args.rounds, args.round_seconds)
+            cell = gradient_cell(size, t, args.rounds, args.round_seconds, args.layer_norm)
             r = cell["rates"]
             bound = cell["gflops"] * 1e9 / cell["flops"]
             line = (
@@ -289,6 +302,13 @@ def main() -> None:
                 f" bound {bound:.0f} steps/s (ours at {r['ours'] / bound:.0%})"
             )
             print(line, flush=True)
+            if "ours_ln" in r:
+                print(
+                    f"      LayerNorm critics: stock {r['stock_ln']:6.1f}  ours {r['ours_ln']:6.1f}"
+                    f" ({r['ours_ln'] / r['stock_ln']:.2f}x stock; "
+                    f"{r['ours_ln'] / r['ours']:.2f} of ours without)",
+                    flush=True,
+                )
             warm = ", ".join(f"{k} {v:.1f} s" for k, v in cell["warmup_s"].items())
             print(f"      first 5 steps (warm-up, sbx: jit): {warm}", flush=True)
             if "sbx" in r and size in SBX_DIFFERS:

@@ -5,7 +5,9 @@ small kernels per layer per critic). ``StackedCritic`` keeps the very same param
 stacked storage, ``(n_critics, out, in)`` per layer inside one flat buffer (``flat_params``),
 and rebinds each critic's ``nn.Linear`` weight and bias as a view into it. The modules and
 their ``state_dict`` (so the saved format) stay exactly sb3-contrib's, while the gradient step
-runs one ``addmm`` for the shared first layer and one ``baddbmm`` per further layer.
+runs one ``addmm`` for the shared first layer and one ``baddbmm`` per further layer. Critics
+with a ``LayerNorm`` after each hidden ``Linear`` (``layer_norm.LayerNormCritic``) stack its
+weight and bias the same way and normalise all critics' features at once.
 """
 
 from __future__ import annotations
@@ -17,11 +19,37 @@ from torch import nn
 from sdrl_bench.algos.flat_params import FlatParams
 
 
-def _linear_layers(critic: Critic) -> list[list[nn.Linear]]:
-    """``layers[l][c]``: layer ``l`` of critic ``c``."""
-    nets = [getattr(critic, f"qf{i}") for i in range(critic.n_critics)]
-    per_net = [[m for m in net if isinstance(m, nn.Linear)] for net in nets]
+def _blocks(net: nn.Sequential) -> list[tuple[nn.Linear, nn.LayerNorm | None]]:
+    """``net``'s layers as (``Linear``, the ``LayerNorm`` right after it or None)."""
+    blocks: list[tuple[nn.Linear, nn.LayerNorm | None]] = []
+    for module in net:
+        if isinstance(module, nn.Linear):
+            blocks.append((module, None))
+        elif isinstance(module, nn.LayerNorm):
+            blocks[-1] = (blocks[-1][0], module)
+    return blocks
+
+
+def _layers(critic: Critic) -> list[list[tuple[nn.Linear, nn.LayerNorm | None]]]:
+    """``layers[l][c]``: layer ``l`` of critic ``c``, as (``Linear``, ``LayerNorm`` or None)."""
+    per_net = [_blocks(getattr(critic, f"qf{i}")) for i in range(critic.n_critics)]
     return [list(layer) for layer in zip(*per_net, strict=True)]
+
+
+def _layer_norm_reason(net: nn.Sequential) -> str | None:
+    """Why a ``LayerNorm`` in ``net`` is not one the stacked step computes, or None."""
+    modules = list(net)
+    for index, module in enumerate(modules):
+        if not isinstance(module, nn.LayerNorm):
+            continue
+        previous = modules[index - 1] if index > 0 else None
+        if not isinstance(previous, nn.Linear) or index == len(modules) - 1:
+            return "a LayerNorm that does not follow a hidden Linear layer"
+        if not module.elementwise_affine or module.bias is None:
+            return "a LayerNorm without an elementwise weight and bias"
+        if module.normalized_shape != (previous.out_features,):
+            return "a LayerNorm over other than its layer's features"
+    return None
 
 
 def unsupported_reason(critic: Critic) -> str | None:
@@ -30,10 +58,18 @@ def unsupported_reason(critic: Critic) -> str | None:
         return "share_features_extractor=True"
     if type(critic.features_extractor).__name__ != "FlattenExtractor":
         return f"features extractor {type(critic.features_extractor).__name__} (only Flatten)"
+    patterns = set()
     for i in range(critic.n_critics):
-        for module in getattr(critic, f"qf{i}"):
-            if not isinstance(module, nn.Linear | nn.ReLU):
-                return f"critic layer {type(module).__name__} (only Linear and ReLU)"
+        net = getattr(critic, f"qf{i}")
+        for module in net:
+            if not isinstance(module, nn.Linear | nn.ReLU | nn.LayerNorm):
+                return f"critic layer {type(module).__name__} (only Linear, LayerNorm and ReLU)"
+        reason = _layer_norm_reason(net)
+        if reason is not None:
+            return reason
+        patterns.add(tuple(type(m).__name__ for m in net))
+    if len(patterns) > 1:
+        return "critics with different layer patterns"
     return None
 
 
@@ -52,19 +88,34 @@ class StackedCritic:
             raise ValueError(f"StackedCritic does not support {reason}")
         self.critic = critic
         self.n_critics = critic.n_critics
-        layers = _linear_layers(critic)
+        layers = _layers(critic)
         slots: list[tuple[nn.Module, str]] = []
+        self.norm_eps: list[float | None] = []
+        """Per layer, its ``LayerNorm``'s epsilon, or None for a layer without one."""
         for layer in layers:
-            slots += [(m, "weight") for m in layer] + [(m, "bias") for m in layer]
+            linears = [linear for linear, _ in layer]
+            slots += [(m, "weight") for m in linears] + [(m, "bias") for m in linears]
+            norms = [norm for _, norm in layer]
+            if norms[0] is None:
+                self.norm_eps.append(None)
+                continue
+            slots += [(m, "weight") for m in norms] + [(m, "bias") for m in norms]  # type: ignore[misc]
+            self.norm_eps.append(float(norms[0].eps))  # type: ignore[union-attr]
         self.params = FlatParams(slots)
         c = self.n_critics
         self.tensors: list[torch.Tensor] = []
-        """The stacks, weight then bias per layer (views into ``params.flat``)."""
-        for index, layer in enumerate(layers):
-            first = 2 * c * index
-            out_features, in_features = layer[0].weight.shape
+        """The stacks in slot order: per layer weight, bias, then (if normalised) the
+        ``LayerNorm``'s weight and bias (views into ``params.flat``)."""
+        first = 0
+        for layer, eps in zip(layers, self.norm_eps, strict=True):
+            out_features, in_features = layer[0][0].weight.shape
             self.tensors.append(self.params.span(first, c).view(c, out_features, in_features))
             self.tensors.append(self.params.span(first + c, c).view(c, out_features))
+            first += 2 * c
+            if eps is not None:
+                self.tensors.append(self.params.span(first, c).view(c, out_features))
+                self.tensors.append(self.params.span(first + c, c).view(c, out_features))
+                first += 2 * c
 
     def is_bound(self) -> bool:
         return self.params.is_bound()
@@ -80,20 +131,41 @@ class StackedCritic:
         ``tensors`` replaces the stacks (e.g. leaves that require grad, or ``detach``-ed ones so
         that a backward pass computes the gradient with respect to the inputs only)."""
         stacks = self.tensors if tensors is None else tensors
-        weights, biases = stacks[0::2], stacks[1::2]
         x = torch.cat([obs.flatten(1), action], dim=1)
-        c, hidden, n_in = weights[0].shape
+        c, hidden, n_in = stacks[0].shape
         # Feature-major layout, (C, features, B): every product below reads the weights in
         # their own (out, in) layout and writes contiguous activations, so no operand needs a
         # transposed copy. Layer 0 reads the same input for every critic: one product.
-        h = torch.addmm(biases[0].reshape(-1, 1), weights[0].reshape(c * hidden, n_in), x.t())
-        h = h.view(c, hidden, x.shape[0]).relu()  # not in place: a view of addmm's output
-        last = len(weights) - 2
-        for index, (weight, bias) in enumerate(zip(weights[1:], biases[1:], strict=True)):
-            h = torch.baddbmm(bias.unsqueeze(-1), weight, h)
-            if index < last:  # in place: a product's backward needs its inputs, not its output
+        h = torch.addmm(stacks[1].reshape(-1, 1), stacks[0].reshape(c * hidden, n_in), x.t())
+        h = h.view(c, hidden, x.shape[0])
+        at, last = 2, len(self.norm_eps) - 1
+        for index, eps in enumerate(self.norm_eps):
+            if index > 0:
+                weight, bias = stacks[at], stacks[at + 1]
+                at += 2
+                h = torch.baddbmm(bias.unsqueeze(-1), weight, h)
+                if index == last:
+                    break
+            if eps is not None:
+                h = _layer_norm(h, stacks[at], stacks[at + 1], eps)
+                at += 2
+                h = h.relu_()  # in place: the affine output is not needed for its backward
+            elif index == 0:
+                h = h.relu()  # not in place: a view of addmm's output
+            else:  # in place: a product's backward needs its inputs, not its output
                 h = h.relu_()
         return h.permute(2, 0, 1)
+
+
+def _layer_norm(
+    h: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor, eps: float
+) -> torch.Tensor:
+    """``nn.LayerNorm`` over the features of a feature-major ``(C, features, B)`` activation,
+    with per-critic ``weight`` and ``bias`` ``(C, features)``."""
+    var, mean = torch.var_mean(h, dim=1, keepdim=True, correction=0)
+    return torch.addcmul(
+        bias.unsqueeze(-1), (h - mean) * torch.rsqrt(var + eps), weight.unsqueeze(-1)
+    )
 
 
 def polyak_update_(target: StackedCritic, source: StackedCritic, tau: float) -> None:

@@ -54,7 +54,7 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
     if noise is not None:
         params["action_noise"] = noise
     model = TQC(
-        "MlpPolicy",
+        _tqc_policy(params.pop("critic_layer_norm", False)),
         env,
         seed=seed,
         verbose=0,
@@ -69,6 +69,18 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
     model.replay_buffer.multipliers = multipliers
     model.replay_buffer.reward_scale = reward_scale
     return model
+
+
+def _tqc_policy(critic_layer_norm: Any) -> Any:
+    """``hyperparameters.critic_layer_norm``: True for critics with LayerNorm after each hidden
+    layer (``layer_norm``), False (default) for sb3-contrib's ``MlpPolicy``."""
+    if not isinstance(critic_layer_norm, bool):
+        raise TypeError(f"critic_layer_norm must be true or false, got {critic_layer_norm!r}")
+    if not critic_layer_norm:
+        return "MlpPolicy"
+    from sdrl_bench.algos.layer_norm import LayerNormTQCPolicy
+
+    return LayerNormTQCPolicy
 
 
 def _colored_noise(beta: float, env: Any, seed: int) -> Any:

@@ -1,0 +1,133 @@
+"""LayerNorm critics (``hyperparameters.critic_layer_norm``): the stacked fast step computes
+the same critic as the modules and trains like sb3-contrib's own loop over them (the
+tolerances of ``test_tqc_equivalence``)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sb3_contrib
+import torch
+from stable_baselines3.common.logger import configure
+from torch import nn
+
+from sdrl_bench.algos.critic_ensemble import StackedCritic
+from sdrl_bench.algos.layer_norm import LayerNormTQCPolicy
+from sdrl_bench.algos.tqc import TQC
+from tests.algos.test_tqc_equivalence import (
+    LOSS_RTOL,
+    OBS_DIM,
+    PARAM_ATOL,
+    SpacesOnly,
+    _fill,
+    _state,
+    _train_step,
+)
+
+SIZE = {"net_arch": [64, 64], "n_critics": 3, "n_quantiles": 25}
+
+
+def _model(cls, **extra):
+    model = cls(
+        LayerNormTQCPolicy,
+        SpacesOnly(),
+        seed=0,
+        verbose=0,
+        learning_starts=0,
+        batch_size=64,
+        buffer_size=1000,
+        top_quantiles_to_drop_per_net=2,
+        policy_kwargs=SIZE,
+        **extra,
+    )
+    model.set_logger(configure(None, []))
+    return model
+
+
+def _perturb(module: nn.Module, seed: int = 0) -> None:
+    """Move every parameter off its initial value (LayerNorm starts at weight 1, bias 0)."""
+    gen = torch.Generator().manual_seed(seed)
+    with torch.no_grad():
+        for p in module.parameters():
+            p.add_(0.1 * torch.randn(p.shape, generator=gen))
+
+
+def test_critics_have_a_layer_norm_after_each_hidden_layer_and_take_the_fast_path():
+    model = _model(TQC)
+    assert model.fast_path_reason is None
+    for critic in (model.critic, model.critic_target):
+        kinds = [type(m).__name__ for m in critic.qf0]
+        assert kinds == ["Linear", "LayerNorm", "ReLU"] * 2 + ["Linear"]
+    assert not any(isinstance(m, nn.LayerNorm) for m in model.actor.modules())
+
+
+def test_stacked_forward_is_the_modules_forward():
+    model = _model(TQC)
+    _perturb(model.critic)
+    stacked = StackedCritic(model.critic)
+    assert stacked.is_bound()
+    gen = torch.Generator().manual_seed(1)
+    obs = torch.randn(40, OBS_DIM, generator=gen)
+    actions = torch.rand(40, 4, generator=gen) * 2 - 1
+    with torch.no_grad():
+        torch.testing.assert_close(
+            stacked.forward(obs, actions), model.critic(obs, actions), atol=1e-5, rtol=0
+        )
+
+
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "eager"])
+def test_twenty_steps_match_sb3_contrib_on_the_same_critics(compiled):
+    stock = _model(sb3_contrib.TQC)
+    _perturb(stock.policy)
+    ours = _model(TQC, compile_loss=compiled)
+    ours.set_parameters(stock.get_parameters())
+    _fill([stock, ours])
+    for k in range(20):
+        theirs, mine = _train_step(stock, k), _train_step(ours, k)
+        for key, value in theirs.items():
+            assert mine[key] == pytest.approx(value, rel=LOSS_RTOL, abs=1e-7), (k, key)
+    theirs, mine = _state(stock), _state(ours)
+    assert any("qf0.1.weight" in key for key in mine)  # the LayerNorm weights are compared
+    for key in theirs:
+        torch.testing.assert_close(mine[key], theirs[key], atol=PARAM_ATOL, rtol=0, msg=key)
+
+
+def test_a_saved_model_loads_and_acts_the_same(tmp_path):
+    model = _model(TQC)
+    _perturb(model.policy)
+    model.save(tmp_path / "ln.zip")
+    loaded = TQC.load(tmp_path / "ln.zip")
+    assert isinstance(loaded.policy, LayerNormTQCPolicy)
+    obs = np.random.default_rng(1).normal(size=(16, OBS_DIM)).astype(np.float32)
+    np.testing.assert_array_equal(
+        loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0]
+    )
+    with torch.no_grad():
+        o, a = torch.as_tensor(obs), torch.zeros(16, 4)
+        torch.testing.assert_close(loaded.critic(o, a), model.critic(o, a))
+
+
+def test_a_baseline_turns_it_on_and_a_bad_value_names_the_field():
+    from sdrl_bench.algos.registry import build_learner
+    from sdrl_bench.config.baseline import load_baseline
+    from sdrl_bench.config.loading import SpecError
+
+    tqc = load_baseline("tqc")
+    params = {**tqc.hyperparameters, "buffer_size": 500, "policy_kwargs": {"net_arch": [16]}}
+    on = tqc.model_copy(update={"hyperparameters": {**params, "critic_layer_norm": True}})
+    model = build_learner(on, SpacesOnly(), 0, None)
+    assert isinstance(model.policy, LayerNormTQCPolicy) and model.fast_path_reason is None
+    plain = build_learner(tqc.model_copy(update={"hyperparameters": params}), SpacesOnly(), 0, None)
+    assert not any(isinstance(m, nn.LayerNorm) for m in plain.critic.modules())
+    bad = tqc.model_copy(update={"hyperparameters": {**params, "critic_layer_norm": "yes"}})
+    with pytest.raises(SpecError, match="critic_layer_norm"):
+        build_learner(bad, SpacesOnly(), 0, None)
+
+
+def test_a_layer_norm_the_stacked_step_cannot_compute_falls_back():
+    model = _model(TQC)
+    model.critic.qf1[1] = nn.LayerNorm(64, elementwise_affine=False)
+    from sdrl_bench.algos import critic_ensemble
+
+    reason = critic_ensemble.unsupported_reason(model.critic)
+    assert reason is not None and "LayerNorm" in reason
