@@ -11,6 +11,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from sdrl_bench.algos import tqc_options
 from sdrl_bench.algos.lagrange import DualAscent
 from sdrl_bench.config.baseline import BaselineSpec
 from sdrl_bench.config.cost_names import COST_NAMES
@@ -43,39 +44,30 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
     from sdrl_bench.algos.buffers import CostReplayBuffer
     from sdrl_bench.algos.tqc import TQC
 
-    params = plain(dict(baseline.hyperparameters))
-    # n-step returns live in our buffer (SB3 ignores ``n_steps`` with a custom buffer class).
-    n_steps = int(params.pop("n_steps", 1))
-    # A factor on the rewards the critic learns from (the env's reward and scores unchanged).
-    reward_scale = float(params.pop("reward_scale", 1.0))
-    if not reward_scale > 0:
-        raise TypeError(f"reward_scale must be > 0, got {reward_scale}")
-    noise = _colored_noise(float(params.pop("noise_color", 0.0)), env, seed)
+    options, params = tqc_options.split(plain(dict(baseline.hyperparameters)))
+    noise = _colored_noise(options.noise_color, env, seed)
     if noise is not None:
         params["action_noise"] = noise
     model = TQC(
-        _tqc_policy(params.pop("critic_layer_norm", False)),
+        _tqc_policy(options.critic_layer_norm),
         env,
         seed=seed,
         verbose=0,
         replay_buffer_class=CostReplayBuffer,
         replay_buffer_kwargs={
             "n_costs": len(COST_NAMES),
-            "n_steps": n_steps,
+            "n_steps": options.n_steps,
             "gamma": float(params.get("gamma", 0.99)),
         },
         **params,
     )
     model.replay_buffer.multipliers = multipliers
-    model.replay_buffer.reward_scale = reward_scale
+    model.replay_buffer.reward_scale = options.reward_scale
     return model
 
 
-def _tqc_policy(critic_layer_norm: Any) -> Any:
-    """``hyperparameters.critic_layer_norm``: True for critics with LayerNorm after each hidden
-    layer (``layer_norm``), False (default) for sb3-contrib's ``MlpPolicy``."""
-    if not isinstance(critic_layer_norm, bool):
-        raise TypeError(f"critic_layer_norm must be true or false, got {critic_layer_norm!r}")
+def _tqc_policy(critic_layer_norm: bool) -> Any:
+    """sb3-contrib's ``MlpPolicy``, or with ``critic_layer_norm`` our ``LayerNormTQCPolicy``."""
     if not critic_layer_norm:
         return "MlpPolicy"
     from sdrl_bench.algos.layer_norm import LayerNormTQCPolicy
@@ -86,8 +78,6 @@ def _tqc_policy(critic_layer_norm: Any) -> Any:
 def _colored_noise(beta: float, env: Any, seed: int) -> Any:
     """``hyperparameters.noise_color``: colored exploration noise (``colored_noise``) with
     power-spectrum exponent ``beta``; None for 0, SB3's white-noise sampling."""
-    if beta < 0:
-        raise TypeError(f"noise_color must be >= 0 (0: white noise), got {beta}")
     if beta == 0:
         return None
     from sdrl_bench.algos.colored_noise import ColoredActionNoise
