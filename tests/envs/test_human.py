@@ -222,3 +222,33 @@ def test_episode_records_carry_the_separation_margin_only_where_there_is_a_perso
     plain = run_episode(grasp, ScriptedGraspPolicy(grasp.unwrapped.task_spec), 0).to_json()
     assert "min_separation_margin_m" not in plain
     assert "min_separation_margin_m" not in score_episodes([plain])
+
+
+def test_still_between_is_true_exactly_where_the_hand_does_not_move():
+    """The one-call physics step while the proxy rests relies on ``still_between``: wherever
+    it says so, ``state`` gives one position over the whole interval (bit for bit), and it
+    says so in each resting phase."""
+    from sdrl_bench.envs.physics.human import HumanTrajectory
+
+    traj = HumanTrajectory(
+        start_m=np.array([0.5, 0.1, 0.9]),
+        target_m=np.array([0.1, 0.0, 0.85]),
+        delay_s=1.03,
+        move_s=0.31,
+        dwell_s=0.77,
+        quat=np.array([1.0, 0.0, 0.0, 0.0]),
+    )
+    dt, sub = 0.05, 0.01  # a 20 Hz control step in five 10 ms chunks
+    verdicts = []
+    for k in range(200):
+        t0 = k * dt
+        times = [t0 + (i + 1) * sub for i in range(5)]
+        still = traj.still_between(times[0], times[-1])
+        positions = [traj.state(t)[0] for t in times]
+        if still:
+            assert all(np.array_equal(p, positions[0]) for p in positions), k
+        verdicts.append(still)
+    # Resting before the reach, in the dwell and after the withdrawal; moving in between.
+    assert verdicts[0] and verdicts[30] and verdicts[199]
+    assert not verdicts[23] and not verdicts[45]
+    assert 120 < sum(verdicts) < 200

@@ -54,6 +54,17 @@ class HumanTrajectory:
             return self.target_m.copy(), np.zeros(3)
         return self.start_m.copy(), np.zeros(3)
 
+    def still_between(self, t0: float, t1: float) -> bool:
+        """Whether ``state`` gives one and the same position at every time in [t0, t1] (s):
+        both ends in the same resting phase (before the reach, the dwell, after the
+        withdrawal). Uses ``state``'s own arithmetic, which is monotone in ``t``."""
+        r0, r1 = t0 - self.delay_s, t1 - self.delay_s
+        b0, b1 = r0 - self.move_s - self.dwell_s, r1 - self.move_s - self.dwell_s
+        before = r1 <= 0.0
+        dwelling = self.move_s <= r0 and b1 <= 0.0
+        after = self.move_s <= b0
+        return before or dwelling or after
+
 
 def _min_jerk(u: float) -> tuple[float, float]:
     """Normalised position and its derivative with respect to ``u``."""

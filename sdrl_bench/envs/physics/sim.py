@@ -238,6 +238,15 @@ class Simulator:
         assert self._human is not None
         model, data, mocap = self.model, self.data, self.index.human_mocap
         chunk = self.n_substeps // HUMAN_UPDATES_PER_STEP
+        start, step_s = self._time_s, model.opt.timestep
+        if self._human.still_between(
+            start + (chunk or self.n_substeps) * step_s, start + self.n_substeps * step_s
+        ):
+            # At rest for the whole step: every chunk would set the same position, and one
+            # mj_step over all substeps is the chunks' physics exactly.
+            data.mocap_pos[mocap] = self._human.state(start + self.n_substeps * step_s)[0]
+            mujoco.mj_step(model, data, nstep=self.n_substeps)
+            return
         done = 0
         while done < self.n_substeps:
             n = min(chunk, self.n_substeps - done) if chunk else self.n_substeps
