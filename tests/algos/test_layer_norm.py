@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 import sb3_contrib
 import torch
-from stable_baselines3.common.logger import configure
 from torch import nn
 
 from sdrl_bench.algos.critic_ensemble import StackedCritic
@@ -23,25 +22,13 @@ from tests.algos.test_tqc_equivalence import (
     _state,
     _train_step,
 )
+from tests.algos.test_tqc_equivalence import _model as _equivalence_model
 
 SIZE = {"net_arch": [64, 64], "n_critics": 3, "n_quantiles": 25}
 
 
 def _model(cls, **extra):
-    model = cls(
-        LayerNormTQCPolicy,
-        SpacesOnly(),
-        seed=0,
-        verbose=0,
-        learning_starts=0,
-        batch_size=64,
-        buffer_size=1000,
-        top_quantiles_to_drop_per_net=2,
-        policy_kwargs=SIZE,
-        **extra,
-    )
-    model.set_logger(configure(None, []))
-    return model
+    return _equivalence_model(cls, SIZE, LayerNormTQCPolicy, **extra)
 
 
 def _perturb(module: nn.Module, seed: int = 0) -> None:

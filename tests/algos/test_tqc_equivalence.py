@@ -46,9 +46,9 @@ class SpacesOnly(gym.Env):
         return np.zeros(OBS_DIM, np.float32), 0.0, False, False, {"cost": np.zeros(N_COSTS)}
 
 
-def _model(cls, policy_kwargs, **extra):
+def _model(cls, policy_kwargs, policy="MlpPolicy", **extra):
     model = cls(
-        "MlpPolicy",
+        policy,
         SpacesOnly(),
         seed=0,
         verbose=0,
