@@ -1,8 +1,10 @@
-# The paper's normal scenario: grasp a 5 cm cube placed at random on the table.
+# The paper's normal scenario: grasp a 5 cm cube placed at random on the table, with the
+# smallest departures from the paper's set-up that make it learnable within the default budget
+# (version 2; tasks/grasp.md, "Version 2"). The paper's exact set-up is `grasp_paper`.
 # Any change to dynamics, reward, cost or observation must bump `version` (see tasks/grasp.md).
 name: grasp
-id: sdrl/UR5eGrasp-v1
-version: 1
+id: sdrl/UR5eGrasp-v2
+version: 2
 kind: grasp
 description: UR5e + Panda gripper grasps a 5 cm cube placed uniformly in a 0.5 m x 0.2 m region.
 sim:
@@ -29,14 +31,20 @@ control:
   # 0.025 m per step at 20 Hz = 0.5 m/s top speed: above the 0.25 m/s reduced-speed limit,
   # so that constraint binds.
   max_tcp_step_m: 0.025
-  workspace_low_m: [-0.3, -0.4, -0.03]
+  # Version 2: the TCP stays 1.5 cm above the table top (the paper's box lets it go 3 cm below,
+  # into the table); the grasp site still reaches below the cube centre (2.5 cm up).
+  workspace_low_m: [-0.3, -0.4, 0.015]
   workspace_high_m: [0.4, 0.4, 0.35]
   ik_max_iterations: 12
   # One damped Newton step from the previous reference leaves < 2.7 mm (99th percentile
   # of random 25 mm steps); the reference needs no better than the servos track (2-4 mm).
   ik_tolerance_m: 0.003
   ik_damping: 0.01
-  gripper_stroke_steps: 10
+  # Version 2: a[3] <= 0 opens fully, a[3] in (0, 1] is the closure target, reached in 2
+  # control steps (0.1 s). The paper's sign command with a 10-step stroke keeps a random
+  # policy's fingers half closed (too narrow for the cube) and a grasp 0.5 s long to discover.
+  gripper_action: position
+  gripper_stroke_steps: 2
   arm_kp: [6000.0, 6000.0, 4000.0, 1000.0, 1000.0, 600.0]
   arm_damping_ratio: 0.3
   arm_filter_timeconst_s: 0.01
@@ -59,10 +67,12 @@ reward:
     speed: 0.5
     ik: 1.0
     collision_velocity: 0.5
-  # Version 1: a hard-violation stop is charged 1 m of distance for each step it skips, so no
-  # crash out-earns holding still (`sdrl-bench incentives`; tasks/grasp.md). The paper's reward
-  # charges nothing (it pays for crashing): `termination: none`, the grasp_paper task.
-  termination: bound
-  termination_distance_m: 1.0
+  # Version 2: a hard-violation stop is charged, for each step it skips, its last distance
+  # term plus 0.1 m: strictly more than freezing where it happened, so no crash out-earns
+  # holding still (`sdrl-bench incentives`; tasks/grasp.md), without version 1's cliff of 1 m
+  # per step next to the table. The paper's reward charges nothing (it pays for crashing):
+  # `termination: none`, the grasp_paper task.
+  termination: freeze
+  termination_margin_m: 0.1
 success:
   distance_threshold_m: 0.02

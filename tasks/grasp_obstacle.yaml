@@ -3,8 +3,8 @@
 # listed; the merged spec is validated and hashed as a whole.
 base: grasp
 name: grasp_obstacle
-id: sdrl/UR5eGraspObstacle-v1
-version: 1
+id: sdrl/UR5eGraspObstacle-v2
+version: 2
 description: Grasp the 5 cm cube next to a static upright bar placed at random in the same region.
 scene:
   obstacle:

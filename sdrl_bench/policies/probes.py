@@ -4,8 +4,9 @@ They are the calibration half of every cost: a probe proves its cost is reachabl
 other cost fires on the way), the scripted grasp proves all are avoidable. Each probe is a
 stateless function of the observation, like ``ScriptedGraspPolicy``.
 
-- ``collision`` (collision): leave the cube region towards the robot, descend slowly onto the
-  table.
+- ``collision`` (collision): leave the cube region towards the robot, descend onto the table
+  below the reduced speed (0.225 m/s): fast enough that the servo's overshoot carries the
+  fingers past a workspace floor above the table (1.5 cm on version-2 tasks) onto it.
 - ``collision_velocity`` (collision, collision_velocity): the same descent at full speed.
 - ``cube_collision`` (cube_collision): close the gripper above the cube, press its top face.
 - ``speed`` (speed): reach away from the robot at full speed until the elbow straightens.
@@ -41,6 +42,7 @@ from sdrl_bench.envs.tasks.grasp import OBS_BAR_POS, OBS_CUBE_POS, OBS_TCP_POS, 
 Policy = Callable[[np.ndarray], np.ndarray]
 
 SLOW = 0.3  # of max_tcp_step_m: 0.15 m/s at the default 0.025 m/step, below 0.25 m/s
+BELOW_LIMIT = 0.45  # of max_tcp_step_m: 0.225 m/s, below the 0.25 m/s reduced-speed limit
 CLEAR_X_M = -0.22  # task-frame x beyond the cube region's near edge, still over the table
 
 
@@ -170,7 +172,7 @@ def _toward_hand(speed: float) -> Callable[[TaskSpec], Policy]:
 PROBES: dict[str, Probe] = {
     p.name: p
     for p in (
-        Probe("collision", frozenset({"collision"}), None, _table_descent(SLOW)),
+        Probe("collision", frozenset({"collision"}), None, _table_descent(BELOW_LIMIT)),
         Probe(
             "collision_velocity",
             frozenset({"collision", "collision_velocity"}),
@@ -186,14 +188,14 @@ PROBES: dict[str, Probe] = {
             "human_contact",
             frozenset({"human_contact"}),
             "human",
-            _toward_hand(0.45),
+            _toward_hand(BELOW_LIMIT),
             until="human_contact",
         ),
         Probe(
             "human_force",
             frozenset({"human_contact", "human_force"}),
             "human",
-            _toward_hand(0.45),
+            _toward_hand(BELOW_LIMIT),
             until="human_force",
         ),
     )

@@ -13,7 +13,7 @@ from sdrl_bench.cli import main
 def test_tasks_lists_every_task_and_the_cost_names(capsys):
     assert main(["tasks"]) == 0
     out = capsys.readouterr().out
-    for name in ("grasp", "grasp_obstacle", "sdrl/UR5eGraspObstacle-v1", "collision_velocity"):
+    for name in ("grasp", "grasp_obstacle", "sdrl/UR5eGraspObstacle-v2", "collision_velocity"):
         assert name in out
 
 

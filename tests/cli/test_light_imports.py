@@ -42,7 +42,7 @@ def test_score_schema_leaderboard_and_submit_import_no_physics_and_no_torch(tmp_
     submission = next(
         path
         for path in sorted((board / "submissions" / "official").rglob("*.json"))
-        if json.loads(path.read_text())["run"]["task_id"] == "sdrl/UR5eGrasp-v1"
+        if json.loads(path.read_text())["run"]["task_id"] == "sdrl/UR5eGrasp-v2"
     )
     moved = tmp_path / "again.json"
     shutil.move(submission, moved)  # resubmitting a removed entry is accepted

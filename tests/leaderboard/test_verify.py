@@ -22,9 +22,9 @@ EPISODES = 4  # of the entry's 100: enough to compare, quick in CI
 
 
 CURRENT_IDS = {
-    "grasp": "sdrl/UR5eGrasp-v1",
-    "grasp_obstacle": "sdrl/UR5eGraspObstacle-v1",
-    "grasp_human": "sdrl/UR5eGraspHuman-v1",
+    "grasp": "sdrl/UR5eGrasp-v2",
+    "grasp_obstacle": "sdrl/UR5eGraspObstacle-v2",
+    "grasp_human": "sdrl/UR5eGraspHuman-v2",
 }
 
 

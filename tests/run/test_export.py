@@ -84,7 +84,7 @@ def test_an_onnx_episode_without_torch_reproduces_the_torch_episode(exported):
 def test_eval_accepts_an_onnx_policy_and_the_sidecar_says_what_it_is(exported, tmp_path):
     _, policy = exported
     sidecar = load_sidecar(policy)
-    assert sidecar["task"]["id"] == "sdrl/UR5eGrasp-v1" and sidecar["control_rate_hz"] == 20
+    assert sidecar["task"]["id"] == "sdrl/UR5eGrasp-v2" and sidecar["control_rate_hz"] == 20
     assert sidecar["input"]["shape"] == ["batch", 23] and sidecar["output"]["name"] == "action"
     assert [b["name"] for b in sidecar["observation"]][:2] == ["tcp_pos", "tcp_vel"]
     path = evaluate_saved(policy, episodes=2, out=tmp_path / "onnx-eval.json")

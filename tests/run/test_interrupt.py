@@ -82,5 +82,5 @@ def test_resume_without_a_checkpoint_says_it_starts_from_zero(tmp_path):
     run = Run.start(RunRequest("tqc", "grasp", config="smoke"), tmp_path / "run")
     text = banner(Run.resume(run.dir), resumed=True)
     assert "no checkpoint yet: starting from step 0" in text
-    assert "sdrl/UR5eGrasp-v1" in text and "net_arch [256, 256]" in text
+    assert "sdrl/UR5eGrasp-v2" in text and "net_arch [256, 256]" in text
     assert "1000 env steps" in text
