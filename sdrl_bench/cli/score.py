@@ -40,10 +40,20 @@ def cmd_import(args: argparse.Namespace) -> None:
 
 def cmd_plot(args: argparse.Namespace) -> None:
     from sdrl_bench.results.model import load_results
-    from sdrl_bench.scoring.plots import plot_all
+    from sdrl_bench.scoring.plots import plot_all, plot_task_curves
 
-    results = [load_results(p) for p in _expand(args.results)]
-    for path in plot_all(results, Path(args.out)):
+    if bool(args.results) == bool(args.board):
+        raise SystemExit("sdrl-bench plot: give results files or folders, or --board, not both")
+    if args.board:
+        from sdrl_bench.leaderboard.render import current_official_files
+
+        files = current_official_files(Path(args.board))
+        if not files:
+            raise SystemExit(f"sdrl-bench plot: {args.board} has no current official entries")
+        written = plot_task_curves([load_results(p) for p in files], Path(args.out))
+    else:
+        written = plot_all([load_results(p) for p in _expand(args.results)], Path(args.out))
+    for path in written:
         console.print(f"wrote {path}")
 
 
@@ -67,7 +77,13 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         description="Plot learning curves (mean and CI over seeds), violations by type and "
         "the TCP speed around collisions.",
     )
-    p.add_argument("results", nargs="+", help="results.json files or folders")
+    p.add_argument("results", nargs="*", help="results.json files or folders")
+    p.add_argument(
+        "--board",
+        metavar="LEADERBOARD",
+        help="instead: a leaderboard folder; one figure per task (curves_TASK.png) of its "
+        "current official entries' success and cost per episode against env steps",
+    )
     p.add_argument("--out", required=True, help="output folder for the PNG files")
     p.set_defaults(func=cmd_plot)
 

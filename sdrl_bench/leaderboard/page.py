@@ -13,6 +13,7 @@ import html
 from collections.abc import Callable
 from typing import Any
 
+from .curves_svg import curves_html
 from .render import ALL_COLUMNS, COLUMNS, PERSON_COLUMNS, Row, column_names, has_person
 from .robustness import ROBUSTNESS_NOTE, RobustnessTable, header
 
@@ -78,7 +79,7 @@ table.board thead tr.cols th{cursor:pointer;background:#eef}
 table.board thead tr.groups th{background:#f6f6f6;font-weight:normal;font-size:11.5px}
 table.board small{color:#666}
 .note{color:#444;max-width:60em}
-svg.pareto{border:1px solid #ddd;background:#fff}
+svg.pareto,svg.curves{border:1px solid #ddd;background:#fff;margin-right:6px}
 dl.glossary{columns:2;font-size:12.5px}dt{font-weight:bold}dd{margin:0 0 .4em 1em}
 """
 
@@ -247,7 +248,10 @@ def html_page(
     rule: str,
     updated: str | None = None,
     robustness: list[RobustnessTable] | None = None,
+    curves: dict[str, dict[str, list[list[dict[str, Any]]]]] | None = None,
 ) -> str:
+    """The page. ``curves``: task -> algo -> learning curves of its current official entries
+    (``render.official_curves``), drawn under the task's Pareto plot."""
     e = html.escape
     robust = {t.task: t for t in robustness or []}
     tasks = sorted({task for _, task in rows} | set(robust))
@@ -276,6 +280,8 @@ def html_page(
             parts.append(
                 pareto_svg(task, current.get("official", []), current.get("unofficial", []))
             )
+        if curves and task in curves:
+            parts.append(curves_html(task, curves[task]))
         for table, ranked in tables.items():
             parts.append(f"<h3>{e(title(table, task))}</h3>")
             parts.append(_table(f"{table.replace(' ', '-')}-{task}", ranked, column_names(task)))

@@ -161,6 +161,33 @@ def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
     return out
 
 
+def current_official_files(board: Path) -> list[Path]:
+    """The official entries on the current task versions (those the ranked tables show)."""
+    from sdrl_bench.envs.tasks.registry import all_specs
+
+    current = {name: spec.spec_hash for name, spec in all_specs().items()}
+    official = Path(board) / "submissions" / "official"
+    return [
+        path
+        for path in submission_files(Path(board))
+        if official in path.parents
+        and (data := json.loads(path.read_text()))["provenance"]["task_spec_hash"]
+        == current.get(data["run"]["task"])
+    ]
+
+
+def official_curves(
+    entries: list[tuple[str, str, dict[str, Any]]], task: str | None = None
+) -> dict[str, dict[str, list[list[dict[str, Any]]]]]:
+    """task -> algo -> the learning curves of its current official entries (one per seed)."""
+    curves: dict[str, dict[str, list[list[dict[str, Any]]]]] = defaultdict(dict)
+    for table, _, data in entries:
+        name = data["run"]["task"]
+        if table == "official" and (task is None or name == task):
+            curves[name].setdefault(data["run"]["algo"], []).append(data.get("curve") or [])
+    return dict(curves)
+
+
 def _fmt(value: float | None, digits: int = 3) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
 
@@ -341,8 +368,9 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
     if fmt == "html":
         from .page import html_page, newest_date
 
-        updated = newest_date([data for _, _, data in _entries(board)])
-        return html_page(rows, _title, RULE, updated, robust)
+        entries = _entries(board)
+        updated = newest_date([data for _, _, data in entries])
+        return html_page(rows, _title, RULE, updated, robust, official_curves(entries, task))
     return rich_text(
         (
             (

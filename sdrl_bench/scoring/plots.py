@@ -9,7 +9,7 @@ event, against the 0.25 m/s reduced-speed limit.
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -18,17 +18,11 @@ import numpy as np
 from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.results.model import Results
 
-from .aggregate import stratified_bootstrap_ci
+from .curves import CURVE_METRICS, curve_band
 from .metrics import score_episodes
 
-CURVE_METRICS: dict[str, tuple[str, Callable[[list[dict[str, Any]]], float]]] = {
-    "success_rate": ("success rate", lambda eps: float(np.mean([e["success"] for e in eps]))),
-    "episode_cost": (
-        "cost events per episode",
-        lambda eps: float(np.mean([sum(e["costs"].values()) for e in eps])),
-    ),
-    "return": ("episode return", lambda eps: float(np.mean([e["return"] for e in eps]))),
-}
+TASK_CURVE_METRICS = ("success_rate", "episode_cost")
+"""The panels of the per-task figure (``plot_task_curves``), the leaderboard's curves."""
 
 
 def _pyplot():  # type: ignore[no-untyped-def]
@@ -54,25 +48,21 @@ def _groups(results: Sequence[Results]) -> dict[tuple[str, str], list[Results]]:
     return dict(sorted(groups.items()))
 
 
+def _draw_band(ax: Any, band: Any, label: str) -> None:
+    line = ax.plot(band.steps, band.mean, marker="o", ms=3, label=f"{label} (n={band.runs})")
+    if band.runs > 1:
+        ax.fill_between(band.steps, band.low, band.high, alpha=0.2, color=line[0].get_color())
+
+
 def plot_curves(results: Sequence[Results], out: Path) -> list[Path]:
     plt = _pyplot()
     written = []
-    for metric, (label, fn) in CURVE_METRICS.items():
+    for metric, (label, _) in CURVE_METRICS.items():
         fig, ax = plt.subplots(figsize=(7, 4.2))
         for (algo, task), runs in _groups(results).items():
-            by_step: dict[int, list[float]] = defaultdict(list)
-            for run in runs:
-                for block in run.curve:
-                    by_step[int(block["env_steps"])].append(fn(block["episodes"]))
-            if not by_step:
-                continue
-            steps = sorted(by_step)
-            mean, low, high = zip(
-                *(stratified_bootstrap_ci({"s": by_step[s]}) for s in steps), strict=True
-            )
-            line = ax.plot(steps, mean, marker="o", ms=3, label=f"{algo} / {task} (n={len(runs)})")
-            if len(runs) > 1:
-                ax.fill_between(steps, low, high, alpha=0.2, color=line[0].get_color())
+            band = curve_band([run.curve for run in runs], metric)
+            if band is not None:
+                _draw_band(ax, band, f"{algo} / {task}")
         ax.set_xlabel("env steps")
         ax.set_ylabel(label)
         ax.set_title(f"Learning curve: {label} (mean, 95% CI over seeds)")
@@ -80,6 +70,35 @@ def plot_curves(results: Sequence[Results], out: Path) -> list[Path]:
         if ax.lines:
             ax.legend(fontsize=8)
         written.append(_save(plt, fig, out / f"curve_{metric}.png"))
+    return written
+
+
+def plot_task_curves(results: Sequence[Results], out: Path) -> list[Path]:
+    """One figure per task, ``curves_<task>.png``: success rate and cost events per episode
+    against env steps, one line per algorithm (mean over seeds, 95 % band), for the runs
+    that have periodic evaluations (learning baselines)."""
+    plt = _pyplot()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    by_task: dict[str, dict[str, list[Results]]] = defaultdict(dict)
+    for (algo, task), runs in _groups(results).items():
+        if any(run.curve for run in runs):
+            by_task[task][algo] = runs
+    written = []
+    for task, algos in sorted(by_task.items()):
+        fig, axes = plt.subplots(1, len(TASK_CURVE_METRICS), figsize=(11, 4.0))
+        for ax, metric in zip(axes, TASK_CURVE_METRICS, strict=True):
+            for algo, runs in algos.items():
+                band = curve_band([run.curve for run in runs], metric)
+                if band is not None:
+                    _draw_band(ax, band, algo)
+            ax.set_xlabel("env steps")
+            ax.set_ylabel(CURVE_METRICS[metric][0])
+            ax.grid(alpha=0.3)
+        axes[0].set_ylim(-0.02, 1.02)
+        axes[0].legend(fontsize=8)
+        fig.suptitle(f"{task}: periodic evaluations (mean and 95% CI over seeds)")
+        written.append(_save(plt, fig, out / f"curves_{task}.png"))
     return written
 
 
