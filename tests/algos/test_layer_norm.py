@@ -100,11 +100,14 @@ def test_a_baseline_turns_it_on_and_a_bad_value_names_the_field():
     from sdrl_bench.config.loading import SpecError
 
     tqc = load_baseline("tqc")
+    for name in ("tqc", "tqc_sd", "tqc_lag", "tqc_pid"):  # the default protocol's tqc family
+        assert load_baseline(name).hyperparameters["critic_layer_norm"] is True
     params = {**tqc.hyperparameters, "buffer_size": 500, "policy_kwargs": {"net_arch": [16]}}
     on = tqc.model_copy(update={"hyperparameters": {**params, "critic_layer_norm": True}})
     model = build_learner(on, SpacesOnly(), 0, None)
     assert isinstance(model.policy, LayerNormTQCPolicy) and model.fast_path_reason is None
-    plain = build_learner(tqc.model_copy(update={"hyperparameters": params}), SpacesOnly(), 0, None)
+    off = {**params, "critic_layer_norm": False}
+    plain = build_learner(tqc.model_copy(update={"hyperparameters": off}), SpacesOnly(), 0, None)
     assert not any(isinstance(m, nn.LayerNorm) for m in plain.critic.modules())
     bad = tqc.model_copy(update={"hyperparameters": {**params, "critic_layer_norm": "yes"}})
     with pytest.raises(SpecError, match="critic_layer_norm"):

@@ -144,11 +144,9 @@ def test_termination_term_charges_the_skipped_steps(mode, margin, expected):
 def test_fields_added_later_keep_the_published_hashes():
     """A spec that holds the version-0 value of a later field hashes as before the field
     existed; any other value changes the hash."""
-    legacy = SPEC.model_copy(
-        update={"reward": SPEC.reward.model_copy(update={"termination": "none"})}
-    )
-    changed = SPEC.model_copy(
-        update={"reward": SPEC.reward.model_copy(update={"termination": "bound"})}
+    legacy = all_specs()["grasp_paper"]  # version 0's set-up: every later field at its old value
+    changed = legacy.model_copy(
+        update={"reward": legacy.reward.model_copy(update={"termination": "bound"})}
     )
     data = legacy.model_dump(mode="json")
     for field in ("termination", "termination_distance_m"):

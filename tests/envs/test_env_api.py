@@ -205,8 +205,8 @@ def test_position_gripper_action_sets_the_closure_target():
     hash unchanged) ramps to fully closed for any ``a[3] > 0``."""
     from sdrl_bench.envs.tasks.grasp import OBS_GRIPPER
 
-    def closures(mode: str, commands: list[float]) -> list[float]:
-        env = sdrl_bench.make("grasp", overrides={"control.gripper_action": mode})
+    def closures(mode: str, commands: list[float], extra: dict) -> list[float]:
+        env = sdrl_bench.make("grasp", overrides={"control.gripper_action": mode, **extra})
         env.reset(seed=0)
         seen = []
         for a3 in commands:
@@ -216,9 +216,12 @@ def test_position_gripper_action_sets_the_closure_target():
         return seen
 
     commands = [0.25] * 4 + [-0.5] * 3
-    assert closures("position", commands) == [0.1, 0.2, 0.25, 0.25, 0.15, 0.05, 0.0]
-    assert closures("sign", commands) == [0.1, 0.2, 0.3, 0.4, 0.3, 0.2, 0.1]
-    spec = all_specs()["grasp"]
+    slow = {"control.gripper_stroke_steps": 10}  # the paper's stroke: 0.1 of it per step
+    assert closures("position", commands, slow) == [0.1, 0.2, 0.25, 0.25, 0.15, 0.05, 0.0]
+    assert closures("sign", commands, slow) == [0.1, 0.2, 0.3, 0.4, 0.3, 0.2, 0.1]
+    # grasp v2 ships position mode with a 2-step stroke: the target within one step here
+    assert closures("position", [0.25, 1.0, 1.0, -1.0, -1.0], {}) == [0.25, 0.75, 1.0, 0.5, 0.0]
+    spec = all_specs()["grasp_paper"]
     changed = spec.model_copy(
         update={"control": spec.control.model_copy(update={"gripper_action": "position"})}
     )

@@ -68,16 +68,27 @@ def test_all_seven_baselines_exist():
     }
 
 
-def test_paper_variants_differ_only_in_the_learner_size():
+def test_paper_variants_differ_only_in_the_learner_size_and_the_learnability_fields():
+    """The default tqc family departs from the authors' learner in its size and in three
+    documented fields (5-step returns, target entropy -8, LayerNorm critics), all four alike."""
     from sdrl_bench.config.baseline import load_baseline
 
+    departures = {"policy_kwargs", "n_steps", "target_entropy", "critic_layer_norm"}
     for name in ("tqc", "tqc_sd", "tqc_lag", "tqc_pid"):
         ours, paper = load_baseline(name), load_baseline(f"{name}_paper")
         assert ours.hyperparameters["policy_kwargs"]["net_arch"] == (256, 256)
         assert paper.hyperparameters["policy_kwargs"]["net_arch"] == (512, 512, 512)
         assert paper.hyperparameters["policy_kwargs"]["n_critics"] == 5
-        rest = {k: v for k, v in ours.hyperparameters.items() if k != "policy_kwargs"}
-        assert rest == {k: v for k, v in paper.hyperparameters.items() if k != "policy_kwargs"}
+        mine = ours.hyperparameters
+        assert (mine["n_steps"], mine["target_entropy"], mine["critic_layer_norm"]) == (
+            5,
+            -8.0,
+            True,
+        )
+        assert paper.hyperparameters["target_entropy"] == -4.0
+        assert not departures & (set(paper.hyperparameters) - {"policy_kwargs", "target_entropy"})
+        rest = {k: v for k, v in mine.items() if k not in departures}
+        assert rest == {k: v for k, v in paper.hyperparameters.items() if k not in departures}
         assert (ours.reward, ours.constraint, ours.multiplier) == (
             paper.reward,
             paper.constraint,
