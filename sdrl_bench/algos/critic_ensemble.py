@@ -70,6 +70,9 @@ def unsupported_reason(critic: Critic) -> str | None:
         patterns.add(tuple(type(m).__name__ for m in net))
     if len(patterns) > 1:
         return "critics with different layer patterns"
+    for layer in _layers(critic):  # one epsilon per layer normalises all critics at once
+        if len({norm.eps for _, norm in layer if norm is not None}) > 1:
+            return "critics whose LayerNorms at one layer have different eps"
     return None
 
 

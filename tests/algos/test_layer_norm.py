@@ -121,3 +121,13 @@ def test_a_layer_norm_the_stacked_step_cannot_compute_falls_back():
 
     reason = critic_ensemble.unsupported_reason(model.critic)
     assert reason is not None and "LayerNorm" in reason
+
+
+def test_critics_whose_layer_norms_differ_in_eps_are_not_stacked():
+    from sdrl_bench.algos import critic_ensemble
+
+    model = _model(TQC)
+    assert critic_ensemble.unsupported_reason(model.critic) is None
+    model.critic.qf1[1].eps = 1e-3  # the stacked step would apply critic 0's eps to both
+    reason = critic_ensemble.unsupported_reason(model.critic)
+    assert reason is not None and "different eps" in reason
