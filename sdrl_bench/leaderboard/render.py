@@ -200,10 +200,12 @@ def _training_cost_rate(runs: list[dict[str, Any]]) -> float | None:
     return sum(sum(rate.values()) for rate in rates) / len(rates)
 
 
-def build_rows(board: Path) -> dict[tuple[str, str], list[Row]]:
-    """(table, task) -> ranked rows."""
+def build_rows(
+    board: Path, entries: list[tuple[str, str, dict[str, Any]]] | None = None
+) -> dict[tuple[str, str], list[Row]]:
+    """(table, task) -> ranked rows (``entries``: the board's ``_entries``, if already read)."""
     groups: dict[tuple[str, str, str, str, int], list[dict[str, Any]]] = defaultdict(list)
-    for table, submitter, data in _entries(board):
+    for table, submitter, data in _entries(board) if entries is None else entries:
         key = (
             table,
             data["run"]["task"],
@@ -357,7 +359,8 @@ def _frame(rows: dict[tuple[str, str], list[Row]]) -> Any:
 def render(board: Path, fmt: str, task: str | None = None) -> str:
     if fmt not in FORMATS:
         raise ValueError(f"unknown format {fmt!r}; valid formats: {', '.join(FORMATS)}")
-    rows = {k: v for k, v in build_rows(board).items() if task is None or k[1] == task}
+    entries = _entries(board)
+    rows = {k: v for k, v in build_rows(board, entries).items() if task is None or k[1] == task}
     if fmt == "csv":
         return _frame(rows).to_csv(index=False)
     robust = [
@@ -368,7 +371,6 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
     if fmt == "html":
         from .page import html_page, newest_date
 
-        entries = _entries(board)
         updated = newest_date([data for _, _, data in entries])
         return html_page(rows, _title, RULE, updated, robust, official_curves(entries, task))
     return rich_text(
