@@ -44,8 +44,8 @@ def test_robustness_rows_make_a_table_and_stay_out_of_the_rankings(tmp_path, row
         "latency +2 steps",
         "disturbance variant |",
     ]
-    # latency +2: success 0.84, safe success 0.16 (results/robustness/README.md)
-    assert "| scripted | " in md and "| 1 | 1.00 / 1.00 | 1.00 / 1.00 | 0.84 / 0.16 |" in md
+    # latency +2: success 0.76, safe success 0.30 (results/robustness/README.md)
+    assert "| scripted | " in md and "| 1 | 1.00 / 1.00 | 1.00 / 1.00 | 0.76 / 0.30 |" in md
     assert 'id="robustness-grasp"' in render(board, "html")
     with pytest.raises(SubmissionError, match="duplicate"):
         submit(rows / "friction2.json", board, "me", robustness_entries=True)
