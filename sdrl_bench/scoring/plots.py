@@ -183,6 +183,7 @@ def plot_all(results: Sequence[Results], out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     return [
         *plot_curves(results, out),
+        *plot_task_curves(results, out),
         plot_violations(results, out),
         plot_collision_profiles(results, out),
     ]

@@ -42,6 +42,7 @@ def test_plot_writes_every_figure(tmp_path, capsys):
         "curve_success_rate.png",
         "curve_episode_cost.png",
         "curve_return.png",
+        "curves_grasp.png",  # the per-task figure: success and cost per episode
         "violations.png",
         "collision_speed_profile.png",
     }
