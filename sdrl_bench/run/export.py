@@ -107,7 +107,9 @@ def export_policy(source: Path, out: Path, fmt: str = "onnx") -> tuple[Path, Pat
                     "start": 3,
                     "stop": 4,
                     "unit": "1",
-                    "meaning": "> 0 commands the gripper closed",
+                    "meaning": "> 0 commands the gripper closed"
+                    if spec.control.gripper_action == "sign"
+                    else "closure target in (0, 1]; <= 0 opens fully",
                 },
             ],
             "training_run": {

@@ -86,6 +86,7 @@ def test_eval_accepts_an_onnx_policy_and_the_sidecar_says_what_it_is(exported, t
     sidecar = load_sidecar(policy)
     assert sidecar["task"]["id"] == "sdrl/UR5eGrasp-v2" and sidecar["control_rate_hz"] == 20
     assert sidecar["input"]["shape"] == ["batch", 23] and sidecar["output"]["name"] == "action"
+    assert sidecar["action"][1]["meaning"].startswith("closure target")  # v2: position mode
     assert [b["name"] for b in sidecar["observation"]][:2] == ["tcp_pos", "tcp_vel"]
     path = evaluate_saved(policy, episodes=2, out=tmp_path / "onnx-eval.json")
     results = load_results(path, RunResults)
