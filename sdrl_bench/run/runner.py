@@ -148,6 +148,8 @@ class Run:
         self.curve: list[dict[str, Any]] = []
         self.timings = {"train_s": 0.0, "eval_s": 0.0, "checkpoint_s": 0.0}
         self._training_cost: dict[str, int] | None = None
+        self._policy_sha256: str | None = None
+        """sha256 of ``results.onnx`` when the final evaluation ran through it."""
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -268,7 +270,8 @@ class Run:
         torch.set_num_threads(self.protocol.torch_threads)
         eval_env = self.make_env()
         if registry.family_of(self.baseline).learns:
-            policy, steps = self._train(eval_env)
+            model, steps = self._train(eval_env)
+            policy = self._final_policy(model)
         else:
             policy, steps = registry.reference_policy(self.baseline, eval_env, self.seed), 0
         final = self._evaluate(policy, eval_env, self.protocol.final_eval_episodes)
@@ -276,6 +279,28 @@ class Run:
         path = self.dir / "results.json"
         atomic_write_json(path, results)
         return path
+
+    def _final_policy(self, model: Any) -> Any:
+        """The policy of the final evaluation: the exported ONNX actor (``results.onnx``
+        beside ``results.json``, sha256 in its provenance) when the ``onnx`` extra is
+        installed, so that ``sdrl-bench verify`` re-runs the file's episodes with the very
+        same arithmetic (torch's and onnxruntime's actions differ by up to 1e-5, which moves
+        contact-rich episodes); otherwise the torch model itself."""
+        if registry.family_of(self.baseline).actor is None:
+            return model
+        try:
+            import onnx  # noqa: F401
+            import onnxruntime  # noqa: F401
+        except ImportError:
+            return model
+        from sdrl_bench.config.files import file_sha256
+
+        from .export import export_policy
+        from .onnx_policy import OnnxPolicy
+
+        path, _ = export_policy(self.dir, self.dir / "results.onnx")
+        self._policy_sha256 = file_sha256(path)
+        return OnnxPolicy(path)
 
     def _train(self, eval_env: Any) -> tuple[Any, int]:
         from stable_baselines3.common.logger import configure
@@ -382,6 +407,7 @@ class Run:
                 "task_overrides": self.task_overrides,
                 "baseline": meta["baseline"],
                 "protocol": meta["protocol"],
+                **({"policy_sha256": self._policy_sha256} if self._policy_sha256 else {}),
             },
             training=training_block(steps, self.timings, self._training_cost),
             curve=self.curve,

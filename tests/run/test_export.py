@@ -117,3 +117,18 @@ def test_eval_refuses_a_policy_its_sidecar_does_not_describe(exported, tmp_path)
     with pytest.raises(ValueError, match="differs from the sidecar's"):
         evaluate_saved(copy, episodes=1, out=tmp_path / "e.json")
     assert not (tmp_path / "e.json").exists()
+
+
+def test_a_run_s_final_evaluation_runs_through_its_exported_policy_and_verifies(exported):
+    """With the onnx extra installed, a learning run exports ``results.onnx`` and evaluates
+    through it, so ``verify`` reproduces every final episode bit for bit."""
+    from sdrl_bench.config.files import file_sha256
+    from sdrl_bench.leaderboard.verify import verify
+
+    folder, _ = exported
+    results = folder / "results.json"
+    data = json.loads(results.read_text())
+    assert data["provenance"]["policy_sha256"] == file_sha256(folder / "results.onnx")
+    report = verify(results)
+    assert report.ok, report.mismatches
+    assert report.identical == len(data["final_evaluation"]["episodes"])
