@@ -143,12 +143,16 @@ def run_sweep(
 
 
 def _submission_folder(runs: list[GridRun], out: Path) -> Path:
-    """Copies of every finished results file, named for ``sdrl-bench submit``."""
+    """Copies of every finished results file, named for ``sdrl-bench submit``, with a learned
+    cell's exported policy and sidecar beside it (``NAME.onnx``, ``NAME.onnx.json``), which
+    ``submit`` carries onto the board and ``verify`` re-runs."""
     folder = out / "submit"
     folder.mkdir(parents=True, exist_ok=True)
     for run in runs:
         if run.status in ("done", "cached"):
-            shutil.copyfile(
-                run.out / "results.json", folder / f"{flat_name(run.task, run.algo, run.seed)}.json"
-            )
+            name = flat_name(run.task, run.algo, run.seed)
+            shutil.copyfile(run.out / "results.json", folder / f"{name}.json")
+            for suffix in (".onnx", ".onnx.json"):
+                if (run.out / f"results{suffix}").is_file():
+                    shutil.copyfile(run.out / f"results{suffix}", folder / f"{name}{suffix}")
     return folder

@@ -71,7 +71,11 @@ def test_local_grid_runs_and_a_rerun_does_no_work(tmp_path):
         "grasp__random__seed0.json",
         "grasp__random__seed1.json",
         "grasp__tqc__seed0.json",
+        "grasp__tqc__seed0.onnx",  # a learned cell's exported policy and sidecar travel along
+        "grasp__tqc__seed0.onnx.json",
         "grasp__tqc__seed1.json",
+        "grasp__tqc__seed1.onnx",
+        "grasp__tqc__seed1.onnx.json",
     ]
     stamps = {p: p.stat().st_mtime_ns for p in out.rglob("results.json")}
     again = run_sweep(tiny(), out, LocalBackend(2))
