@@ -143,10 +143,9 @@ def robustness_entries(board: Path) -> list[tuple[str, dict[str, Any]]]:
     ]
 
 
-def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
-    """(table, submitter, results) per accepted file. An entry whose task-spec hash is not the
-    current official one (a task version since bumped) moves to the archived table. Each
-    results dict carries ``_verified`` (``records.record_status`` is None)."""
+def _tabled(board: Path) -> list[tuple[str, Path, dict[str, Any]]]:
+    """(table, path, results) per accepted file. An entry whose task-spec hash is not the
+    current official one (a task version since bumped) moves to the archived table."""
     from sdrl_bench.envs.tasks.registry import all_specs
 
     current = {name: spec.spec_hash for name, spec in all_specs().items()}
@@ -156,6 +155,15 @@ def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
         data = with_later_cost_entries(json.loads(path.read_text()))
         if current.get(data["run"]["task"]) != data["provenance"]["task_spec_hash"]:
             table = ARCHIVED + table
+        out.append((table, path, data))
+    return out
+
+
+def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
+    """(table, submitter, results) per accepted file (``_tabled``). Each results dict carries
+    ``_verified`` (``records.record_status`` is None)."""
+    out = []
+    for table, path, data in _tabled(board):
         data["_verified"] = record_status(path) is None
         out.append((table, path.name.split("__")[0], data))
     return out
@@ -163,17 +171,7 @@ def _entries(board: Path) -> list[tuple[str, str, dict[str, Any]]]:
 
 def current_official_files(board: Path) -> list[Path]:
     """The official entries on the current task versions (those the ranked tables show)."""
-    from sdrl_bench.envs.tasks.registry import all_specs
-
-    current = {name: spec.spec_hash for name, spec in all_specs().items()}
-    official = Path(board) / "submissions" / "official"
-    return [
-        path
-        for path in submission_files(Path(board))
-        if official in path.parents
-        and (data := json.loads(path.read_text()))["provenance"]["task_spec_hash"]
-        == current.get(data["run"]["task"])
-    ]
+    return [path for table, path, _ in _tabled(Path(board)) if table == "official"]
 
 
 def official_curves(

@@ -146,13 +146,16 @@ def _submission_folder(runs: list[GridRun], out: Path) -> Path:
     """Copies of every finished results file, named for ``sdrl-bench submit``, with a learned
     cell's exported policy and sidecar beside it (``NAME.onnx``, ``NAME.onnx.json``), which
     ``submit`` carries onto the board and ``verify`` re-runs."""
+    from sdrl_bench.run.export import sidecar_path
+
     folder = out / "submit"
     folder.mkdir(parents=True, exist_ok=True)
     for run in runs:
         if run.status in ("done", "cached"):
             name = flat_name(run.task, run.algo, run.seed)
             shutil.copyfile(run.out / "results.json", folder / f"{name}.json")
-            for suffix in (".onnx", ".onnx.json"):
-                if (run.out / f"results{suffix}").is_file():
-                    shutil.copyfile(run.out / f"results{suffix}", folder / f"{name}{suffix}")
+            policy = run.out / "results.onnx"
+            if policy.is_file():
+                shutil.copyfile(policy, folder / f"{name}.onnx")
+                shutil.copyfile(sidecar_path(policy), sidecar_path(folder / f"{name}.onnx"))
     return folder
