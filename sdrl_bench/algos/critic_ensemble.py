@@ -13,6 +13,7 @@ weight and bias the same way and normalise all critics' features at once.
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as functional
 from sb3_contrib.tqc.policies import Critic
 from torch import nn
 
@@ -105,6 +106,8 @@ class StackedCritic:
             slots += [(m, "weight") for m in norms] + [(m, "bias") for m in norms]  # type: ignore[misc]
             self.norm_eps.append(float(norms[0].eps))  # type: ignore[union-attr]
         self.params = FlatParams(slots)
+        self.normalised = any(eps is not None for eps in self.norm_eps)
+        """Whether the hidden layers carry LayerNorms (then ``forward`` runs batch-major)."""
         c = self.n_critics
         self.tensors: list[torch.Tensor] = []
         """The stacks in slot order: per layer weight, bias, then (if normalised) the
@@ -135,18 +138,36 @@ class StackedCritic:
         that a backward pass computes the gradient with respect to the inputs only)."""
         stacks = self.tensors if tensors is None else tensors
         x = torch.cat([obs.flatten(1), action], dim=1)
+        if self.normalised:
+            return self._forward_batch_major(x, stacks)
         c, hidden, n_in = stacks[0].shape
         # Feature-major layout, (C, features, B): every product below reads the weights in
         # their own (out, in) layout and writes contiguous activations, so no operand needs a
         # transposed copy. Layer 0 reads the same input for every critic: one product.
         h = torch.addmm(stacks[1].reshape(-1, 1), stacks[0].reshape(c * hidden, n_in), x.t())
-        h = h.view(c, hidden, x.shape[0])
+        h = h.view(c, hidden, x.shape[0]).relu()  # not in place: a view of addmm's output
+        for at in range(2, len(stacks), 2):
+            h = torch.baddbmm(stacks[at + 1].unsqueeze(-1), stacks[at], h)
+            if at < len(stacks) - 2:
+                h = h.relu_()  # in place: a product's backward needs its inputs, not its output
+        return h.permute(2, 0, 1)
+
+    def _forward_batch_major(self, x: torch.Tensor, stacks: list[torch.Tensor]) -> torch.Tensor:
+        """``forward`` for critics with LayerNorms, in the batch-major layout ``(C, B, features)``:
+        the normalisation then runs over the contiguous last dimension, where ATen's fused
+        ``layer_norm`` kernel (and its backward) applies. Feature-major, it is a strided
+        ``var_mean`` plus five elementwise ops and made the whole critic's forward and backward
+        1.6-2.3 times slower (measured: 15-24 ms against 10 ms at [256, 256] x 2 critics,
+        batch 256, one core). The weights are read transposed (a BLAS flag, no copy)."""
+        c, hidden, n_in = stacks[0].shape
+        h = torch.addmm(stacks[1].reshape(1, -1), x, stacks[0].reshape(c * hidden, n_in).t())
+        h = h.view(x.shape[0], c, hidden).transpose(0, 1)
         at, last = 2, len(self.norm_eps) - 1
         for index, eps in enumerate(self.norm_eps):
             if index > 0:
                 weight, bias = stacks[at], stacks[at + 1]
                 at += 2
-                h = torch.baddbmm(bias.unsqueeze(-1), weight, h)
+                h = torch.baddbmm(bias.unsqueeze(1), h, weight.transpose(1, 2))
                 if index == last:
                     break
             if eps is not None:
@@ -157,18 +178,17 @@ class StackedCritic:
                 h = h.relu()  # not in place: a view of addmm's output
             else:  # in place: a product's backward needs its inputs, not its output
                 h = h.relu_()
-        return h.permute(2, 0, 1)
+        return h.transpose(0, 1)
 
 
 def _layer_norm(
     h: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor, eps: float
 ) -> torch.Tensor:
-    """``nn.LayerNorm`` over the features of a feature-major ``(C, features, B)`` activation,
-    with per-critic ``weight`` and ``bias`` ``(C, features)``."""
-    var, mean = torch.var_mean(h, dim=1, keepdim=True, correction=0)
-    return torch.addcmul(
-        bias.unsqueeze(-1), (h - mean) * torch.rsqrt(var + eps), weight.unsqueeze(-1)
-    )
+    """``nn.LayerNorm`` over the features of a batch-major ``(C, B, features)`` activation,
+    with per-critic ``weight`` and ``bias`` ``(C, features)``: ATen's kernel normalises, the
+    per-critic affine map follows."""
+    normed = functional.layer_norm(h, (h.shape[-1],), eps=eps)
+    return torch.addcmul(bias.unsqueeze(1), normed, weight.unsqueeze(1))
 
 
 def polyak_update_(target: StackedCritic, source: StackedCritic, tau: float) -> None:

@@ -192,7 +192,12 @@ def _fused_adam(
     exp_avg_sqs: list[torch.Tensor],
     steps: list[torch.Tensor],
 ) -> None:
-    """torch's fused Adam kernel with the hyperparameters of ``optimizer``'s single group."""
+    """torch's fused Adam kernel with the hyperparameters of ``optimizer``'s single group.
+
+    The kernel walks each tensor's memory in order, so a strided gradient (the gradient of a
+    weight read transposed, as the LayerNorm critics' batch-major products do) would be
+    applied to the wrong elements: such gradients are made contiguous first."""
+    grads = [grad if grad.is_contiguous() else grad.contiguous() for grad in grads]
     group = optimizer.param_groups[0]
     beta1, beta2 = group["betas"]
     functional_adam(
