@@ -6,7 +6,18 @@ description: TQC-Lagrangian (projected dual ascent, one multiplier per cost).
 algo: tqc
 reward: base
 constraint: lagrangian
-multiplier: {init: 0.0, lr: 0.05, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10}
+# Multiplier settings, from the training costs of the official tqc runs on grasp v2 (seeds 0
+# and 1; 10-episode means from their TensorBoard logs): the learner hits the cube hard from the
+# first 10k steps (collision_velocity 7-11, cube_collision 8-13 per episode; the protocol's limits
+# are 0.05 and 0.2) and finds its first grasps at 30-50k. Replaying those costs through the dual
+# update open loop, the former lr 0.05 had lambda at 20-40 on both by 10k steps and at the cap by
+# 30k, before any grasp: every fast contact would then cost 50, against about 0.1 per step of
+# the distance term, and the learner never gets to the grasp. lr 0.002 makes the dual the slow
+# timescale (primal-dual methods need the multiplier to move slower than the policy learns):
+# open loop, lambda for collision_velocity 0.8-1.3 at 10k, 2.5-4.2 at 30k, 5.5-7.6 at 90k, and
+# for cube_collision 0.9-1.6, 3.4-8.1, 7.9-15.4. The cap stays at 50 (5-10 steps of holding the
+# lifted cube). init 0: unconstrained until the costs say otherwise.
+multiplier: {init: 0.0, lr: 0.002, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10}
 hyperparameters:
   learning_rate: 0.0003
   buffer_size: 1000000
