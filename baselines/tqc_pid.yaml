@@ -7,12 +7,12 @@ algo: tqc
 reward: base
 constraint: pid
 # Gains from the same open-loop replay of the official tqc runs' training costs as tqc_lag
-# (see there): the integral gain is tqc_lag's lr, 0.002 (the former 0.05, with kp = kd = 0.5,
-# put lambda at the cap of 50 within 10k steps, before any grasp). kp = kd = 0.1 add at most
-# about 1 to lambda for the 7-11 collision_velocity steps per episode measured early on: open
-# loop, lambda for collision_velocity 2.1-4.8 at 10k, 2.8-5.8 at 30k, 5.7-7.8 at 90k (plain
-# dual ascent: 0.8-1.3, 2.5-4.2, 5.5-7.6), so the PID answers sooner and then follows the
-# integral.
+# (see there; `sdrl-bench replay-multipliers ... --baseline tqc_pid`): the integral gain is
+# tqc_lag's lr, 0.002 (the former 0.05 with kp = kd = 0.5 put lambda for cube_collision at 32
+# and collision_velocity at 28 by 10k steps, 50 and 48 by 20k, before any grasp). kp = kd = 0.1
+# add about 1-2 to lambda for the early 5-11 collision_velocity steps per episode: open loop,
+# collision_velocity 2.3-3.6 at 10k, 3.0-5.3 at 30k, 6.0-7.9 at 100k (plain dual ascent 0.8-1.2,
+# 2.6-4.0, 5.8-7.6), so the PID answers sooner and then follows the integral.
 multiplier: {init: 0.0, lr: 0.002, kp: 0.1, kd: 0.1, max_value: 50.0, window_episodes: 10}
 hyperparameters:
   learning_rate: 0.0003

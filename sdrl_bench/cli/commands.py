@@ -21,6 +21,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "eval": ("run", "evaluate a saved policy and write the same records"),
     "curve": ("run", "learning curve of a run, finished or in progress"),
     "export": ("run", "a trained policy as ONNX with a sidecar, for robot controllers"),
+    "replay-multipliers": (
+        "multipliers",
+        "a Lagrangian baseline's multipliers on a measured run's training costs (open loop)",
+    ),
     "robustness": ("robustness", "a saved policy under sim-to-real perturbations, one table"),
     "score": ("score", "score results files: the paper's tables"),
     "plot": ("score", "learning curves, violations, collision speed (PNG)"),

@@ -420,6 +420,8 @@ def load_results(path: Path, model: type[ResultsDocument] = ResultsDocument) -> 
         text = path.read_text()
     except OSError as err:
         raise ResultsError(f"{path}: cannot read ({err.strerror})") from None
+    except UnicodeDecodeError:
+        raise ResultsError(f"{path}: not a results file (not UTF-8 text; a policy?)") from None
     data = with_later_cost_entries(parse_json(text, str(path)))
     validate(data, str(path), model)
     return Results(path, data)

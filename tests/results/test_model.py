@@ -80,6 +80,13 @@ def test_missing_file_is_a_clear_error(tmp_path):
         load_results(tmp_path / "nope.json")
 
 
+def test_a_binary_file_is_named_as_not_a_results_file(tmp_path):
+    policy = tmp_path / "policy.onnx"
+    policy.write_bytes(b"\x08\x8b\xff\x00binary")
+    with pytest.raises(ResultsError, match=r"policy\.onnx: not a results file"):
+        load_results(policy)
+
+
 def test_every_committed_submission_is_a_complete_results_file_and_matches_the_schema():
     """Version-1 files written by earlier releases keep loading, through the model and through
     the JSON Schema it prints (one owner: the two cannot disagree on what is shipped)."""
