@@ -9,7 +9,8 @@ description: TQC with a PID Lagrangian (Stooke et al. 2020), with the authors' l
 algo: tqc
 reward: base
 constraint: pid
-multiplier: {init: 0.0, lr: 0.05, kp: 0.5, kd: 0.5, max_value: 50.0, window_episodes: 10}
+# The authors had no Lagrangian variant: the gains are tqc_pid's (chosen there).
+multiplier: {init: 0.0, lr: 0.002, kp: 0.1, kd: 0.1, max_value: 50.0, window_episodes: 10}
 hyperparameters:
   learning_rate: 0.0003
   buffer_size: 1000000

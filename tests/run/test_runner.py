@@ -70,7 +70,8 @@ def test_all_seven_baselines_exist():
 
 def test_paper_variants_differ_only_in_the_learner_size_and_the_learnability_fields():
     """The default tqc family departs from the authors' learner in its size and in three
-    documented fields (5-step returns, target entropy -8, LayerNorm critics), all four alike."""
+    documented fields (5-step returns, target entropy -8, LayerNorm critics), all four alike;
+    the multiplier settings, which the authors did not have, are shared."""
     from sdrl_bench.config.baseline import load_baseline
 
     departures = {"policy_kwargs", "n_steps", "target_entropy", "critic_layer_norm"}
