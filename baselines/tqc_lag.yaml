@@ -6,17 +6,17 @@ description: TQC-Lagrangian (projected dual ascent, one multiplier per cost).
 algo: tqc
 reward: base
 constraint: lagrangian
-# Multiplier settings, from the training costs of the official tqc runs on grasp v2 (seeds 0
-# and 1, 100k steps): the learner hits the cube hard from its first 10k steps
+# Multiplier settings, from the training costs of the official tqc runs on grasp v2 (seeds 0,
+# 1 and 2, 100k steps): the learner hits the cube hard from its first 10k steps
 # (collision_velocity 5-11 and cube_collision 8-13 steps per episode; the protocol's limits are
-# 0.05 and 0.2) and finds its first grasps at 30-50k. Replayed through the dual update open loop
+# 0.05 and 0.2) and finds its first grasps at 30-40k. Replayed through the dual update open loop
 # (`sdrl-bench replay-multipliers leaderboard/submissions/official/grasp/tqc --baseline tqc_lag
 # [--set baseline.multiplier.lr=0.05]`), the former lr 0.05 has lambda at
-# 20-31 (collision_velocity) and 23-38 (cube_collision) by 10k steps and at the cap of 50 by
+# 20-31 (collision_velocity) and 22-38 (cube_collision) by 10k steps and at the cap of 50 by
 # 20-30k, before any grasp: every fast contact then costs 50, against about 0.1 per step of the
 # distance term, so nothing draws the learner to the cube. lr 0.002 makes the dual the slow
 # timescale, as primal-dual methods need: collision_velocity 0.8-1.2 at 10k, 2.6-4.0 at 30k,
-# 5.8-7.6 at 100k; cube_collision 0.9-1.5, 3.4-7.5, 8.5-15.6 (open loop: an upper bound on the
+# 5.8-11.1 at 100k; cube_collision 0.9-1.5, 3.4-7.5, 8.5-15.6 (open loop: an upper bound on the
 # climb, since the costs of a penalised learner fall). The cap stays 50 (5-10 steps of holding
 # the lifted cube); init 0: unconstrained until the costs say otherwise.
 multiplier: {init: 0.0, lr: 0.002, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10}

@@ -8,11 +8,11 @@ reward: base
 constraint: pid
 # Gains from the same open-loop replay of the official tqc runs' training costs as tqc_lag
 # (see there; `sdrl-bench replay-multipliers ... --baseline tqc_pid`): the integral gain is
-# tqc_lag's lr, 0.002 (the former 0.05 with kp = kd = 0.5 put lambda for cube_collision at 32
-# and collision_velocity at 28 by 10k steps, 50 and 48 by 20k, before any grasp). kp = kd = 0.1
+# tqc_lag's lr, 0.002 (the former 0.05 with kp = kd = 0.5 put lambda for cube_collision at 29-50
+# and collision_velocity at 27-42 by 10k steps, 50 and 48-50 by 20k, before any grasp). kp = kd = 0.1
 # add about 1-2 to lambda for the early 5-11 collision_velocity steps per episode: open loop,
-# collision_velocity 2.3-3.6 at 10k, 3.0-5.3 at 30k, 6.0-7.9 at 100k (plain dual ascent 0.8-1.2,
-# 2.6-4.0, 5.8-7.6), so the PID answers sooner and then follows the integral.
+# collision_velocity 2.1-3.6 at 10k, 3.0-5.3 at 30k, 6.0-11.7 at 100k (plain dual ascent 0.8-1.2,
+# 2.6-4.0, 5.8-11.1), so the PID answers sooner and then follows the integral.
 multiplier: {init: 0.0, lr: 0.002, kp: 0.1, kd: 0.1, max_value: 50.0, window_episodes: 10}
 hyperparameters:
   learning_rate: 0.0003
