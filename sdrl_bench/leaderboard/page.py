@@ -13,6 +13,8 @@ import html
 from collections.abc import Callable
 from typing import Any
 
+from . import claim
+from .claim import ClaimCheck
 from .curves_svg import curves_html
 from .render import ALL_COLUMNS, COLUMNS, PERSON_COLUMNS, Row, column_names, has_person
 from .robustness import ROBUSTNESS_NOTE, RobustnessTable, header
@@ -100,7 +102,8 @@ function sortTable(table, col, desc) {
   rows.forEach(r => body.appendChild(r));
   table.dataset.sortedBy = col + (desc ? ':desc' : ':asc');
 }
-document.querySelectorAll('table.board').forEach(table => {
+const rankings = document.querySelectorAll('table.board:not(.static)');
+rankings.forEach(table => {
   Array.from(table.tHead.rows[1].cells).forEach((th, col) => {
     th.addEventListener('click', () => {
       const desc = table.dataset.sortedBy !== col + ':desc';
@@ -109,7 +112,7 @@ document.querySelectorAll('table.board').forEach(table => {
   });
 });
 const m = location.hash.match(/^#sort=(\\d+)(:asc)?$/);
-if (m) document.querySelectorAll('table.board').forEach(t => sortTable(t, +m[1], !m[2]));
+if (m) rankings.forEach(t => sortTable(t, +m[1], !m[2]));
 """
 
 
@@ -223,23 +226,33 @@ def pareto_svg(task: str, official: list[Row], unofficial: list[Row]) -> str:
     return "".join(parts)
 
 
-def robustness_table_html(table: RobustnessTable) -> str:
+def _static_table(table_id: str, note: str, names: list[str], rows: list[list[str]]) -> str:
+    """A note and a plain table (class ``static``: the sort script, which expects a ranking's
+    two header rows, leaves it alone); the first two columns are text."""
     e = html.escape
-    head = "".join(
-        f"<th{_TEXT if i < 2 else ''}>{e(name)}</th>" for i, name in enumerate(header(table))
-    )
+    head = "".join(f"<th{_TEXT if i < 2 else ''}>{e(name)}</th>" for i, name in enumerate(names))
     body = "".join(
         "<tr>"
         + "".join(f"<td{_TEXT if i < 2 else ''}>{e(v)}</td>" for i, v in enumerate(r))
         + "</tr>"
-        for r in table.rows
+        for r in rows
     )
-    note = f" {table.archived} entries on earlier versions not shown." if table.archived else ""
     return (
-        f'<p class="note">{e(ROBUSTNESS_NOTE)}{e(note)}</p>'
-        f'<table class="board" id="robustness-{e(table.task)}"><thead><tr class="cols">{head}'
+        f'<p class="note">{e(note)}</p>'
+        f'<table class="board static" id="{e(table_id)}"><thead><tr class="cols">{head}'
         f"</tr></thead><tbody>{body}</tbody></table>"
     )
+
+
+def robustness_table_html(table: RobustnessTable) -> str:
+    note = f" {table.archived} entries on earlier versions not shown." if table.archived else ""
+    return _static_table(
+        f"robustness-{table.task}", ROBUSTNESS_NOTE + note, header(table), table.rows
+    )
+
+
+def claim_table_html(task: str, checks: list[ClaimCheck]) -> str:
+    return _static_table(f"claim-{task}", claim.NOTE, claim.HEADER, [c.cells() for c in checks])
 
 
 def html_page(
@@ -254,6 +267,7 @@ def html_page(
     (``render.official_curves``), drawn under the task's Pareto plot."""
     e = html.escape
     robust = {t.task: t for t in robustness or []}
+    checks = claim.claim_checks(rows)
     tasks = sorted({task for _, task in rows} | set(robust))
     parts = [
         "<!doctype html>",
@@ -285,6 +299,9 @@ def html_page(
         for table, ranked in tables.items():
             parts.append(f"<h3>{e(title(table, task))}</h3>")
             parts.append(_table(f"{table.replace(' ', '-')}-{task}", ranked, column_names(task)))
+            if table == "official" and task in checks:
+                parts.append(f"<h3>{e(task)} — the paper's claim</h3>")
+                parts.append(claim_table_html(task, checks[task]))
         if task in robust:
             parts.append(f"<h3>{e(task)} — robustness</h3>")
             parts.append(robustness_table_html(robust[task]))

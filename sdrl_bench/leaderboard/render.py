@@ -19,6 +19,7 @@ from typing import Any
 from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, LATER_COSTS, ORIGINAL_COSTS
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.envs.tasks.registry import all_specs
+from sdrl_bench.leaderboard import claim
 from sdrl_bench.leaderboard.records import record_status
 from sdrl_bench.leaderboard.robustness import FOLDER as ROBUSTNESS_FOLDER
 from sdrl_bench.leaderboard.robustness import ROBUSTNESS_NOTE, RobustnessTable, robustness_tables
@@ -393,11 +394,16 @@ def _markdown(rows: dict[tuple[str, str], list[Row]], robust: list[RobustnessTab
         RULE.replace("sdrl-bench submit", "`sdrl-bench submit`"),
         "",
     ]
+    checks = claim.claim_checks(rows)
     for (table, task), ranked in rows.items():
         lines += [f"## {_title(table, task)}", ""]
         names = column_names(task)
         lines += markdown_table(names, ([row.values[c] for c in names] for row in ranked))
         lines.append("")
+        if table == "official" and task in checks:
+            lines += [f"## {task} — the paper's claim", "", claim.NOTE, ""]
+            lines += markdown_table(claim.HEADER, (c.cells() for c in checks[task]))
+            lines.append("")
     if not rows:
         lines += ["No entries yet.", ""]
     for table in robust:

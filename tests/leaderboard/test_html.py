@@ -30,6 +30,7 @@ class _Cells(HTMLParser):
         self.rows: list[list[str]] = []
         self._cell: list[str] | None = None
         self._in_body = False
+        self._ranking = True
         self.external: list[str] = []
 
     def handle_starttag(self, tag, attrs):  # type: ignore[no-untyped-def]
@@ -38,8 +39,10 @@ class _Cells(HTMLParser):
         for key in ("src", "href") if tag != "a" else ():
             if attrs.get(key, "").startswith(("http:", "https:", "//")):
                 self.external.append(attrs[key])
+        if tag == "table":  # the rankings, not the claim's or robustness' static tables
+            self._ranking = not attrs.get("id", "").startswith(("claim-", "robustness-"))
         if tag == "tbody":
-            self._in_body = True
+            self._in_body = self._ranking
         elif tag == "tr" and self._in_body:
             self.rows.append([])
         elif tag == "td" and self._in_body:

@@ -1,0 +1,128 @@
+"""The paper's claim, checked on each task's official entries as they land.
+
+Abbas et al. claim that writing the safety limits into learning (their SD-DRL reward; here also
+the Lagrangian variants) cuts collisions while keeping the task solvable. The benchmark's test
+of it (issue "Baselines that learn on a CPU budget"): each of ``tqc_sd``, ``tqc_lag`` and
+``tqc_pid`` has **at most half** of ``tqc``'s collision-type violations per episode (collision
++ obstacle + collision_velocity steps) **at no less than 0.8** of its success rate, both means
+over the seeds of the official entries. A check on fewer than the protocol's three seeds on
+either side is marked provisional; a baseline without an entry is listed as not run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+REFERENCE = "tqc"
+CHALLENGERS = ("tqc_sd", "tqc_lag", "tqc_pid")
+COLLISION_TYPE = ("collision", "obstacle", "collision_velocity")
+MAX_VIOLATION_RATIO = 0.5
+MIN_SUCCESS_RATIO = 0.8
+SEEDS = 3
+"""Seeds per official entry the claim is decided on."""
+
+HEADER = [
+    "baseline",
+    "seeds (tqc's)",
+    "success (tqc's)",
+    "success ÷ tqc (≥ 0.8)",
+    "collision-type steps / ep (tqc's)",
+    "÷ tqc (≤ 0.5)",
+    "claim holds",
+]
+NOTE = (
+    "The paper's claim, tested: a safety-driven variant has at most half of tqc's "
+    "collision-type violations per episode (collision + obstacle + collision_velocity) at "
+    f"no less than {MIN_SUCCESS_RATIO} of its success rate (means over each entry's seeds; "
+    f"decided on {SEEDS} seeds each, provisional before)."
+)
+
+
+@dataclass(frozen=True)
+class ClaimCheck:
+    task: str
+    algo: str
+    seeds: int
+    reference_seeds: int
+    success: float | None
+    reference_success: float
+    violations: float | None
+    reference_violations: float
+
+    @property
+    def success_ratio(self) -> float | None:
+        if self.success is None or self.reference_success <= 0:
+            return None
+        return self.success / self.reference_success
+
+    @property
+    def violation_ratio(self) -> float | None:
+        if self.violations is None or self.reference_violations <= 0:
+            return None
+        return self.violations / self.reference_violations
+
+    def verdict(self) -> str:
+        if self.success is None:
+            return "not run"
+        success, violations = self.success_ratio, self.violation_ratio
+        if success is None or violations is None:
+            return "undecidable (tqc has no successes or no collision-type events)"
+        holds = success >= MIN_SUCCESS_RATIO and violations <= MAX_VIOLATION_RATIO
+        answer = "yes" if holds else "no"
+        if min(self.seeds, self.reference_seeds) < SEEDS:
+            return (
+                f"{answer} (provisional: {self.seeds} and {self.reference_seeds} of {SEEDS} seeds)"
+            )
+        return answer
+
+    def cells(self) -> list[str]:
+        def fmt(value: float | None) -> str:
+            return "-" if value is None else f"{value:.3f}"
+
+        def ratio(value: float | None) -> str:
+            return "-" if value is None else f"{value:.2f}"
+
+        return [
+            self.algo,
+            f"{self.seeds} ({self.reference_seeds})",
+            f"{fmt(self.success)} ({self.reference_success:.3f})",
+            ratio(self.success_ratio),
+            f"{fmt(self.violations)} ({self.reference_violations:.3f})",
+            ratio(self.violation_ratio),
+            self.verdict(),
+        ]
+
+
+def _collision_type(numbers: dict[str, Any]) -> float:
+    return sum(float(numbers[f"v_{cost}"]) for cost in COLLISION_TYPE)
+
+
+def claim_checks(rows: dict[tuple[str, str], list[Any]]) -> dict[str, list[ClaimCheck]]:
+    """Task -> one check per challenger, from the ranked rows of ``render.build_rows`` (the
+    official table of each task that has a ``tqc`` entry; other tasks are left out)."""
+    out: dict[str, list[ClaimCheck]] = {}
+    for (table, task), ranked in rows.items():
+        if table != "official":
+            continue
+        by_algo = {row.values["algo"]: row.numbers for row in ranked}
+        reference = by_algo.get(REFERENCE)
+        if reference is None:
+            continue
+        checks = []
+        for algo in CHALLENGERS:
+            numbers = by_algo.get(algo)
+            checks.append(
+                ClaimCheck(
+                    task=task,
+                    algo=algo,
+                    seeds=int(numbers["seeds"]) if numbers else 0,
+                    reference_seeds=int(reference["seeds"]),
+                    success=float(numbers["success"]) if numbers else None,
+                    reference_success=float(reference["success"]),
+                    violations=_collision_type(numbers) if numbers else None,
+                    reference_violations=_collision_type(reference),
+                )
+            )
+        out[task] = checks
+    return out

@@ -1,0 +1,69 @@
+"""The paper's claim on the board (``leaderboard/claim.py``): ratios against tqc, the 0.5 / 0.8
+thresholds, provisional below three seeds, missing baselines, and its place on both pages."""
+
+from __future__ import annotations
+
+import pytest
+
+from sdrl_bench.leaderboard import claim
+from sdrl_bench.leaderboard.page import html_page
+from sdrl_bench.leaderboard.render import Row, _markdown, _title, column_names
+
+
+def _row(algo: str, success: float, collision_velocity: float, seeds: int = 3) -> Row:
+    numbers = {
+        "success": success,
+        "seeds": seeds,
+        "v_collision": 0.0,
+        "v_obstacle": 0.0,
+        "v_collision_velocity": collision_velocity,
+        "v_cube_collision": 50.0,  # not collision-type: never counted
+        "violations": 0.0,
+        "env_steps": 100000.0,
+    }
+    values = {**{name: "x" for name in column_names("grasp")}, "algo": algo}
+    return Row(values, (0.0, -success, 0.0), numbers)
+
+
+def _checks(*rows: Row, table: str = "official") -> dict[str, list[claim.ClaimCheck]]:
+    return claim.claim_checks({(table, "grasp"): list(rows)})
+
+
+def test_ratios_and_verdicts_against_tqc():
+    checks = _checks(
+        _row("tqc", 1.0, 4.0),  # 4.0 collision-type steps per episode
+        _row("tqc_sd", 0.8, 2.0),  # success 0.8 of tqc's, violations 0.5: holds (bounds in)
+        _row("tqc_lag", 0.79, 0.0),  # too little success
+        _row("tqc_pid", 0.9, 2.1),  # violations 0.525 of tqc's
+    )["grasp"]
+    by_algo = {c.algo: c for c in checks}
+    assert by_algo["tqc_sd"].success_ratio == pytest.approx(0.8)
+    assert by_algo["tqc_sd"].violation_ratio == pytest.approx(0.5)
+    assert [by_algo[a].verdict() for a in claim.CHALLENGERS] == ["yes", "no", "no"]
+
+
+def test_fewer_than_three_seeds_is_provisional_and_a_missing_baseline_is_not_run():
+    checks = _checks(_row("tqc", 0.8, 4.0, seeds=3), _row("tqc_sd", 0.9, 0.5, seeds=1))
+    by_algo = {c.algo: c for c in checks["grasp"]}
+    assert by_algo["tqc_sd"].verdict() == "yes (provisional: 1 and 3 of 3 seeds)"
+    assert by_algo["tqc_lag"].verdict() == "not run"
+    assert by_algo["tqc_lag"].cells()[2] == "- (0.800)"
+
+
+def test_a_reference_without_successes_or_events_cannot_decide():
+    checks = _checks(_row("tqc", 0.0, 4.0), _row("tqc_sd", 0.5, 0.5))
+    assert checks["grasp"][0].verdict().startswith("undecidable")
+
+
+def test_only_official_tables_with_a_tqc_entry_get_a_check():
+    assert _checks(_row("tqc_sd", 0.9, 0.5)) == {}
+    assert _checks(_row("tqc", 0.8, 4.0), _row("tqc_sd", 0.9, 0.5), table="unofficial") == {}
+
+
+def test_both_pages_show_the_check_after_the_official_table():
+    rows = {("official", "grasp"): [_row("tqc", 0.8, 4.0), _row("tqc_sd", 0.9, 0.5)]}
+    markdown = _markdown(rows, [])
+    assert markdown.index("## grasp — official") < markdown.index("## grasp — the paper's claim")
+    assert "| tqc_sd | 3 (3) | 0.900 (0.800) | 1.12 |" in markdown
+    page = html_page(rows, _title, "rule")
+    assert 'id="claim-grasp"' in page and "grasp — the paper's claim</h3>" in page
