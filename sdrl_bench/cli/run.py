@@ -39,9 +39,9 @@ def format_stats(stats: dict[str, Any]) -> str:
         parts.append(f"ep cost {stats['episode_cost']:.2f}")
     if stats.get("lambda") is not None:
         lam = ", ".join(
-            f"{n[:4]}={v:.2f}" for n, v in zip(COST_NAMES, stats["lambda"], strict=True) if v
+            f"{n}={v:.2f}" for n, v in zip(COST_NAMES, stats["lambda"], strict=True) if v
         )
-        parts.append(f"λ [{lam or 'all 0'}]")
+        parts.append(f"λ: {lam or 'all 0'}")  # no brackets: rich would read them as markup
     return " | ".join(parts)
 
 

@@ -39,6 +39,20 @@ def test_one_line_per_interval_and_one_per_evaluation():
     assert "eval success 0.00" in lines[1] and "ep cost 1.50" in lines[0]
 
 
+def test_progress_lines_show_the_nonzero_multipliers():
+    from sdrl_bench.config.cost_names import COST_NAMES
+
+    out = io.StringIO()
+    reporter = LineReporter(Console(file=out, width=200), total=1000, label="lag", every_s=0)
+    lam = [0.0] * len(COST_NAMES)
+    lam[COST_NAMES.index("collision_velocity")] = 0.62
+    reporter(100, {**_stats(0), "lambda": lam})
+    reporter(200, {**_stats(1), "lambda": [0.0] * len(COST_NAMES)})
+    first, second = out.getvalue().splitlines()
+    assert first.endswith("λ: collision_velocity=0.62")
+    assert second.endswith("λ: all 0")
+
+
 def test_progress_lines_keep_their_interval_when_steps_are_slow(monkeypatch):
     """30 s per env step (an overloaded machine, the authors' learner): the callback still
     reports every step and the log gets a line each minute, not every 200 steps."""
