@@ -8,7 +8,7 @@ import argparse
 from pathlib import Path
 
 from sdrl_bench.cli.commands import help_for
-from sdrl_bench.cli.console import console
+from sdrl_bench.cli.console import print_tables
 
 
 def cmd_replay(args: argparse.Namespace) -> None:
@@ -18,7 +18,6 @@ def cmd_replay(args: argparse.Namespace) -> None:
     from sdrl_bench.results.files import results_files
     from sdrl_bench.results.model import load_results
     from sdrl_bench.run.runner import RunRequest, resolve_request
-    from sdrl_bench.scoring.formats import csv_text, markdown_table, rich_text
 
     tables = []
     for path in results_files(args.results, "*.json"):
@@ -53,14 +52,7 @@ def cmd_replay(args: argparse.Namespace) -> None:
             f"({results.task}, seed {seed}; {Path(path).name}), open loop"
         )
         tables.append((title, header, rows))
-    if args.format == "markdown":
-        for title, header, rows in tables:
-            print(f"{title}\n\n" + "\n".join(markdown_table(header, rows)) + "\n")
-    elif args.format == "csv":
-        for _, header, rows in tables:
-            print(csv_text(header, rows), end="")
-    else:
-        console.print(rich_text(tables, width=140), end="", soft_wrap=True)
+    print_tables(tables, args.format)
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

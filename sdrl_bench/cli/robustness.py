@@ -6,12 +6,11 @@ import argparse
 from pathlib import Path
 
 from sdrl_bench.cli.commands import help_for
-from sdrl_bench.cli.console import console
+from sdrl_bench.cli.console import console, print_tables
 
 
 def cmd_robustness(args: argparse.Namespace) -> None:
     from sdrl_bench.run.robustness import HEADER, run_suite, table_rows, write_summary
-    from sdrl_bench.scoring.formats import csv_text, markdown_table, rich_text
 
     sources = [Path(s) for s in args.sources]
     out = Path(args.out) if args.out else sources[0].parent / "robustness"
@@ -22,12 +21,7 @@ def cmd_robustness(args: argparse.Namespace) -> None:
         f"robustness, suite {args.suite}: {len(sources)} source(s) x {args.episodes} episodes "
         "(mean [95% CI] over sources)"
     )
-    if args.format == "markdown":
-        print("\n".join(markdown_table(HEADER, rows)))
-    elif args.format == "csv":
-        print(csv_text(HEADER, rows), end="")
-    else:
-        console.print(rich_text([(title, HEADER, rows)], width=140), end="", soft_wrap=True)
+    print_tables([(title, HEADER, rows)], args.format, markdown_titles=False)
     if args.plot:
         from sdrl_bench.scoring.plots import plot_robustness
 
