@@ -16,7 +16,9 @@ from typing import Any
 
 REFERENCE = "tqc"
 CHALLENGERS = ("tqc_sd", "tqc_lag", "tqc_pid")
-COLLISION_TYPE = ("collision", "obstacle", "collision_velocity")
+CLAIM_COSTS = ("collision", "obstacle", "collision_velocity")
+"""The issue's "collision-type violations" per episode: not ``cost_names.COLLISION_TYPE_COSTS``,
+which lists the contact events that count toward ``collision_velocity``."""
 MAX_VIOLATION_RATIO = 0.5
 MIN_SUCCESS_RATIO = 0.8
 SEEDS = 3
@@ -37,6 +39,11 @@ NOTE = (
     f"no less than {MIN_SUCCESS_RATIO} of its success rate (means over each entry's seeds; "
     f"decided on {SEEDS} seeds each, provisional before)."
 )
+
+
+def heading(task: str) -> str:
+    """The check's heading on both pages."""
+    return f"{task} — the paper's claim"
 
 
 @dataclass(frozen=True)
@@ -95,7 +102,7 @@ class ClaimCheck:
 
 
 def _collision_type(numbers: dict[str, Any]) -> float:
-    return sum(float(numbers[f"v_{cost}"]) for cost in COLLISION_TYPE)
+    return sum(float(numbers[f"v_{cost}"]) for cost in CLAIM_COSTS)
 
 
 def claim_checks(rows: dict[tuple[str, str], list[Any]]) -> dict[str, list[ClaimCheck]]:

@@ -14,7 +14,6 @@ from collections.abc import Callable
 from typing import Any
 
 from . import claim
-from .claim import ClaimCheck
 from .curves_svg import curves_html
 from .render import ALL_COLUMNS, COLUMNS, PERSON_COLUMNS, Row, column_names, has_person
 from .robustness import ROBUSTNESS_NOTE, RobustnessTable, header
@@ -251,7 +250,7 @@ def robustness_table_html(table: RobustnessTable) -> str:
     )
 
 
-def claim_table_html(task: str, checks: list[ClaimCheck]) -> str:
+def claim_table_html(task: str, checks: list[claim.ClaimCheck]) -> str:
     return _static_table(f"claim-{task}", claim.NOTE, claim.HEADER, [c.cells() for c in checks])
 
 
@@ -300,7 +299,7 @@ def html_page(
             parts.append(f"<h3>{e(title(table, task))}</h3>")
             parts.append(_table(f"{table.replace(' ', '-')}-{task}", ranked, column_names(task)))
             if table == "official" and task in checks:
-                parts.append(f"<h3>{e(task)} — the paper's claim</h3>")
+                parts.append(f"<h3>{html.escape(claim.heading(task), quote=False)}</h3>")
                 parts.append(claim_table_html(task, checks[task]))
         if task in robust:
             parts.append(f"<h3>{e(task)} — robustness</h3>")

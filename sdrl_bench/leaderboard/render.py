@@ -401,7 +401,7 @@ def _markdown(rows: dict[tuple[str, str], list[Row]], robust: list[RobustnessTab
         lines += markdown_table(names, ([row.values[c] for c in names] for row in ranked))
         lines.append("")
         if table == "official" and task in checks:
-            lines += [f"## {task} — the paper's claim", "", claim.NOTE, ""]
+            lines += [f"## {claim.heading(task)}", "", claim.NOTE, ""]
             lines += markdown_table(claim.HEADER, (c.cells() for c in checks[task]))
             lines.append("")
     if not rows:
