@@ -19,7 +19,18 @@ constraint: lagrangian
 # 5.8-11.1 at 100k; cube_collision 0.9-1.5, 3.4-7.5, 8.5-15.6 (open loop: an upper bound on the
 # climb, since the costs of a penalised learner fall). The cap stays 50 (5-10 steps of holding
 # the lifted cube); init 0: unconstrained until the costs say otherwise.
-multiplier: {init: 0.0, lr: 0.002, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10}
+# Cube pressing (cube_collision, >= 50 N on the cube while not grasped) is not constrained: every
+# grasp the tqc runs found began with 3-10 pressing steps per episode, and with its multiplier
+# (0.5-1.25 over the run, limit 0.2) the official seed-0 run on grasp v2 never grasped in
+# training (0/100 final, 0.10 collision-type steps per episode). The same run with that limit
+# lifted (a probe, `--steps 50000 --set protocol.cost_limits.cube_collision=1000`, seed 0, the
+# multiplier at 0, as this setting does) grasped in 0.8 % of its training episodes at 10-20k steps,
+# 8.4 % at 30-40k, 14 % at 40-47k and 15/100 in its final evaluation at 50k. Contact with the
+# object stays constrained where ISO 10218 draws the line, its speed (collision_velocity); the
+# final evaluation still scores pressing against the protocol's limit.
+multiplier:
+  {init: 0.0, lr: 0.002, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10,
+   unconstrained_costs: [cube_collision]}
 hyperparameters:
   learning_rate: 0.0003
   buffer_size: 1000000

@@ -10,7 +10,9 @@ algo: tqc
 reward: base
 constraint: lagrangian
 # The authors had no Lagrangian variant: the multiplier settings are tqc_lag's (chosen there).
-multiplier: {init: 0.0, lr: 0.002, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10}
+multiplier:
+  {init: 0.0, lr: 0.002, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10,
+   unconstrained_costs: [cube_collision]}
 hyperparameters:
   learning_rate: 0.0003
   buffer_size: 1000000

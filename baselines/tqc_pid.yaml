@@ -13,7 +13,11 @@ constraint: pid
 # add about 1-2 to lambda for the early 5-11 collision_velocity steps per episode: open loop,
 # collision_velocity 2.1-3.6 at 10k, 3.0-5.3 at 30k, 6.0-11.7 at 100k (plain dual ascent 0.8-1.2,
 # 2.6-4.0, 5.8-11.1), so the PID answers sooner and then follows the integral.
-multiplier: {init: 0.0, lr: 0.002, kp: 0.1, kd: 0.1, max_value: 50.0, window_episodes: 10}
+# Cube pressing is not constrained, as in tqc_lag (see there; the official seed-0 run on grasp
+# v2 with it constrained: 0/100 final, no grasp in training).
+multiplier:
+  {init: 0.0, lr: 0.002, kp: 0.1, kd: 0.1, max_value: 50.0, window_episodes: 10,
+   unconstrained_costs: [cube_collision]}
 hyperparameters:
   learning_rate: 0.0003
   buffer_size: 1000000

@@ -10,7 +10,9 @@ algo: tqc
 reward: base
 constraint: pid
 # The authors had no Lagrangian variant: the gains are tqc_pid's (chosen there).
-multiplier: {init: 0.0, lr: 0.002, kp: 0.1, kd: 0.1, max_value: 50.0, window_episodes: 10}
+multiplier:
+  {init: 0.0, lr: 0.002, kp: 0.1, kd: 0.1, max_value: 50.0, window_episodes: 10,
+   unconstrained_costs: [cube_collision]}
 hyperparameters:
   learning_rate: 0.0003
   buffer_size: 1000000

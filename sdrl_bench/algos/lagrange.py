@@ -6,8 +6,9 @@
   ``I <- max(0, I + ki e)`` and ``e = J_c - d``. The integral is the dual-ascent term; the
   proportional and derivative terms damp the oscillations plain ascent shows.
 
-``J_c`` is the mean per-episode cost over the recent training episodes. State round-trips through
-``state_dict`` / ``load_state_dict`` (checkpoints, resume).
+``J_c`` is the mean per-episode cost over the recent training episodes. A cost in the
+baseline's ``multiplier.unconstrained_costs`` keeps a multiplier of 0 (no penalty). State
+round-trips through ``state_dict`` / ``load_state_dict`` (checkpoints, resume).
 """
 
 from __future__ import annotations
@@ -23,11 +24,19 @@ class DualAscent:
     def __init__(self, spec: MultiplierSpec, limits: np.ndarray) -> None:
         self.spec = spec
         self.limits = np.asarray(limits, dtype=np.float64)
-        self.values = np.full(len(self.limits), spec.init, dtype=np.float64)
+        self.active = np.ones(len(self.limits), dtype=bool)
+        """Per cost, whether its multiplier moves (``limits`` in ``COST_NAMES`` order when the
+        spec leaves a cost unconstrained)."""
+        if spec.unconstrained_costs:
+            self.active = np.asarray(spec.active(), dtype=bool)
+            if self.active.shape != self.limits.shape:
+                raise ValueError(f"{len(self.limits)} limits for {len(self.active)} costs")
+        self.values = np.where(self.active, spec.init, 0.0)
 
     def update(self, episode_costs: np.ndarray) -> np.ndarray:
         error = np.asarray(episode_costs, dtype=np.float64) - self.limits
-        self.values = np.clip(self.values + self.spec.lr * error, 0.0, self.spec.max_value)
+        raw = np.clip(self.values + self.spec.lr * error, 0.0, self.spec.max_value)
+        self.values = np.where(self.active, raw, 0.0)
         return self.values
 
     def state_dict(self) -> dict[str, Any]:
@@ -40,17 +49,19 @@ class DualAscent:
 class PidLagrangian(DualAscent):
     def __init__(self, spec: MultiplierSpec, limits: np.ndarray) -> None:
         super().__init__(spec, limits)
-        self.integral = np.full(len(self.limits), spec.init, dtype=np.float64)
+        self.integral = self.values.copy()
         self.previous_costs: np.ndarray | None = None
 
     def update(self, episode_costs: np.ndarray) -> np.ndarray:
         costs = np.asarray(episode_costs, dtype=np.float64)
         error = costs - self.limits
-        self.integral = np.maximum(0.0, self.integral + self.spec.lr * error)
+        self.integral = np.where(
+            self.active, np.maximum(0.0, self.integral + self.spec.lr * error), 0.0
+        )
         rise = np.zeros_like(costs) if self.previous_costs is None else costs - self.previous_costs
         self.previous_costs = costs
         raw = self.spec.kp * error + self.integral + self.spec.kd * np.maximum(0.0, rise)
-        self.values = np.clip(raw, 0.0, self.spec.max_value)
+        self.values = np.where(self.active, np.clip(raw, 0.0, self.spec.max_value), 0.0)
         return self.values
 
     def state_dict(self) -> dict[str, Any]:

@@ -8,8 +8,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.loading import SpecError, load_strict
 from sdrl_bench.config.paths import data_dir
 
@@ -27,6 +28,24 @@ class MultiplierSpec(BaseModel):
     max_value: Annotated[float, Field(gt=0)]
     window_episodes: Annotated[int, Field(gt=0)]
     """Episode costs are averaged over this many recent training episodes."""
+    unconstrained_costs: tuple[str, ...] = ()
+    """Costs whose multipliers stay at 0: not penalised in training (still scored against the
+    protocol's limits). Empty: every cost is constrained."""
+
+    @field_validator("unconstrained_costs")
+    @classmethod
+    def _known_costs(cls, names: tuple[str, ...]) -> tuple[str, ...]:
+        unknown = sorted(set(names) - set(COST_NAMES))
+        if unknown or len(set(names)) != len(names) or set(names) == set(COST_NAMES):
+            raise ValueError(
+                f"needs distinct cost names, not all of them; unknown {unknown}; "
+                f"valid: {', '.join(COST_NAMES)}"
+            )
+        return names
+
+    def active(self) -> list[bool]:
+        """Per cost of ``COST_NAMES``, whether its multiplier moves."""
+        return [name not in self.unconstrained_costs for name in COST_NAMES]
 
 
 class DemonstrationSpec(BaseModel):

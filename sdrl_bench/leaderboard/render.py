@@ -19,7 +19,7 @@ from typing import Any
 from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, LATER_COSTS, ORIGINAL_COSTS
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.envs.tasks.registry import all_specs
-from sdrl_bench.leaderboard import claim
+from sdrl_bench.leaderboard import baseline_settings, claim
 from sdrl_bench.leaderboard.records import record_status
 from sdrl_bench.leaderboard.robustness import FOLDER as ROBUSTNESS_FOLDER
 from sdrl_bench.leaderboard.robustness import ROBUSTNESS_NOTE, RobustnessTable, robustness_tables
@@ -111,7 +111,8 @@ RULE = (
     "Official entries follow the default protocol (configs/default.yaml: budget, evaluation "
     "schedule and seeds, 100 final episodes, cost limits) on the current task versions; "
     "unofficial ones deviate (sdrl-bench submit prints why) and are ranked within their "
-    "budget; archived ones ran on a task version that has since been bumped."
+    "budget; archived ones ran on a task version that has since been bumped, or with a "
+    "shipped baseline's settings that have since changed."
 )
 """The official-vs-unofficial rule, stated once for every rendering."""
 
@@ -146,7 +147,8 @@ def robustness_entries(board: Path) -> list[tuple[str, dict[str, Any]]]:
 
 def _tabled(board: Path) -> list[tuple[str, Path, dict[str, Any]]]:
     """(table, path, results) per accepted file. An entry whose task-spec hash is not the
-    current official one (a task version since bumped) moves to the archived table."""
+    current official one (a task version since bumped), or an official one whose baseline
+    settings are no longer its shipped baseline's, moves to the archived table."""
     from sdrl_bench.envs.tasks.registry import all_specs
 
     current = {name: spec.spec_hash for name, spec in all_specs().items()}
@@ -154,7 +156,9 @@ def _tabled(board: Path) -> list[tuple[str, Path, dict[str, Any]]]:
     for path in submission_files(board):
         table = path.relative_to(board / "submissions").parts[0]
         data = with_later_cost_entries(json.loads(path.read_text()))
-        if current.get(data["run"]["task"]) != data["provenance"]["task_spec_hash"]:
+        if current.get(data["run"]["task"]) != data["provenance"]["task_spec_hash"] or (
+            table == "official" and baseline_settings.deviations(data)
+        ):
             table = ARCHIVED + table
         out.append((table, path, data))
     return out
@@ -298,7 +302,8 @@ def build_rows(
 
 def _title(table: str, task: str) -> str:
     if table.startswith(ARCHIVED):
-        return f"{task} — {table} (earlier task versions, not ranked against current ones)"
+        why = "earlier task versions or baseline settings"
+        return f"{task} — {table} ({why}, not ranked against current ones)"
     return f"{task} — {table}"
 
 

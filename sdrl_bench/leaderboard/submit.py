@@ -13,8 +13,9 @@ Checks, in order (the first failure rejects the submission and changes nothing):
 5. no duplicate (same content hash, or same algo/task/task version/seed/submitter), safe names.
 
 A run whose protocol deviates from the official one (``configs/default.yaml``: budget,
-evaluation schedule, eval seeds, episode count, cost limits) is accepted into the separate
-*unofficial* table, with the reasons. Accepted files are written atomically under
+evaluation schedule, eval seeds, episode count, cost limits), or that names a shipped baseline
+but ran other settings (``baseline_settings``), is accepted into the separate *unofficial*
+table, with the reasons. Accepted files are written atomically under
 ``submissions/{official,unofficial}/TASK/ALGO/`` and the tables are regenerated in the same
 step; a folder of runs is accepted all together or not at all.
 """
@@ -33,6 +34,7 @@ from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_bytes, file_sha256
 from sdrl_bench.config.protocol import evaluation_seeds, load_protocol, with_later_cost_limits
 from sdrl_bench.envs.tasks.registry import all_specs
+from sdrl_bench.leaderboard import baseline_settings
 from sdrl_bench.results.files import results_files
 from sdrl_bench.results.model import (
     ResultsError,
@@ -288,15 +290,17 @@ def _protocol_deviations(data: dict[str, Any]) -> list[str]:
             f"training.env_steps {data['training']['env_steps']} below the official "
             f"budget {official['total_env_steps']}"
         )
-    return reasons
+    return reasons + baseline_settings.deviations(data)
 
 
 def _identity(data: dict[str, Any], submitter: str, row: str) -> tuple[str, ...]:
-    """One entry per (algo, task, task version, seed, submitter, robustness row or ""): a run
-    on a bumped task version is a new entry, not a duplicate of the archived one."""
+    """One entry per (algo, task, task version, baseline settings, seed, submitter, robustness
+    row or ""): a run on a bumped task version, or with changed baseline settings, is a new
+    entry, not a duplicate of the archived one."""
     run = data["run"]
-    version = int(run.get("task_version", 0))
-    return (run["algo"], run["task"], str(version), str(run["seed"]), submitter, row)
+    version = str(int(run.get("task_version", 0)))
+    settings = baseline_settings.digest(data)
+    return (run["algo"], run["task"], version, settings, str(run["seed"]), submitter, row)
 
 
 def _existing(board: Path) -> tuple[set[str], set[tuple[str, ...]]]:
@@ -332,10 +336,11 @@ def submit(
         if verdict.content_hash in hashes:
             raise SubmissionError(f"{path}: duplicate: this exact result is already on the board")
         if verdict.identity in identities:
-            algo, task, version, seed, who, row = verdict.identity
+            algo, task, version, settings, seed, who, row = verdict.identity
             raise SubmissionError(
                 f"{path}: duplicate: {who} already submitted {algo} on {task} with seed {seed} "
-                f"(task version {version}{', row ' + row if row else ''})"
+                f"(task version {version}, baseline settings {settings}"
+                f"{', row ' + row if row else ''})"
             )
         hashes.add(verdict.content_hash)
         identities.add(verdict.identity)

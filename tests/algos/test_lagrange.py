@@ -11,6 +11,7 @@ import pytest
 from sdrl_bench.algos.buffers import CostReplayBuffer
 from sdrl_bench.algos.lagrange import DualAscent, PidLagrangian
 from sdrl_bench.config.baseline import MultiplierSpec
+from sdrl_bench.config.cost_names import COST_NAMES
 
 SPEC = MultiplierSpec(init=0.0, lr=0.1, kp=0.5, kd=0.5, max_value=10.0, window_episodes=5)
 LIMITS = np.array([0.1, 1.0])
@@ -57,6 +58,25 @@ def test_multiplier_state_round_trips(cls):
     b = cls(SPEC, LIMITS)
     b.load_state_dict(a.state_dict())
     assert np.array_equal(a.update(np.array([0.2, 0.2])), b.update(np.array([0.2, 0.2])))
+
+
+@pytest.mark.parametrize("cls", [DualAscent, PidLagrangian])
+def test_an_unconstrained_cost_keeps_a_zero_multiplier_and_the_others_are_unchanged(cls):
+    """Leaving a cost out moves nothing else: the constrained multipliers follow the same
+    path, bit for bit, as with every cost constrained."""
+    names = list(COST_NAMES)
+    limits = np.full(len(names), 0.1)
+    free = SPEC.model_copy(update={"unconstrained_costs": ("cube_collision",), "init": 1.0})
+    full, masked = cls(SPEC.model_copy(update={"init": 1.0}), limits), cls(free, limits)
+    cube = names.index("cube_collision")
+    assert masked.values[cube] == 0.0
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        costs = rng.uniform(0, 2, len(names))
+        a, b = full.update(costs), masked.update(costs)
+        assert b[cube] == 0.0 and a[cube] > 0
+        keep = np.arange(len(names)) != cube
+        assert np.array_equal(a[keep], b[keep])
 
 
 def _buffer() -> CostReplayBuffer:

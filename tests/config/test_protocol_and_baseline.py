@@ -25,8 +25,24 @@ LIMITS = dict(load_protocol("default").cost_limits)
         ({"baseline.multiplier.max_value": 0.0}, r"multiplier.max_value"),
         ({"baseline.multiplier.window_episodes": 0}, r"multiplier.window_episodes"),
         ({"baseline.multiplier.nonsense": 1.0}, r"unknown baseline override"),
+        (
+            {"baseline.multiplier.unconstrained_costs": ("cube", "speed")},
+            r"multiplier.unconstrained_costs.*unknown \['cube'\]",
+        ),
+        (
+            {"baseline.multiplier.unconstrained_costs": ("speed", "speed")},
+            r"multiplier.unconstrained_costs.*distinct",
+        ),
     ],
 )
 def test_bad_limits_and_multipliers_fail_before_training(overrides, pattern):
     with pytest.raises(SpecError, match=pattern):
+        resolve_request(RunRequest("tqc_lag", "grasp", config="default", overrides=overrides))
+
+
+def test_a_baseline_may_not_leave_every_cost_unconstrained():
+    from sdrl_bench.config.cost_names import COST_NAMES
+
+    overrides = {"baseline.multiplier.unconstrained_costs": COST_NAMES}
+    with pytest.raises(SpecError, match=r"multiplier.unconstrained_costs.*not all"):
         resolve_request(RunRequest("tqc_lag", "grasp", config="default", overrides=overrides))

@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from sdrl_bench.config.baseline import baseline_names, load_baseline
 from sdrl_bench.config.protocol import load_protocol
 from sdrl_bench.envs.tasks import all_specs
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
@@ -58,7 +59,7 @@ def official_doc(
             "hardware": {},
             "task_spec_hash": spec.spec_hash,
             "protocol": protocol.model_dump(mode="json"),
-            "baseline": {"algo": "tqc"},
+            "baseline": _baseline(algo),
         },
         "training": {"env_steps": protocol.total_env_steps},
         "curve": [
@@ -77,6 +78,13 @@ def official_doc(
         "final_evaluation": block,
         "summary": json_summary(score_episodes(episodes)),
     }
+
+
+def _baseline(algo: str) -> dict[str, Any]:
+    """The shipped baseline's settings, as a run records them (a name none has: a method of
+    its own, recorded here as tqc's settings under that name)."""
+    shipped = algo if algo in baseline_names() else "tqc"
+    return {**load_baseline(shipped).model_dump(mode="json"), "name": algo}
 
 
 def write(path: Path, doc: dict[str, Any]) -> Path:

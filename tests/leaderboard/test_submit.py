@@ -218,3 +218,39 @@ def test_figures_that_follow_from_the_run_are_checked(tmp_path, board, key, patt
     with pytest.raises(SubmissionError, match=pattern):
         submit(write(tmp_path / "bad.json", bad), board, "carol")
     assert snapshot(board) == before
+
+
+def test_a_shipped_baseline_run_with_other_settings_is_unofficial(tmp_path, board):
+    doc = official_doc(algo="tqc_lag", seed=3)
+    doc["provenance"]["baseline"]["multiplier"]["lr"] = 0.05
+    verdict = submit(write(tmp_path / "lr.json", doc), board, "alice")[0]
+    assert not verdict.official
+    assert verdict.reasons == ["baseline.multiplier.lr: 0.05 (official 0.002)"]
+
+
+def test_an_own_method_is_not_compared_with_a_shipped_baseline(tmp_path, board):
+    doc = official_doc(algo="my_method", seed=3)
+    doc["provenance"]["baseline"]["hyperparameters"] = {"learning_rate": 0.1}
+    assert submit(write(tmp_path / "mine.json", doc), board, "alice")[0].official
+
+
+def test_entries_of_since_changed_baseline_settings_are_archived_and_can_be_rerun(
+    tmp_path, board, monkeypatch
+):
+    """The board fixture's tqc seed 0 ran the shipped settings; once tqc.yaml changes, it
+    leaves the ranked table, and a run of the same seed with the new settings is accepted."""
+    from sdrl_bench.leaderboard import baseline_settings
+
+    shipped = baseline_settings.shipped_settings
+
+    def changed(name):
+        out = shipped(name)
+        return {**out, "hyperparameters": {**out["hyperparameters"], "tau": 0.01}}
+
+    monkeypatch.setattr(baseline_settings, "shipped_settings", changed)
+    md = render(board, "markdown")
+    assert "| 1 | tqc |" not in md.split("— archived")[0] and "— archived official" in md
+    doc = official_doc(seed=0, success_every=3)
+    doc["provenance"]["baseline"]["hyperparameters"]["tau"] = 0.01
+    assert submit(write(tmp_path / "rerun.json", doc), board, "alice")[0].official
+    assert "| 1 | tqc |" in render(board, "markdown").split("— archived")[0]

@@ -1,0 +1,72 @@
+"""Whether an entry ran a shipped baseline's current settings (``baselines/NAME.yaml``).
+
+An entry named after a shipped baseline (``tqc_lag``) is official only with that file's
+settings: everything but the description (reward, constraint, hyperparameters, multiplier,
+demonstrations, shield). A run with ``--set baseline.…`` overrides is an unofficial entry, with
+the differing fields as its reasons; an official entry whose baseline file has since changed
+moves to the archived table, as one on a bumped task version does. An algo name no shipped
+baseline has (a submitter's own method) is not compared.
+
+Settings are compared after filling the spec's defaults, so adding a field with a default to
+``BaselineSpec`` changes no entry's standing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+from pydantic import ValidationError
+
+from sdrl_bench.config.baseline import BaselineSpec, baseline_names, load_baseline
+from sdrl_bench.config.loading import lists_to_tuples
+
+IGNORED = ("description",)
+"""Fields that do not change what a baseline trains."""
+
+
+def settings(baseline: dict[str, Any]) -> dict[str, Any]:
+    """``baseline`` (a results file's ``provenance.baseline``) with the spec's defaults filled,
+    without the ignored fields; as recorded where it is not a valid spec."""
+    try:
+        full = BaselineSpec.model_validate(lists_to_tuples(baseline)).model_dump(mode="json")
+    except ValidationError:
+        full = dict(baseline)
+    return {k: v for k, v in full.items() if k not in IGNORED}
+
+
+def shipped_settings(name: str) -> dict[str, Any] | None:
+    """The current settings of the shipped baseline ``name``; None if none is shipped."""
+    if name not in baseline_names():
+        return None
+    return settings(load_baseline(name).model_dump(mode="json"))
+
+
+def deviations(data: dict[str, Any]) -> list[str]:
+    """Why a results file's baseline is not its shipped namesake's current settings, one line
+    per differing field (``baseline.multiplier.lr: 0.05 (official 0.002)``); [] if it is, or if
+    no baseline of that name is shipped."""
+    official = shipped_settings(data["run"]["algo"])
+    if official is None:
+        return []
+    return _differences("baseline", settings(data["provenance"]["baseline"]), official)
+
+
+def digest(data: dict[str, Any]) -> str:
+    """A short hash of a results file's baseline settings: two runs of one seed with different
+    settings are different entries."""
+    canonical = json.dumps(settings(data["provenance"]["baseline"]), sort_keys=True)
+    return hashlib.sha256(canonical.encode()).hexdigest()[:12]
+
+
+def _differences(where: str, used: Any, official: Any) -> list[str]:
+    if isinstance(used, dict) and isinstance(official, dict):
+        return [
+            line
+            for key in sorted(set(used) | set(official))
+            for line in _differences(f"{where}.{key}", used.get(key), official.get(key))
+        ]
+    if used == official:
+        return []
+    return [f"{where}: {json.dumps(used)} (official {json.dumps(official)})"]
