@@ -64,11 +64,13 @@ CONSTRAINT_ROWS = (
         for label, path in VIOLATION_ROWS[:-1]
         for row in (
             (f"{label}: limit", ("constraint", f"{path[1]}_limit")),
+            (f"{label}: constrained in training", ("constraint", f"{path[1]}_constrained")),
             (f"{label}: measured", path),
             (f"{label}: limit met (share of runs)", ("constraint", f"{path[1]}_met")),
         )
     ),
     ("All limits met (share of runs)", ("constraint", "all_met")),
+    ("All constrained costs' limits met (share of runs)", ("constraint", "constrained_met")),
 )
 TABLES = {
     "violations": ("Violations per episode (paper Table II)", VIOLATION_ROWS),
@@ -130,17 +132,23 @@ def _score(run: Results) -> dict[str, Any]:
 
 
 def _constraint(run: Results, score: dict[str, Any]) -> dict[str, float] | None:
-    """Per cost: the protocol's limit and whether the final evaluation's mean event steps per
-    episode is within it (1.0) or not (0.0); None for an unconstrained baseline."""
+    """Per cost: the protocol's limit, whether the baseline constrained it in training (1.0;
+    0.0 for its ``multiplier.unconstrained_costs``) and whether the final evaluation's mean
+    event steps per episode is within it (1.0) or not (0.0); None for an unconstrained
+    baseline."""
     limits = _cost_limits(run)
     if limits is None:
         return None
+    multiplier = ((run.data.get("provenance") or {}).get("baseline") or {}).get("multiplier")
+    free = set((multiplier or {}).get("unconstrained_costs") or ())
     measured = score["violations_per_episode"]
     out: dict[str, float] = {}
     for name, limit in limits.items():
         out[f"{name}_limit"] = float(limit)
+        out[f"{name}_constrained"] = float(name not in free)
         out[f"{name}_met"] = float(measured[name] <= limit)
     out["all_met"] = float(all(out[f"{n}_met"] for n in limits))
+    out["constrained_met"] = float(all(out[f"{n}_met"] for n in limits if n not in free))
     return out
 
 

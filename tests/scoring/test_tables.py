@@ -143,3 +143,26 @@ def test_constrained_runs_get_a_limits_table_with_what_is_met(tmp_path):
     cells = {row["metric"]: row["cells"][0]["value"] for row in built["rows"]}
     assert cells["Speed violation: limit met (share of runs)"] == 0.0
     assert cells["All limits met (share of runs)"] == 0.0
+
+
+def test_a_cost_the_baseline_left_unconstrained_is_marked_and_left_out_of_its_own_verdict(
+    tmp_path,
+):
+    from sdrl_bench.config.protocol import load_protocol
+    from sdrl_bench.scoring.tables import group_results, render
+
+    limits = load_protocol("default").cost_limits  # speed 0.5 per episode
+    data = results([record(speed=2), record(speed=0)], algo="lag")  # 1.0 per episode
+    data["provenance"] = {
+        "baseline": {"constraint": "lagrangian", "multiplier": {"unconstrained_costs": ["speed"]}},
+        "protocol": {"cost_limits": dict(limits)},
+    }
+    path = tmp_path / "lag.json"
+    path.write_text(json.dumps(data))
+    built = json.loads(render(group_results([load_results(path)]), "json", ["constraints"]))[0]
+    cells = {row["metric"]: row["cells"][0]["value"] for row in built["rows"]}
+    assert cells["Speed violation: constrained in training"] == 0.0
+    assert cells["Collision: constrained in training"] == 1.0
+    assert cells["Speed violation: limit met (share of runs)"] == 0.0
+    assert cells["All limits met (share of runs)"] == 0.0
+    assert cells["All constrained costs' limits met (share of runs)"] == 1.0
