@@ -5,7 +5,11 @@ description: PPO-Lagrangian (projected dual ascent per rollout).
 algo: ppo
 reward: base
 constraint: lagrangian
-multiplier: {init: 0.0, lr: 0.05, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10}
+# The same constrained costs as tqc_lag and tqc_pid: cube pressing, with which every grasp the
+# tqc runs found began, is left unconstrained (see baselines/tqc_lag.yaml; not probed with PPO).
+multiplier:
+  {init: 0.0, lr: 0.05, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10,
+   unconstrained_costs: [cube_collision]}
 hyperparameters:
   learning_rate: 0.0003
   n_steps: 2048
