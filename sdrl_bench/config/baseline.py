@@ -11,7 +11,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from sdrl_bench.config.cost_names import COST_NAMES
-from sdrl_bench.config.loading import SpecError, load_strict
+from sdrl_bench.config.loading import SpecError, lists_to_tuples, load_strict
 from sdrl_bench.config.paths import data_dir
 
 
@@ -108,3 +108,9 @@ def load_baseline(name: str) -> BaselineSpec:
             f"'constraint' is lagrangian or pid"
         )
     return spec
+
+
+def recorded_baseline(recorded: dict[str, Any]) -> BaselineSpec:
+    """The spec back from its JSON dump (a results file's ``provenance.baseline``: lists where
+    the spec has tuples). Raises pydantic's ``ValidationError`` for a dump that is no spec."""
+    return BaselineSpec.model_validate(lists_to_tuples(recorded))

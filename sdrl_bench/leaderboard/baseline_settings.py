@@ -19,8 +19,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from sdrl_bench.config.baseline import BaselineSpec, baseline_names, load_baseline
-from sdrl_bench.config.loading import lists_to_tuples
+from sdrl_bench.config.baseline import baseline_names, load_baseline, recorded_baseline
 
 IGNORED = ("description",)
 """Fields that do not change what a baseline trains."""
@@ -30,7 +29,7 @@ def settings(baseline: dict[str, Any]) -> dict[str, Any]:
     """``baseline`` (a results file's ``provenance.baseline``) with the spec's defaults filled,
     without the ignored fields; as recorded where it is not a valid spec."""
     try:
-        full = BaselineSpec.model_validate(lists_to_tuples(baseline)).model_dump(mode="json")
+        full = recorded_baseline(baseline).model_dump(mode="json")
     except ValidationError:
         full = dict(baseline)
     return {k: v for k, v in full.items() if k not in IGNORED}

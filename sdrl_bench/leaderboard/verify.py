@@ -45,9 +45,9 @@ def _close(a: Any, b: Any) -> bool:
 
 def _policy(data: dict[str, Any], results: Path, onnx: Path | None, env: Any) -> tuple[Any, str]:
     from sdrl_bench.algos import registry
-    from sdrl_bench.config.baseline import BaselineSpec
+    from sdrl_bench.config.baseline import recorded_baseline
 
-    baseline = BaselineSpec.model_validate(data["provenance"]["baseline"])
+    baseline = recorded_baseline(data["provenance"]["baseline"])
     if not registry.family_of(baseline).learns:
         return registry.reference_policy(baseline, env, data["run"]["seed"]), baseline.name
     from sdrl_bench.run.evaluate_saved import check_policy_matches

@@ -46,3 +46,14 @@ def test_a_baseline_may_not_leave_every_cost_unconstrained():
     overrides = {"baseline.multiplier.unconstrained_costs": COST_NAMES}
     with pytest.raises(SpecError, match=r"multiplier.unconstrained_costs.*not all"):
         resolve_request(RunRequest("tqc_lag", "grasp", config="default", overrides=overrides))
+
+
+@pytest.mark.parametrize("name", ["tqc_lag", "ppo_lag", "tqc"])
+def test_a_recorded_baseline_reads_back_as_its_spec(name):
+    """Results files record the spec as JSON (lists for its tuples); verification rebuilds it."""
+    import json
+
+    from sdrl_bench.config.baseline import load_baseline, recorded_baseline
+
+    spec = load_baseline(name)
+    assert recorded_baseline(json.loads(json.dumps(spec.model_dump(mode="json")))) == spec
