@@ -10,7 +10,8 @@ Checks, in order (the first failure rejects the submission and changes nothing):
    spec's hash (a modified task is rejected);
 4. integrity: every stored summary number is recomputed from the episode records and must
    match; the curve's env steps increase and end at or before the training budget;
-5. no duplicate (same content hash, or same algo/task/task version/seed/submitter), safe names.
+5. no duplicate (same content hash, or same algo/task/task version/baseline settings/seed/
+   submitter), safe names.
 
 A run whose protocol deviates from the official one (``configs/default.yaml``: budget,
 evaluation schedule, eval seeds, episode count, cost limits), or that names a shipped baseline
