@@ -42,11 +42,18 @@ def shipped_settings(name: str) -> dict[str, Any] | None:
     return settings(load_baseline(name).model_dump(mode="json"))
 
 
-def deviations(data: dict[str, Any]) -> list[str]:
+def deviations(data: dict[str, Any], shipped: dict[str, Any] | None = None) -> list[str]:
     """Why a results file's baseline is not its shipped namesake's current settings, one line
     per differing field (``baseline.multiplier.lr: 0.05 (official 0.002)``); [] if it is, or if
-    no baseline of that name is shipped."""
-    official = shipped_settings(data["run"]["algo"])
+    no baseline of that name is shipped. ``shipped``: a memo of ``shipped_settings`` by name,
+    for a caller that checks many entries (each baseline file is then read once)."""
+    name = data["run"]["algo"]
+    if shipped is None:
+        official = shipped_settings(name)
+    else:
+        if name not in shipped:
+            shipped[name] = shipped_settings(name)
+        official = shipped[name]
     if official is None:
         return []
     return _differences("baseline", settings(data["provenance"]["baseline"]), official)

@@ -152,12 +152,13 @@ def _tabled(board: Path) -> list[tuple[str, Path, dict[str, Any]]]:
     from sdrl_bench.envs.tasks.registry import all_specs
 
     current = {name: spec.spec_hash for name, spec in all_specs().items()}
+    shipped: dict[str, Any] = {}  # each baseline file read once
     out = []
     for path in submission_files(board):
         table = path.relative_to(board / "submissions").parts[0]
         data = with_later_cost_entries(json.loads(path.read_text()))
         if current.get(data["run"]["task"]) != data["provenance"]["task_spec_hash"] or (
-            table == "official" and baseline_settings.deviations(data)
+            table == "official" and baseline_settings.deviations(data, shipped)
         ):
             table = ARCHIVED + table
         out.append((table, path, data))

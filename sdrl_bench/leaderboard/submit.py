@@ -153,10 +153,11 @@ def check_file(path: Path, submitter: str, robustness_entry: bool = False) -> Ve
     else:
         _check_task(data, where)
     _check_integrity(data, where)
-    reasons = _protocol_deviations(data)
+    reasons = _protocol_deviations(data) + baseline_settings.deviations(data)
     if row is not None and reasons:
         raise SubmissionError(
-            f"{where}: a robustness entry needs the official protocol; it has {reasons[0]}"
+            f"{where}: a robustness entry needs the official protocol and baseline settings; "
+            f"it has {reasons[0]}"
         )
     return Verdict(path, data, raw, content_hash(hashed), submitter, not reasons, reasons, row)
 
@@ -291,7 +292,7 @@ def _protocol_deviations(data: dict[str, Any]) -> list[str]:
             f"training.env_steps {data['training']['env_steps']} below the official "
             f"budget {official['total_env_steps']}"
         )
-    return reasons + baseline_settings.deviations(data)
+    return reasons
 
 
 def _identity(data: dict[str, Any], submitter: str, row: str) -> tuple[str, ...]:
