@@ -199,6 +199,26 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
             info["human_speed_mps"] = step.human.human_speed_mps
         return self._observe(grasped), reward, terminated, truncated, info
 
+    def get_state(self) -> dict[str, Any]:
+        """The episode in progress, for a checkpoint: the simulator's snapshot, the step count
+        and the env's generator (observation noise, the next episodes' draws). ``set_state``
+        on an env of the same task and overrides continues it bit for bit."""
+        return {
+            "task": self.spec_.name,
+            "steps": self._steps,
+            "np_random": self.np_random.bit_generator.state,
+            "sim": self.sim.snapshot(),
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        if state["task"] != self.spec_.name:
+            raise ValueError(
+                f"a state of task {state['task']!r} cannot continue {self.spec_.name!r}"
+            )
+        self.np_random.bit_generator.state = state["np_random"]
+        self._steps = int(state["steps"])
+        self.sim.restore(state["sim"])
+
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":
             return None

@@ -70,6 +70,17 @@ class SsmShield(gym.Wrapper):
         info["shield_scale"] = scale
         return obs, reward, terminated, truncated, info
 
+    def get_state(self) -> dict[str, Any]:
+        """The shield's memory of the episode in progress (for a checkpoint)."""
+        return {
+            "last": None if self._last is None else dict(self._last),
+            "interventions": self.interventions,
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        self._last = None if state["last"] is None else dict(state["last"])
+        self.interventions = int(state["interventions"])
+
     def safe_fraction(self, action: np.ndarray) -> float:
         """The largest fraction of the commanded step that keeps the predicted separation."""
         if self._last is None:

@@ -5,12 +5,13 @@ from __future__ import annotations
 import subprocess
 import sys
 import textwrap
+from collections import deque
 
 import numpy as np
 import pytest
 
 import sdrl_bench
-from tests.conftest import NOMINAL_TASKS
+from tests.conftest import ALL_TASKS, NOMINAL_TASKS
 from tests.trajectory import fingerprint, rollout
 
 STEPS = 150
@@ -84,3 +85,64 @@ def test_reset_without_seed_continues_the_episode_stream(env_cache):
     a = env.reset()[0]
     env.reset(seed=5)
     assert np.array_equal(env.reset()[0], a)
+
+
+def _continue(env, actions) -> str:
+    """Apply ``actions`` from wherever ``env`` is, resetting on episode end; fingerprint it."""
+    out = []
+    for action in actions:
+        obs, reward, terminated, truncated, info = env.step(action)
+        out.append((obs, reward, terminated, truncated, info))
+        if terminated or truncated:
+            obs, info = env.reset()
+            out.append((obs, 0.0, False, False, info))
+    return fingerprint(out)
+
+
+def _plain(value):
+    """``value`` with arrays as (dtype, shape, bytes) and dataclasses as dicts, for ``==``."""
+    import dataclasses
+
+    if isinstance(value, np.ndarray):
+        return (str(value.dtype), value.shape, value.tobytes())
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _plain({f.name: getattr(value, f.name) for f in dataclasses.fields(value)})
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple | deque):
+        return [_plain(v) for v in value]
+    return value
+
+
+@pytest.mark.parametrize(
+    ("task", "overrides"),
+    [
+        *((task, None) for task in (*ALL_TASKS, "grasp_human", "grasp_human_disturbed")),
+        ("grasp", {"control.action_latency_steps": 2}),  # commands in flight
+    ],
+)
+def test_a_restored_state_continues_the_episode_bit_for_bit(env_cache, task, overrides):
+    """What a checkpoint keeps of a training env mid-episode (``get_state``, through pickle as
+    on disk) continues it in a fresh env, and in one that ran other episodes, exactly as the
+    uninterrupted env goes on, across episode ends (the next episodes' draws included)."""
+    import pickle
+
+    rng = np.random.default_rng(5)
+    head, tail = rng.uniform(-1, 1, size=(37, 4)), rng.uniform(-1, 1, size=(260, 4))
+    original = sdrl_bench.make(task, overrides=overrides)
+    original.reset(seed=21)
+    _continue(original, head)
+    saved = pickle.dumps(original.unwrapped.get_state())
+    expected = _continue(original, tail)
+    fresh = sdrl_bench.make(task, overrides=overrides)
+    fresh.unwrapped.set_state(pickle.loads(saved))
+    assert _plain(fresh.unwrapped.get_state()) == _plain(pickle.loads(saved))  # every field
+    assert _continue(fresh, tail) == expected
+    used = sdrl_bench.make(task, overrides=overrides) if overrides else env_cache(task)
+    rollout(used, seed=4, steps=60)  # another episode: its bar placement, contacts, counters
+    used.unwrapped.set_state(pickle.loads(saved))
+    assert _continue(used, tail) == expected
+    with pytest.raises(ValueError, match="cannot continue"):
+        sdrl_bench.make("grasp" if task != "grasp" else "grasp_obstacle").unwrapped.set_state(
+            pickle.loads(saved)
+        )

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -26,6 +27,9 @@ _DIVERGENCE_WARNINGS = [
     int(mujoco.mjtWarning.mjWARN_BADQVEL),
     int(mujoco.mjtWarning.mjWARN_BADQACC),
 ]
+_SNAPSHOT_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+"""MuJoCo's full integration state: time, qpos, qvel, act, warm start, ctrl, applied forces,
+mocap poses (the person), equality activations, user data, plugin state."""
 # The gripper points straight down; yaw as in robosuite's home pose (fingers close along y).
 TCP_DOWN_QUAT = np.array([0.0, 0.70710678118654757, 0.70710678118654757, 0.0])
 HOLD_STILL = np.array([0.0, 0.0, 0.0, -1.0])
@@ -172,6 +176,54 @@ class Simulator:
         self._bad_state_count = self._divergence_count()
         self._update_tcp_velocity()
         self._tcp_speed_mps = mujoco.mju_norm3(self._tcp_lin_vel)
+
+    # -------------------------------------------------------------------------- snapshot
+    def snapshot(self) -> dict[str, Any]:
+        """Everything the next steps depend on, mid-episode: MuJoCo's integration state (the
+        full state ``mj_step`` advances, solver warm start included), the episode's model
+        edits (the bar's placement) and this object's own episode fields. ``restore`` on a
+        simulator of the same spec continues the episode bit for bit (what MuJoCo derives
+        from the state, positions and contacts, is recomputed by the next ``mj_step``)."""
+        model, data = self.model, self.data
+        physics = np.empty(mujoco.mj_stateSize(model, _SNAPSHOT_STATE))
+        mujoco.mj_getState(model, data, physics, _SNAPSHOT_STATE)
+        obstacle = self.index.obstacle_body
+        return {
+            "physics": physics,
+            "obstacle_pos_m": None if obstacle < 0 else model.body_pos[obstacle].copy(),
+            "q_ref": self.q_ref.copy(),
+            "tcp_ref_m": self.tcp_ref_m.copy(),
+            "tcp_vel": self._tcp_vel.copy(),
+            "tcp_speed_mps": self._tcp_speed_mps,
+            "gripper_closure_cmd": self._gripper_closure_cmd,
+            "pending": [a.copy() for a in self._pending],
+            "human": self._human,
+            "time_s": self._time_s,
+            "hand": self._hand,
+            "contact_steps": list(self._contact_steps),
+        }
+
+    def restore(self, snapshot: dict[str, Any]) -> None:
+        """Continue the episode ``snapshot`` was taken in (see ``snapshot``)."""
+        model, data = self.model, self.data
+        physics = np.asarray(snapshot["physics"], dtype=float)
+        if physics.shape != (mujoco.mj_stateSize(model, _SNAPSHOT_STATE),):
+            raise ValueError(f"{self.spec.name}: the snapshot is of another model")
+        mujoco.mj_resetData(model, data)
+        if snapshot["obstacle_pos_m"] is not None:
+            model.body_pos[self.index.obstacle_body] = snapshot["obstacle_pos_m"]
+        mujoco.mj_setState(model, data, physics, _SNAPSHOT_STATE)
+        self.q_ref = np.array(snapshot["q_ref"], dtype=float)
+        self.tcp_ref_m = np.array(snapshot["tcp_ref_m"], dtype=float)
+        self._tcp_vel[:] = snapshot["tcp_vel"]  # in place: ``tcp_vel_mps`` is a view of it
+        self._tcp_speed_mps = float(snapshot["tcp_speed_mps"])
+        self._gripper_closure_cmd = float(snapshot["gripper_closure_cmd"])
+        self._pending = deque(np.array(a, dtype=np.float64) for a in snapshot["pending"])
+        self._human = snapshot["human"]
+        self._time_s = float(snapshot["time_s"])
+        self._hand = snapshot["hand"]
+        self._contact_steps = list(snapshot["contact_steps"])
+        self._bad_state_count = self._divergence_count()  # MuJoCo's counters are this data's
 
     # ------------------------------------------------------------------------------ step
     def step(self, action: np.ndarray) -> SimStep:
