@@ -54,8 +54,6 @@ class ConstraintCallback(BaseCallback):
         self._steps0 = 0
         self.extra: dict[str, Any] = {}
         """Set by the runner (last evaluation's success rate), shown by the reporter."""
-        self.stop: Callable[[], bool] | None = None
-        """When it returns True, training stops after the current env step (a signal)."""
 
     def _on_training_start(self) -> None:
         self._t0 = time.perf_counter()
@@ -78,7 +76,7 @@ class ConstraintCallback(BaseCallback):
             if now - self._last_report >= self.report_interval_s:
                 self._last_report = now
                 self.reporter(self.num_timesteps, self.stats())
-        return not (self.stop is not None and self.stop())
+        return True
 
     def _on_rollout_end(self) -> None:
         if self.update_on == "rollout":
@@ -127,6 +125,8 @@ class ConstraintCallback(BaseCallback):
             "recent": [c.tolist() for c in self.recent],
             "recent_returns": list(self.recent_returns),
             "training_cost": self.training_cost.tolist(),
+            "episode_cost": self._episode_cost.tolist(),
+            "episode_return": self._episode_return,
         }
 
     def training_cost_by_name(self) -> dict[str, int]:
@@ -135,5 +135,8 @@ class ConstraintCallback(BaseCallback):
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.recent.extend(np.asarray(c) for c in state["recent"])
         self.recent_returns.extend(state["recent_returns"])
-        # Checkpoints written before training cost was recorded resume with it unknown (0).
+        # Checkpoints written before training cost was recorded resume with it unknown (0);
+        # before the episode in progress was kept, with a new episode (so nothing of it).
         self.training_cost[:] = state.get("training_cost", 0.0)
+        self._episode_cost[:] = state.get("episode_cost", 0.0)
+        self._episode_return = float(state.get("episode_return", 0.0))

@@ -107,6 +107,12 @@ class TQC(sb3_contrib.TQC):
     bc_alpha = 0.0
     """TD3+BC weighting of the actor loss on demonstration rows (``DemonstrationSpec``)."""
 
+    continue_action_noise = False
+    """Set by the runner for a ``learn`` call that continues the previous one within a segment
+    between evaluations: SB3 restarts the action noise at every ``learn`` call, so without it
+    training in chunks (and resuming between them) would not be the run trained in one call
+    per segment."""
+
     def __init__(self, *args: Any, compile_loss: bool = True, **kwargs: Any) -> None:
         self.compile_loss = compile_loss
         super().__init__(*args, **kwargs)
@@ -146,7 +152,23 @@ class TQC(sb3_contrib.TQC):
             )
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_fast", "demonstrator", "bc_alpha"]
+        return [
+            *super()._excluded_save_params(),
+            "_fast",
+            "demonstrator",
+            "bc_alpha",
+            "continue_action_noise",
+        ]
+
+    def _setup_learn(self, *args: Any, **kwargs: Any) -> Any:
+        """SB3's, except that the action noise goes on with ``continue_action_noise``."""
+        noise = self.action_noise
+        if self.continue_action_noise:
+            self.action_noise = None  # SB3 would reset it here
+        try:
+            return super()._setup_learn(*args, **kwargs)
+        finally:
+            self.action_noise = noise
 
     def _bound(self) -> _FastState:
         """The flat and stacked views, (re)built when a load or ``Module.to`` replaced them."""

@@ -200,7 +200,12 @@ def banner(run: Any, resumed: bool = False) -> str:
     else:
         start = "starting from step 0"
     lines.append(f"  run folder: {run.dir}; {start}")
-    lines.append("  Ctrl-C stops after the current step and writes a checkpoint to resume from.")
+    from sdrl_bench.run.runner import CHUNK_STEPS
+
+    lines.append(
+        f"  Ctrl-C stops within {CHUNK_STEPS} env steps (an on-policy learner: after its "
+        "rollout) and writes a checkpoint the run resumes from exactly."
+    )
     return "\n".join(lines)
 
 

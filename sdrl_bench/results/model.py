@@ -183,11 +183,22 @@ class RunInfo(_Open):
     config: str | None = None
 
 
+class Resume(_Open):
+    """One resume of the run from a checkpoint."""
+
+    from_steps: Count
+    exact: bool
+    """Whether the run went on as the uninterrupted one (the episode in progress continued)."""
+    reason: str | None = None
+    """Why not, when ``exact`` is false."""
+
+
 class Training(_Open):
     env_steps: Count
     timings_s: dict[str, NonNegative] | None = None
     cost: CostCounts | None = None  # type: ignore[valid-type]
     cost_rate: CostRates | None = None  # type: ignore[valid-type]
+    resumes: list[Resume] = []
 
 
 class ResultsDocument(_Closed):

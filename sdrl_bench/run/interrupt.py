@@ -1,5 +1,6 @@
 """Graceful interruption of a training run: the first SIGINT (Ctrl-C) or SIGTERM asks the run to
-stop after the current env step, write a checkpoint and exit; a second one aborts at once."""
+stop at the end of its current chunk of training (``runner.CHUNK_STEPS`` env steps at most), write
+a checkpoint and exit; a second one aborts at once."""
 
 from __future__ import annotations
 

@@ -53,13 +53,20 @@ def results_document(
 
 
 def training_block(
-    env_steps: int, timings_s: dict[str, float], cost: dict[str, int] | None
+    env_steps: int,
+    timings_s: dict[str, float],
+    cost: dict[str, int] | None,
+    resumes: list[dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
-    """The ``training`` section; ``cost`` None for policies that do not train."""
+    """The ``training`` section; ``cost`` None for policies that do not train; ``resumes``
+    the run's resumes from checkpoints (``from_steps``, ``exact``: whether the resumed run
+    went on as the uninterrupted one, and if not, ``reason``)."""
     block: dict[str, Any] = {"env_steps": env_steps, "timings_s": timings_s}
     if cost is not None:
         block["cost"] = cost
         block["cost_rate"] = {k: v / env_steps if env_steps else 0.0 for k, v in cost.items()}
+    if resumes:
+        block["resumes"] = resumes
     return block
 
 

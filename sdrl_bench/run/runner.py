@@ -2,24 +2,23 @@
 
 Run folder::
 
-    RUN_DIR/run.json                 resolved request: baseline, protocol, task spec, seed
-    RUN_DIR/checkpoints/step_N/      model.zip, replay_buffer.pkl, state.json, rng.pkl
-    RUN_DIR/checkpoints/latest.json  points at the newest complete checkpoint
+    RUN_DIR/run.json                 resolved request: baseline, protocol, task spec, seed;
+                                     each resume (from which step, whether exact)
+    RUN_DIR/checkpoints/             see ``checkpoint``
     RUN_DIR/tb/                      TensorBoard logs (SB3 logger)
     RUN_DIR/results.json             written last
 
-Every file is written atomically and a checkpoint folder is renamed into place only when
-complete, so a kill at any moment leaves the previous checkpoint usable. A resumed run continues
-from the newest checkpoint with its model, replay buffer, multipliers, RNG states and
-evaluation history, so no evaluation record is lost or duplicated.
+Every file is written atomically and a kill at any moment leaves the previous checkpoint usable.
+A resumed run continues from the newest checkpoint with its model, replay buffer, multipliers,
+RNG states, evaluation history and the training episode in progress, so no evaluation record is
+lost or duplicated and the run is the uninterrupted one, bit for bit (``results.json`` lists
+the resumes under ``training.resumes``).
 """
 
 from __future__ import annotations
 
+import logging
 import os
-import pickle
-import random
-import shutil
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -32,24 +31,29 @@ import numpy as np
 from sdrl_bench.algos import demonstrations, registry
 from sdrl_bench.algos.callbacks import ConstraintCallback
 from sdrl_bench.config.baseline import BaselineSpec, load_baseline
-from sdrl_bench.config.files import atomic_write_bytes, atomic_write_json, read_json
+from sdrl_bench.config.files import atomic_write_json, read_json
 from sdrl_bench.config.loading import SpecError, apply_overrides
 from sdrl_bench.config.protocol import Protocol, load_protocol
 from sdrl_bench.config.task_spec import with_overrides
 from sdrl_bench.envs.factory import baseline_env
 from sdrl_bench.envs.tasks.registry import resolve
+from sdrl_bench.run import checkpoint
 from sdrl_bench.run.evaluation import evaluate
 from sdrl_bench.run.interrupt import RunInterrupted, StopOnSignal
 from sdrl_bench.run.layout import (
-    CHECKPOINT_PREFIX,
-    LATEST_POINTER,
-    checkpoint_name,
     checkpoints_dir,
     latest_checkpoint,
 )
 from sdrl_bench.run.results_file import evaluation_block, results_document, training_block
 
 Reporter = Callable[[int, dict[str, Any]], None]
+log = logging.getLogger(__name__)
+
+CHUNK_STEPS = 64
+"""The learner trains in ``learn`` calls of at most this many env steps, and a stop request (a
+signal) is honoured between two of them, where no step is half done: the checkpoint it writes
+then resumes exactly. A chunk takes about 2 s at the default learner size on this project's
+CPU, 13 s at the authors'; an on-policy learner's chunk is its rollout."""
 
 
 @dataclass(frozen=True)
@@ -149,6 +153,8 @@ class Run:
         self.timings = {"train_s": 0.0, "eval_s": 0.0, "checkpoint_s": 0.0}
         self._training_cost: dict[str, int] | None = None
         self._policy_sha256: str | None = None
+        self._resumed_mid_segment = False
+        """Whether the checkpoint resumed from was written between two evaluations."""
         """sha256 of ``results.onnx`` when the final evaluation ran through it."""
 
     # ----------------------------------------------------------------- construction
@@ -219,39 +225,18 @@ class Run:
     def latest_checkpoint(self) -> Path | None:
         return latest_checkpoint(self.dir)
 
-    def _save_checkpoint(self, model: Any, callback: ConstraintCallback, multipliers: Any) -> None:
+    def _save_checkpoint(
+        self, model: Any, callback: ConstraintCallback, multipliers: Any, mid_segment: bool
+    ) -> None:
         t0 = time.perf_counter()
-        steps = int(model.num_timesteps)
-        name = checkpoint_name(steps)
-        tmp = self._ckpt_root / f".tmp-{name}"
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-        model.save(tmp / "model.zip")
-        if hasattr(model, "replay_buffer"):
-            model.save_replay_buffer(tmp / "replay_buffer.pkl")
-        rng = {
-            "python": random.getstate(),
-            "numpy": np.random.get_state(),
-            "torch": __import__("torch").get_rng_state(),
+        state = {
+            "curve": self.curve,
+            "multipliers": None if multipliers is None else multipliers.state_dict(),
+            "callback": callback.state_dict(),
+            "timings": self.timings,
+            "mid_segment": mid_segment,
         }
-        atomic_write_bytes(tmp / "rng.pkl", pickle.dumps(rng))
-        atomic_write_json(
-            tmp / "state.json",
-            {
-                "num_timesteps": steps,
-                "curve": self.curve,
-                "multipliers": None if multipliers is None else multipliers.state_dict(),
-                "callback": callback.state_dict(),
-                "timings": self.timings,
-            },
-        )
-        final = self._ckpt_root / name
-        shutil.rmtree(final, ignore_errors=True)
-        tmp.rename(final)
-        atomic_write_json(self._ckpt_root / LATEST_POINTER, {"dir": name, "num_timesteps": steps})
-        kept = sorted(p for p in self._ckpt_root.glob(f"{CHECKPOINT_PREFIX}*") if p.is_dir())
-        for old in kept[: -self.protocol.checkpoints_kept]:
-            shutil.rmtree(old, ignore_errors=True)
+        checkpoint.save(self._ckpt_root, model, state, self.protocol.checkpoints_kept)
         self.timings["checkpoint_s"] += time.perf_counter() - t0
 
     # ----------------------------------------------------------------- evaluation
@@ -314,16 +299,15 @@ class Run:
             registry.family_of(self.baseline).multiplier_update,
             self.reporter,
         )
-        checkpoint = self.latest_checkpoint()
-        if checkpoint is None:
+        latest = self.latest_checkpoint()
+        if latest is None:
             model = registry.build_learner(self.baseline, env, self.seed, multipliers)
         else:
-            model = self._restore(checkpoint, env, multipliers, callback)
+            model = self._restore(latest, env, multipliers, callback)
         if self.baseline.demonstrations is not None:
             demonstrations.attach(model, self.baseline.demonstrations, self.task_spec)
         model.set_logger(configure(str(self.dir / "tb"), ["tensorboard"]))
         with StopOnSignal() as signals:
-            callback.stop = lambda: signals.requested
             self._train_loop(model, eval_env, callback, multipliers, signals)
         self._training_cost = callback.training_cost_by_name()
         return model, int(model.num_timesteps)
@@ -338,21 +322,27 @@ class Run:
     ) -> None:
         total = self.protocol.total_env_steps
         every = self.protocol.eval_every_steps
+        segment_started = self._resumed_mid_segment
         while model.num_timesteps < total:
             next_eval = min(total, (model.num_timesteps // every + 1) * every)
-            t0 = time.perf_counter()
-            model.learn(
-                next_eval - model.num_timesteps,
-                callback=callback,
-                reset_num_timesteps=False,
-                progress_bar=False,
-            )
-            self.timings["train_s"] += time.perf_counter() - t0
-            if signals.requested:
-                # Stopped mid-segment: keep the work (a checkpoint off the evaluation grid;
-                # the resumed run evaluates at the next grid step as usual).
-                self._save_checkpoint(model, callback, multipliers)
-                raise RunInterrupted(self.dir, int(model.num_timesteps))
+            while model.num_timesteps < next_eval:
+                t0 = time.perf_counter()
+                if hasattr(model, "continue_action_noise"):
+                    model.continue_action_noise = segment_started
+                model.learn(
+                    min(CHUNK_STEPS, next_eval - model.num_timesteps),
+                    callback=callback,
+                    reset_num_timesteps=False,
+                    progress_bar=False,
+                )
+                segment_started = True
+                self.timings["train_s"] += time.perf_counter() - t0
+                if signals.requested:
+                    # Between two chunks: a checkpoint off the evaluation grid, which the
+                    # resumed run continues exactly (it evaluates at the next grid step).
+                    self._save_checkpoint(model, callback, multipliers, mid_segment=True)
+                    raise RunInterrupted(self.dir, int(model.num_timesteps))
+            segment_started = False
             block = self._evaluate(model, eval_env, self.protocol.eval_episodes)
             block["env_steps"] = int(model.num_timesteps)
             block["training_cost"] = callback.training_cost_by_name()
@@ -362,33 +352,30 @@ class Run:
             callback.extra["evaluations"] = len(self.curve)
             if self.reporter is not None:
                 self.reporter(int(model.num_timesteps), callback.stats())
-            self._save_checkpoint(model, callback, multipliers)
+            self._save_checkpoint(model, callback, multipliers, mid_segment=False)
 
-    def _restore(
-        self, checkpoint: Path, env: Any, multipliers: Any, callback: ConstraintCallback
-    ) -> Any:
-        import torch
-
-        state = read_json(checkpoint / "state.json")
-        model = registry.load_learner(
-            self.baseline, str(checkpoint / "model.zip"), env, multipliers
-        )
-        if (checkpoint / "replay_buffer.pkl").is_file():
-            model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
+    def _restore(self, path: Path, env: Any, multipliers: Any, callback: ConstraintCallback) -> Any:
+        state = checkpoint.read_state(path)
+        model = registry.load_learner(self.baseline, str(path / "model.zip"), env, multipliers)
+        if (path / "replay_buffer.pkl").is_file():
+            model.load_replay_buffer(path / "replay_buffer.pkl")
             model.replay_buffer.multipliers = multipliers
         if multipliers is not None and state["multipliers"] is not None:
             multipliers.load_state_dict(state["multipliers"])
         callback.load_state_dict(state["callback"])
         self.curve = state["curve"]
         self.timings = state["timings"]
-        rng = pickle.loads((checkpoint / "rng.pkl").read_bytes())  # our own file
-        random.setstate(rng["python"])
-        np.random.set_state(rng["numpy"])
-        torch.set_rng_state(rng["torch"])
-        # The interrupted episode cannot be resumed; the next one starts from a seed fixed by
-        # the checkpoint, so resuming the same checkpoint twice gives the same run.
-        model.env.seed(self.seed + int(state["num_timesteps"]))
-        model._last_obs = None
+        checkpoint.restore_generators(path)
+        # Older checkpoints were written on the evaluation grid or at a signal mid-segment.
+        self._resumed_mid_segment = bool(
+            state.get("mid_segment", state["num_timesteps"] % self.protocol.eval_every_steps)
+        )
+        reason = checkpoint.continue_episode(model, path, self.seed)
+        if reason is not None:
+            log.warning("resuming with a new episode, not the one in progress: %s", reason)
+        resume = {"from_steps": int(state["num_timesteps"]), "exact": reason is None}
+        self.meta["resumes"] = [*self.meta.get("resumes", []), {**resume, "reason": reason}]
+        atomic_write_json(self.dir / "run.json", self.meta)
         return model
 
     def _results(self, final: dict[str, Any], steps: int) -> dict[str, Any]:
@@ -409,7 +396,9 @@ class Run:
                 "protocol": meta["protocol"],
                 **({"policy_sha256": self._policy_sha256} if self._policy_sha256 else {}),
             },
-            training=training_block(steps, self.timings, self._training_cost),
+            training=training_block(
+                steps, self.timings, self._training_cost, self.meta.get("resumes", [])
+            ),
             curve=self.curve,
             final=final,
         )

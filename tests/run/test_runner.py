@@ -133,7 +133,8 @@ def _check_training_cost(data: dict) -> None:
 def _strip_volatile(data: dict) -> dict:
     data = dict(data)
     data["run"] = {k: v for k, v in data["run"].items() if k not in ("created", "finished")}
-    data["training"] = {k: v for k, v in data["training"].items() if k != "timings_s"}
+    volatile = ("timings_s", "resumes")
+    data["training"] = {k: v for k, v in data["training"].items() if k not in volatile}
     return data
 
 
@@ -191,6 +192,38 @@ def test_kill_and_resume_complete_the_run_without_lost_or_duplicated_evaluations
     kept = state["curve"][-1]["training_cost"]
     assert results.curve[len(state["curve"]) - 1]["training_cost"] == kept
     assert done.points[-1].mean_cost == sum(done.points[-1].costs.values())
+    # The killed-and-resumed run is the uninterrupted one (here: in another process).
+    assert results.data["training"]["resumes"][0]["exact"] is True
+    whole = read_json(run(request("tqc_lag", steps=600), tmp_path / "whole"))
+    assert _strip_volatile(results.data) == _strip_volatile(whole)
+
+
+@pytest.mark.parametrize("algo", ["tqc_lag", "ppo_lag"])
+def test_a_run_stopped_between_evaluations_resumes_as_the_uninterrupted_run(tmp_path, algo):
+    """A stop mid-episode and between evaluations (Ctrl-C: the runner stops at the end of its
+    chunk of training) writes a checkpoint from which the resumed run is the uninterrupted run,
+    bit for bit: the same curve, training costs, multipliers' effect and final episodes."""
+    import os
+    import signal
+
+    from sdrl_bench.run.interrupt import RunInterrupted
+
+    req = request(algo, steps=300, seed=2)
+    whole = read_json(run(req, tmp_path / "whole"))
+    sent = []
+
+    def ctrl_c_once(steps, stats):
+        if not sent:
+            sent.append(steps)
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(RunInterrupted) as stopped:
+        Run.start(req, tmp_path / "cut", reporter=ctrl_c_once).execute()
+    at = stopped.value.env_steps
+    assert 0 < at < 300 and at % 150 != 0, at  # between evaluations
+    resumed = read_json(Run.resume(tmp_path / "cut").execute())
+    assert resumed["training"]["resumes"] == [{"from_steps": at, "exact": True, "reason": None}]
+    assert _strip_volatile(resumed) == _strip_volatile(whole)
 
 
 def test_an_extended_run_continues_its_curve_and_is_reproducible(tmp_path, capsys):
