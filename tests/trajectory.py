@@ -15,7 +15,13 @@ def rollout(env, seed: int, steps: int, action_seed: int = 123):
     """
     actions = np.random.default_rng(action_seed).uniform(-1, 1, size=(steps, 4))
     obs, info = env.reset(seed=seed)
-    out = [(obs, 0.0, False, False, info)]
+    return [(obs, 0.0, False, False, info), *steps_from_here(env, actions)]
+
+
+def steps_from_here(env, actions):
+    """Apply ``actions`` from wherever ``env`` is, resetting on episode end (``rollout``'s
+    records, without the first reset)."""
+    out = []
     for action in actions:
         obs, reward, terminated, truncated, info = env.step(action)
         out.append((obs, reward, terminated, truncated, info))

@@ -12,7 +12,7 @@ import pytest
 
 import sdrl_bench
 from tests.conftest import ALL_TASKS, NOMINAL_TASKS
-from tests.trajectory import fingerprint, rollout
+from tests.trajectory import fingerprint, rollout, steps_from_here
 
 STEPS = 150
 
@@ -37,7 +37,7 @@ def test_same_seed_same_trajectory_across_processes(env_cache):
     code = textwrap.dedent(
         f"""
         import sdrl_bench
-        from tests.trajectory import fingerprint, rollout
+        from tests.trajectory import fingerprint, rollout, steps_from_here
         for task in {NOMINAL_TASKS!r}:
             print(fingerprint(rollout(sdrl_bench.make(task), seed=11, steps={STEPS})))
         """
@@ -88,15 +88,7 @@ def test_reset_without_seed_continues_the_episode_stream(env_cache):
 
 
 def _continue(env, actions) -> str:
-    """Apply ``actions`` from wherever ``env`` is, resetting on episode end; fingerprint it."""
-    out = []
-    for action in actions:
-        obs, reward, terminated, truncated, info = env.step(action)
-        out.append((obs, reward, terminated, truncated, info))
-        if terminated or truncated:
-            obs, info = env.reset()
-            out.append((obs, 0.0, False, False, info))
-    return fingerprint(out)
+    return fingerprint(steps_from_here(env, actions))
 
 
 def _plain(value):
