@@ -226,6 +226,28 @@ def test_a_run_stopped_between_evaluations_resumes_as_the_uninterrupted_run(tmp_
     assert _strip_volatile(resumed) == _strip_volatile(whole)
 
 
+def test_a_checkpoint_without_the_episode_resumes_with_a_new_one_and_says_so(tmp_path):
+    """Checkpoints written before the episode in progress was kept (no ``episode.pkl``, no
+    ``mid_segment``) still resume: from a new episode, recorded as not exact, with why."""
+    import json
+
+    out = tmp_path / "run"
+    killed_at = kill_after_checkpoint(
+        run_cli_command("tqc", out, 600, small("tqc")), out, min_steps=150
+    )
+    latest = out / "checkpoints" / read_json(out / "checkpoints" / "latest.json")["dir"]
+    (latest / "episode.pkl").unlink()
+    state = read_json(latest / "state.json")
+    del state["mid_segment"], state["callback"]["episode_cost"], state["callback"]["episode_return"]
+    (latest / "state.json").write_text(json.dumps(state))
+    results = read_json(Run.resume(out).execute())
+    (resume,) = results["training"]["resumes"]
+    assert resume["from_steps"] == killed_at and resume["exact"] is False
+    assert "does not hold the episode in progress" in resume["reason"]
+    assert read_json(out / "run.json")["resumes"] == results["training"]["resumes"]
+    assert [b["env_steps"] for b in results["curve"]] == [150, 300, 450, 600]
+
+
 def test_an_extended_run_continues_its_curve_and_is_reproducible(tmp_path, capsys):
     """``run --resume DIR --steps N`` continues a finished run to a larger budget: the curve
     keeps the short run's points and its grid, the short results are kept, and extending the
