@@ -13,7 +13,7 @@ import html
 from collections.abc import Callable
 from typing import Any
 
-from . import claim
+from . import claim, coverage
 from .curves_svg import curves_html
 from .render import ALL_COLUMNS, COLUMNS, PERSON_COLUMNS, Row, column_names, has_person
 from .robustness import ROBUSTNESS_NOTE, RobustnessTable, header
@@ -261,9 +261,11 @@ def html_page(
     updated: str | None = None,
     robustness: list[RobustnessTable] | None = None,
     curves: dict[str, dict[str, list[list[dict[str, Any]]]]] | None = None,
+    held: dict[tuple[str, str], set[int]] | None = None,
 ) -> str:
     """The page. ``curves``: task -> algo -> learning curves of its current official entries
-    (``render.official_curves``), drawn under the task's Pareto plot."""
+    (``render.official_curves``), drawn under the task's Pareto plot; ``held``: the reference
+    grid's seeds on the board (``coverage.held_seeds``), tabled after the introduction."""
     e = html.escape
     robust = {t.task: t for t in robustness or []}
     checks = claim.claim_checks(rows)
@@ -285,6 +287,11 @@ def html_page(
         + (f" Updated {e(updated)}." if updated else "")
         + "</p>",
     ]
+    if held is not None:
+        parts.append("<h2>The reference grid</h2>")
+        parts.append(
+            _static_table("grid", coverage.note(held), coverage.HEADER, coverage.rows(held))
+        )
     for task in tasks:
         tables = {table: ranked for (table, t), ranked in rows.items() if t == task}
         parts.append(f'<h2 id="{e(task)}">{e(task)}</h2>')

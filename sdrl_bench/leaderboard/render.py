@@ -19,7 +19,7 @@ from typing import Any
 from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, LATER_COSTS, ORIGINAL_COSTS
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.envs.tasks.registry import all_specs
-from sdrl_bench.leaderboard import baseline_settings, claim
+from sdrl_bench.leaderboard import baseline_settings, claim, coverage
 from sdrl_bench.leaderboard.records import record_status
 from sdrl_bench.leaderboard.robustness import FOLDER as ROBUSTNESS_FOLDER
 from sdrl_bench.leaderboard.robustness import ROBUSTNESS_NOTE, RobustnessTable, robustness_tables
@@ -371,13 +371,14 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
     robust = [
         t for t in robustness_tables(robustness_entries(board)) if task is None or t.task == task
     ]
+    held = coverage.held_seeds(entries) if task is None else None
     if fmt == "markdown":
-        return _markdown(rows, robust)
+        return _markdown(rows, robust, held)
     if fmt == "html":
         from .page import html_page, newest_date
 
         updated = newest_date([data for _, _, data in entries])
-        return html_page(rows, _title, RULE, updated, robust, official_curves(entries, task))
+        return html_page(rows, _title, RULE, updated, robust, official_curves(entries, task), held)
     return rich_text(
         (
             (
@@ -392,7 +393,11 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
     )
 
 
-def _markdown(rows: dict[tuple[str, str], list[Row]], robust: list[RobustnessTable]) -> str:
+def _markdown(
+    rows: dict[tuple[str, str], list[Row]],
+    robust: list[RobustnessTable],
+    held: dict[tuple[str, str], set[int]] | None = None,
+) -> str:
     lines = [
         "# sdrl-bench leaderboard",
         "",
@@ -400,6 +405,9 @@ def _markdown(rows: dict[tuple[str, str], list[Row]], robust: list[RobustnessTab
         RULE.replace("sdrl-bench submit", "`sdrl-bench submit`"),
         "",
     ]
+    if held is not None:
+        lines += ["## The reference grid", "", coverage.note(held), ""]
+        lines += [*markdown_table(coverage.HEADER, coverage.rows(held)), ""]
     checks = claim.claim_checks(rows)
     for (table, task), ranked in rows.items():
         lines += [f"## {_title(table, task)}", ""]

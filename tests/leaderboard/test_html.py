@@ -39,8 +39,8 @@ class _Cells(HTMLParser):
         for key in ("src", "href") if tag != "a" else ():
             if attrs.get(key, "").startswith(("http:", "https:", "//")):
                 self.external.append(attrs[key])
-        if tag == "table":  # the rankings, not the claim's or robustness' static tables
-            self._ranking = not attrs.get("id", "").startswith(("claim-", "robustness-"))
+        if tag == "table":  # the rankings, not the static tables (claim, robustness, grid)
+            self._ranking = "static" not in attrs.get("class", "").split()
         if tag == "tbody":
             self._in_body = self._ranking
         elif tag == "tr" and self._in_body:
