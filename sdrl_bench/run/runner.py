@@ -153,9 +153,9 @@ class Run:
         self.timings = {"train_s": 0.0, "eval_s": 0.0, "checkpoint_s": 0.0}
         self._training_cost: dict[str, int] | None = None
         self._policy_sha256: str | None = None
+        """sha256 of ``results.onnx`` when the final evaluation ran through it."""
         self._resumed_mid_segment = False
         """Whether the checkpoint resumed from was written between two evaluations."""
-        """sha256 of ``results.onnx`` when the final evaluation ran through it."""
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -373,8 +373,12 @@ class Run:
         reason = checkpoint.continue_episode(model, path, self.seed)
         if reason is not None:
             log.warning("resuming with a new episode, not the one in progress: %s", reason)
-        resume = {"from_steps": int(state["num_timesteps"]), "exact": reason is None}
-        self.meta["resumes"] = [*self.meta.get("resumes", []), {**resume, "reason": reason}]
+        resume = {
+            "from_steps": int(state["num_timesteps"]),
+            "exact": reason is None,
+            "reason": reason,
+        }
+        self.meta["resumes"] = [*self.meta.get("resumes", []), resume]
         atomic_write_json(self.dir / "run.json", self.meta)
         return model
 

@@ -182,8 +182,9 @@ class Simulator:
         """Everything the next steps depend on, mid-episode: MuJoCo's integration state (the
         full state ``mj_step`` advances, solver warm start included), the episode's model
         edits (the bar's placement) and this object's own episode fields. ``restore`` on a
-        simulator of the same spec continues the episode bit for bit (what MuJoCo derives
-        from the state, positions and contacts, is recomputed by the next ``mj_step``)."""
+        simulator of the same spec continues the episode bit for bit (``mj_step`` derives
+        everything else from that state; ``restore`` runs ``mj_forward`` so that positions
+        and contacts are readable before the next step, which changes no state)."""
         model, data = self.model, self.data
         physics = np.empty(mujoco.mj_stateSize(model, _SNAPSHOT_STATE))
         mujoco.mj_getState(model, data, physics, _SNAPSHOT_STATE)
@@ -213,6 +214,7 @@ class Simulator:
         if snapshot["obstacle_pos_m"] is not None:
             model.body_pos[self.index.obstacle_body] = snapshot["obstacle_pos_m"]
         mujoco.mj_setState(model, data, physics, _SNAPSHOT_STATE)
+        mujoco.mj_forward(model, data)  # positions and contacts for readers before the next step
         self.q_ref = np.array(snapshot["q_ref"], dtype=float)
         self.tcp_ref_m = np.array(snapshot["tcp_ref_m"], dtype=float)
         self._tcp_vel[:] = snapshot["tcp_vel"]  # in place: ``tcp_vel_mps`` is a view of it
