@@ -194,7 +194,14 @@ def banner(run: Any, resumed: bool = False) -> str:
     )
     checkpoint = run.latest_checkpoint()
     if checkpoint is not None:
-        start = f"resuming from step {checkpoint_steps(checkpoint)} ({checkpoint.name})"
+        from sdrl_bench.run.checkpoint import EPISODE_FILE
+
+        how = (
+            "the episode in progress continues"
+            if (checkpoint / EPISODE_FILE).is_file()
+            else "an older checkpoint: a new episode starts, not the uninterrupted run"
+        )
+        start = f"resuming from step {checkpoint_steps(checkpoint)} ({checkpoint.name}; {how})"
     elif resumed:
         start = "no checkpoint yet: starting from step 0"
     else:

@@ -49,6 +49,9 @@ def test_a_signal_checkpoints_and_the_run_resumes_from_there(tmp_path, sig):
         return
     resumed = Run.resume(out)
     assert int(resumed.latest_checkpoint().name.split("_")[-1]) == step
+    from sdrl_bench.cli.run import banner
+
+    assert "the episode in progress continues" in banner(resumed, resumed=True)
     resumed.execute()
     results = read_json(out / "results.json")
     assert results["training"]["env_steps"] == 2000
