@@ -199,7 +199,8 @@ def banner(run: Any, resumed: bool = False) -> str:
         how = (
             "the episode in progress continues"
             if (checkpoint / EPISODE_FILE).is_file()
-            else "an older checkpoint: a new episode starts, not the uninterrupted run"
+            else "no episode state in the checkpoint: a new episode starts, not the uninterrupted"
+            " run"
         )
         start = f"resuming from step {checkpoint_steps(checkpoint)} ({checkpoint.name}; {how})"
     elif resumed:

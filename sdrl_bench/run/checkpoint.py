@@ -87,7 +87,10 @@ def continue_episode(model: Any, checkpoint: Path, seed: int) -> str | None:
     observation into ``model``; None when done. Otherwise return why not, after arranging for
     the next ``learn`` to start a new episode from a seed the checkpoint fixes."""
     path = checkpoint / EPISODE_FILE
-    reason = "the checkpoint does not hold the episode in progress (an older version wrote it)"
+    reason = (
+        "the checkpoint does not hold the episode in progress (an older version wrote it, or "
+        "the training env had a wrapper whose state is not checkpointed)"
+    )
     if path.is_file():
         saved = pickle.loads(path.read_bytes())  # our own file
         reason = env_snapshot.restore(model.get_env(), saved["env"])
