@@ -2,18 +2,27 @@
 
 The reference grid is what the benchmark ships results for (issue "Baselines that learn on a
 CPU budget", item 5): the seven shipped baselines on ``grasp`` and ``grasp_obstacle``, default
-protocol, seeds 0, 1 and 2, i.e. 42 runs. The board shows, per baseline and task, the seeds of
-its current official entries (any submitter's) and those missing, so a reader sees at a glance
-how much of a mean rests on fewer than three seeds.
+protocol, seeds 0, 1 and 2, i.e. 42 runs. It is defined once, by the sweep file that produces
+it (``configs/sweeps/reference_grid.yaml``), so the board's expectation and the command that
+fills it cannot drift apart. The board shows, per baseline and task, the seeds of its current
+official entries (any submitter's) and those missing, so a reader sees at a glance how much of
+a mean rests on fewer than three seeds.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-GRID_ALGOS = ("tqc", "tqc_sd", "tqc_lag", "tqc_pid", "ppo_lag", "scripted", "random")
-GRID_TASKS = ("grasp", "grasp_obstacle")
-GRID_SEEDS = (0, 1, 2)
+from sdrl_bench.config.paths import data_dir
+from sdrl_bench.config.sweep_spec import load_sweep
+
+GRID_FILE = "sweeps/reference_grid.yaml"
+"""The reference grid's sweep file, under the shipped ``configs``."""
+GRID_COMMAND = f"sdrl-bench sweep --spec configs/{GRID_FILE} --out runs/reference --workers 2"
+REFERENCE_GRID = load_sweep(data_dir("configs") / GRID_FILE)
+GRID_ALGOS = REFERENCE_GRID.algos
+GRID_TASKS = REFERENCE_GRID.tasks
+GRID_SEEDS = REFERENCE_GRID.seeds
 
 HEADER = ["baseline", *GRID_TASKS]
 
@@ -37,6 +46,10 @@ def note(held: dict[tuple[str, str], set[int]]) -> str:
         f"{', '.join(map(str, GRID_SEEDS))}, default protocol. The board holds {done} of "
         f"its {total} runs as current official entries."
     )
+
+
+COMMAND_NOTE = "The whole grid is one command (resumable; finished runs are skipped):"
+"""Printed before ``GRID_COMMAND`` under the grid's note."""
 
 
 def rows(held: dict[tuple[str, str], set[int]]) -> list[list[str]]:

@@ -225,10 +225,21 @@ def pareto_svg(task: str, official: list[Row], unofficial: list[Row]) -> str:
     return "".join(parts)
 
 
-def _static_table(table_id: str, note: str, names: list[str], rows: list[list[str]]) -> str:
+def _static_table(
+    table_id: str,
+    note: str,
+    names: list[str],
+    rows: list[list[str]],
+    command: tuple[str, str] | None = None,
+) -> str:
     """A note and a plain table (class ``static``: the sort script, which expects a ranking's
-    two header rows, leaves it alone); the first two columns are text."""
+    two header rows, leaves it alone); the first two columns are text. ``command``: a lead-in
+    and a shell command shown after the note."""
     e = html.escape
+    if command is not None:
+        note_html = f"{e(note)} {e(command[0])} <code>{e(command[1])}</code>"
+    else:
+        note_html = e(note)
     head = "".join(f"<th{_TEXT if i < 2 else ''}>{e(name)}</th>" for i, name in enumerate(names))
     body = "".join(
         "<tr>"
@@ -237,7 +248,7 @@ def _static_table(table_id: str, note: str, names: list[str], rows: list[list[st
         for r in rows
     )
     return (
-        f'<p class="note">{e(note)}</p>'
+        f'<p class="note">{note_html}</p>'
         f'<table class="board static" id="{e(table_id)}"><thead><tr class="cols">{head}'
         f"</tr></thead><tbody>{body}</tbody></table>"
     )
@@ -290,7 +301,13 @@ def html_page(
     if held is not None:
         parts.append("<h2>The reference grid</h2>")
         parts.append(
-            _static_table("grid", coverage.note(held), coverage.HEADER, coverage.rows(held))
+            _static_table(
+                "grid",
+                coverage.note(held),
+                coverage.HEADER,
+                coverage.rows(held),
+                command=(coverage.COMMAND_NOTE, coverage.GRID_COMMAND),
+            )
         )
     for task in tasks:
         tables = {table: ranked for (table, t), ranked in rows.items() if t == task}

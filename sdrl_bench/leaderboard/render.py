@@ -407,6 +407,7 @@ def _markdown(
     ]
     if held is not None:
         lines += ["## The reference grid", "", coverage.note(held), ""]
+        lines += [f"{coverage.COMMAND_NOTE} `{coverage.GRID_COMMAND}`", ""]
         lines += [*markdown_table(coverage.HEADER, coverage.rows(held)), ""]
     checks = claim.claim_checks(rows)
     for (table, task), ranked in rows.items():

@@ -35,3 +35,27 @@ def test_the_committed_board_shows_the_grid():
     board = Path(__file__).resolve().parents[2] / "leaderboard"
     text = (board / "README.md").read_text()
     assert "## The reference grid" in text and "runs as current official entries" in text
+    assert coverage.GRID_COMMAND in text
+
+
+def test_the_reference_grid_is_the_shipped_sweep_and_it_runs_official_entries(tmp_path):
+    """The board's grid is read from the sweep file users run; every one of its 42 cells
+    resolves (names, overrides) and trains on the official protocol and baseline settings,
+    so each finished cell can land in the official table."""
+    from sdrl_bench.config.protocol import load_protocol
+    from sdrl_bench.leaderboard.submit import OFFICIAL_PROTOCOL, PROTOCOL_FIELDS
+    from sdrl_bench.run.runner import resolve_request
+    from sdrl_bench.sweep.grid import expand_grid
+
+    spec = coverage.REFERENCE_GRID
+    assert spec.algos == coverage.GRID_ALGOS and len(spec.seeds) == 3
+    assert f"--spec configs/{coverage.GRID_FILE}" in coverage.GRID_COMMAND
+    runs = expand_grid(spec, tmp_path)
+    assert len(runs) == 42
+    assert not any(key.startswith("baseline.") or key.startswith("task.") for key in spec.overrides)
+    official = load_protocol(OFFICIAL_PROTOCOL).model_dump(mode="json")
+    for run in runs[:: len(spec.seeds)]:
+        used = resolve_request(run.request)["protocol"].model_dump(mode="json")
+        assert {k: used[k] for k in PROTOCOL_FIELDS} == {k: official[k] for k in PROTOCOL_FIELDS}
+    board = coverage.note(coverage.held_seeds([]))
+    assert "holds 0 of its 42 runs" in board
