@@ -19,6 +19,8 @@ from sdrl_bench.config.sweep_spec import load_sweep
 GRID_FILE = "sweeps/reference_grid.yaml"
 """The reference grid's sweep file, under the shipped ``configs``."""
 GRID_COMMAND = f"sdrl-bench sweep --spec configs/{GRID_FILE} --out runs/reference --workers 2"
+COMMAND_NOTE = "The whole grid is one command (resumable; finished runs are skipped):"
+"""Printed before ``GRID_COMMAND`` under the grid's note."""
 REFERENCE_GRID = load_sweep(data_dir("configs") / GRID_FILE)
 GRID_ALGOS = REFERENCE_GRID.algos
 GRID_TASKS = REFERENCE_GRID.tasks
@@ -46,10 +48,6 @@ def note(held: dict[tuple[str, str], set[int]]) -> str:
         f"{', '.join(map(str, GRID_SEEDS))}, default protocol. The board holds {done} of "
         f"its {total} runs as current official entries."
     )
-
-
-COMMAND_NOTE = "The whole grid is one command (resumable; finished runs are skipped):"
-"""Printed before ``GRID_COMMAND`` under the grid's note."""
 
 
 def rows(held: dict[tuple[str, str], set[int]]) -> list[list[str]]:
