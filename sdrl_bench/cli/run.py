@@ -208,12 +208,16 @@ def banner(run: Any, resumed: bool = False) -> str:
     else:
         start = "starting from step 0"
     lines.append(f"  run folder: {run.dir}; {start}")
+    from sdrl_bench.algos.registry import family_of
     from sdrl_bench.run.runner import CHUNK_STEPS
 
-    lines.append(
-        f"  Ctrl-C stops within {CHUNK_STEPS} env steps (an on-policy learner: after its "
-        "rollout) and writes a checkpoint the run resumes from exactly."
+    rollout = family_of(base).collection_steps(base.hyperparameters)
+    within = (  # an on-policy learner collects a whole rollout in each chunk
+        f"after its rollout ({rollout} env steps at most)"
+        if rollout > CHUNK_STEPS
+        else f"within {CHUNK_STEPS} env steps"
     )
+    lines.append(f"  Ctrl-C stops {within} and writes a checkpoint the run resumes from exactly.")
     return "\n".join(lines)
 
 

@@ -87,3 +87,13 @@ def test_resume_without_a_checkpoint_says_it_starts_from_zero(tmp_path):
     assert "no checkpoint yet: starting from step 0" in text
     assert "sdrl/UR5eGrasp-v2" in text and "net_arch [256, 256]" in text
     assert "1000 env steps" in text
+    assert "Ctrl-C stops within 64 env steps" in text
+
+
+def test_the_banner_says_an_on_policy_learner_stops_after_its_rollout(tmp_path):
+    from sdrl_bench.cli.run import banner
+    from sdrl_bench.run.runner import RunRequest
+
+    run = Run.start(RunRequest("ppo_lag", "grasp", config="smoke"), tmp_path / "run")
+    rollout = run.baseline.hyperparameters["n_steps"]
+    assert f"Ctrl-C stops after its rollout ({rollout} env steps at most)" in banner(run)
