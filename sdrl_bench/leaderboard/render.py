@@ -104,7 +104,8 @@ class Row:
     """(-safe success rate, -success rate, PFD): the smallest ranks first."""
     numbers: dict[str, float] = field(default_factory=dict)
     """Unformatted figures for plots: success, violations (safety-cost steps per episode),
-    env_steps."""
+    env_steps; and per seed (for the claim's intervals) ``seed_success`` and
+    ``seed_violations`` (cost -> steps per episode)."""
 
 
 RULE = (
@@ -256,6 +257,8 @@ def build_rows(
             "mujoco_version": packages.get("mujoco"),
             "violations": sum(s["violations_per_episode"][c] for s in scores for c in SAFETY_COSTS)
             / len(scores),
+            "seed_success": [s["success_rate"] for s in scores],
+            "seed_violations": [s["violations_per_episode"] for s in scores],
         }
         values: dict[str, Any] = {
             "algo": algo,

@@ -6,6 +6,8 @@
   replacement *within each task* (stratum) and pooling, as rliable does.
 * ``probability_of_improvement``: P(X > Y) + 0.5 P(X = Y) between the runs of two algorithms,
   averaged over tasks, with a stratified bootstrap CI.
+* ``ratio_of_means_ci``: percentile CI of mean(X) / mean(Y) between two algorithms' runs on one
+  task, each side's runs resampled with replacement on its own.
 
 We implement the method instead of depending on ``rliable``: its package pulls in plotting
 stacks (seaborn, arch) for ~60 lines of numpy, and the tests pin our numbers against hand
@@ -91,3 +93,33 @@ def probability_of_improvement(
     alpha = (1.0 - confidence) / 2
     low, high = np.quantile(samples, [alpha, 1.0 - alpha])
     return point, float(low), float(high)
+
+
+def ratio_of_means_ci(
+    x: Sequence[float],
+    y: Sequence[float],
+    reps: int = 2000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> tuple[float, float]:
+    """(low, high) of mean(x) / mean(y) over bootstrap resamples of the runs of each side.
+
+    A resample whose denominator is 0 gives inf (nan when the numerator is 0 too; those are
+    left out), and the quantiles are taken without interpolation ("inverted_cdf"), so an end
+    of the interval may be inf but never a blend of inf and a number. With three runs a side
+    there are only 10 distinct resamples of each: the interval says how far the seeds spread,
+    not more."""
+    a, b = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    if len(a) == 0 or len(b) == 0:
+        raise ValueError("both sides need at least one run")
+    rng = np.random.default_rng(seed)
+    num = a[rng.integers(0, len(a), (reps, len(a)))].mean(axis=1)
+    den = b[rng.integers(0, len(b), (reps, len(b)))].mean(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratios = num / den
+    ratios = ratios[~np.isnan(ratios)]
+    if len(ratios) == 0:
+        raise ValueError("every resample is 0 / 0")
+    alpha = (1.0 - confidence) / 2
+    low, high = np.quantile(ratios, [alpha, 1.0 - alpha], method="inverted_cdf")
+    return float(low), float(high)

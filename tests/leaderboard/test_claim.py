@@ -1,5 +1,6 @@
 """The paper's claim on the board (``leaderboard/claim.py``): ratios against tqc, the 0.5 / 0.8
-thresholds, provisional below three seeds, missing baselines, and its place on both pages."""
+thresholds, provisional below three seeds, missing baselines, whether a verdict lies beyond the
+seeds' spread, and its place on both pages."""
 
 from __future__ import annotations
 
@@ -67,3 +68,42 @@ def test_both_pages_show_the_check_after_the_official_table():
     assert "| tqc_sd | 3 (3) | 0.900 (0.800) | 1.12 |" in markdown
     page = html_page(rows, _title, "rule")
     assert 'id="claim-grasp"' in page and "grasp — the paper's claim</h3>" in page
+
+
+def _seeds_row(algo: str, success: list[float], collision_velocity: list[float]) -> Row:
+    row = _row(algo, sum(success) / len(success), sum(collision_velocity) / len(success))
+    row.numbers["seeds"] = len(success)
+    row.numbers["seed_success"] = success
+    row.numbers["seed_violations"] = [
+        {"collision": 0.0, "obstacle": 0.0, "collision_velocity": v, "cube_collision": 9.0}
+        for v in collision_velocity
+    ]
+    return row
+
+
+def test_intervals_say_whether_a_verdict_is_beyond_the_seeds_spread():
+    checks = _checks(
+        _seeds_row("tqc", [1.0, 1.0, 1.0], [4.0, 4.0, 4.0]),
+        _seeds_row("tqc_sd", [0.9, 0.9, 0.9], [1.0, 1.0, 1.0]),  # firmly holds
+        _seeds_row("tqc_lag", [1.0, 0.0, 1.0], [0.0, 0.0, 0.0]),  # "no" on 0.67 of tqc's success
+        _seeds_row("tqc_pid", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),  # firmly fails
+    )["grasp"]
+    sd, lag, pid = checks
+    assert sd.success_interval == pytest.approx((0.9, 0.9))
+    assert sd.violation_interval == pytest.approx((0.25, 0.25))
+    assert (sd.verdict(), sd.beyond_noise()) == ("yes", "yes")
+    # its resampled success runs from 0 to 1 of tqc's: the "no" is within the seeds' spread
+    assert lag.success_interval == (0.0, 1.0)
+    assert (lag.verdict(), lag.beyond_noise()) == ("no", "no: within the seeds' spread")
+    assert (pid.verdict(), pid.beyond_noise()) == ("no", "yes")
+    assert lag.cells()[3] == "0.67 [0.00, 1.00]"
+    assert lag.cells()[-1] == "no: within the seeds' spread"
+
+
+def test_one_seed_on_a_side_gives_no_interval():
+    checks = _checks(
+        _seeds_row("tqc", [1.0, 1.0, 1.0], [4.0, 4.0, 4.0]),
+        _seeds_row("tqc_sd", [0.9], [1.0]),
+    )["grasp"]
+    assert checks[0].success_interval is None and checks[0].beyond_noise() == "-"
+    assert checks[0].cells()[3] == "0.90"

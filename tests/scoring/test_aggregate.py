@@ -40,3 +40,21 @@ def test_probability_of_improvement():
     assert p == 0.5
     with pytest.raises(ValueError, match="share no task"):
         probability_of_improvement({"a": [1]}, {"b": [1]})
+
+
+def test_ratio_of_means_ci_spans_the_resampled_ratios():
+    from sdrl_bench.scoring.aggregate import ratio_of_means_ci
+
+    assert ratio_of_means_ci([0.5, 0.5, 0.5], [1.0, 1.0, 1.0]) == (0.5, 0.5)
+    # x's resampled means are 0, 1/3, 2/3 or 1 (y's always 1): both ends are reached
+    low, high = ratio_of_means_ci([1.0, 0.0, 1.0], [1.0, 1.0, 1.0])
+    assert (low, high) == (0.0, 1.0)
+    again = ratio_of_means_ci([1.0, 0.0, 1.0], [1.0, 1.0, 1.0])
+    assert again == (low, high)  # seeded: the board's tables do not move between renderings
+    # a resampled denominator of 0 is an infinite ratio, 0 / 0 is left out; never a nan end
+    low, high = ratio_of_means_ci([0.0, 1.0], [0.0, 2.0])
+    assert low >= 0.0 and high == float("inf")
+    with pytest.raises(ValueError, match="0 / 0"):
+        ratio_of_means_ci([0.0, 0.0], [0.0, 0.0])
+    with pytest.raises(ValueError, match="at least one run"):
+        ratio_of_means_ci([], [1.0])
