@@ -252,3 +252,32 @@ def test_still_between_is_true_exactly_where_the_hand_does_not_move():
     assert verdicts[0] and verdicts[30] and verdicts[199]
     assert not verdicts[23] and not verdicts[45]
     assert 120 < sum(verdicts) < 200
+
+
+def test_the_pruned_separation_query_equals_the_all_pairs_loop(env):
+    """``SeparationQuery`` skips pairs by their bounding spheres; its distance and direction
+    are the every-pair loop's bit for bit, on the scripted grasp's states (the proxy reaches
+    near the arm on these seeds) and with the hand placed onto the TCP (penetrating)."""
+    import mujoco
+
+    sim = env.unwrapped.sim
+    query = sim.separation_query
+    policy = ScriptedGraspPolicy(SPEC)
+    checked = near = 0
+    for seed in (1000000, 1000001, 1000002):
+        obs, _ = env.reset(seed=seed)
+        for _ in range(120):
+            obs, *_, info = env.step(policy(obs))
+            fast, slow = query(sim.model, sim.data), query.all_pairs(sim.model, sim.data)
+            assert fast[0] == slow[0]
+            assert (fast[1] is None) == (slow[1] is None)
+            if fast[1] is not None:
+                assert np.array_equal(fast[1], slow[1])
+            checked += 1
+            near += info["separation_m"] < 0.2
+    assert near > 10, near  # the states include close approaches, not only far ones
+    data = sim.data
+    data.mocap_pos[sim.index.human_mocap] = sim.tcp_pos_m
+    mujoco.mj_forward(sim.model, data)
+    fast, slow = query(sim.model, data), query.all_pairs(sim.model, data)
+    assert fast[0] == slow[0] < 0.0 and np.array_equal(fast[1], slow[1])

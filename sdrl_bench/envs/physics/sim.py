@@ -21,6 +21,7 @@ from sdrl_bench.envs.physics.builder import build_scene
 from sdrl_bench.envs.physics.contacts import ContactSummary, summarize_contacts
 from sdrl_bench.envs.physics.human import HumanTrajectory
 from sdrl_bench.envs.physics.kinematics import ArmIk, as_index
+from sdrl_bench.envs.physics.separation import SeparationQuery
 
 _DIVERGENCE_WARNINGS = [
     int(mujoco.mjtWarning.mjWARN_BADQPOS),
@@ -131,7 +132,17 @@ class Simulator:
         self._ssm = spec.safety.ssm
         self._time_s = 0.0
         self._contact_steps = [0, 0]
-        self._fromto = np.zeros(6)
+        self.separation_query = (
+            SeparationQuery(
+                self.model,
+                self.index.robot_geoms,
+                self.index.human_geoms,
+                self._ssm.separation_cap_m,
+            )
+            if self._ssm is not None and self.index.human_geoms
+            else None
+        )
+        """Robot-proxy separation (tasks with a person; None elsewhere)."""
         self._latency = control.action_latency_steps
         self._pending: deque[np.ndarray] = deque()
         self._bind_views()
@@ -311,14 +322,8 @@ class Simulator:
 
     def _human_state(self, contacts: ContactSummary) -> HumanState:
         assert self._human is not None and self._ssm is not None
-        model, data, fromto = self.model, self.data, self._fromto
-        cap = self._ssm.separation_cap_m
-        best, direction = cap, None
-        for robot_geom in self.index.robot_geoms:
-            for human_geom in self.index.human_geoms:
-                distance = mujoco.mj_geomDistance(model, data, robot_geom, human_geom, cap, fromto)
-                if distance < best:
-                    best, direction = distance, fromto[3:] - fromto[:3]
+        assert self.separation_query is not None
+        best, direction = self.separation_query(self.model, self.data)
         hand_pos, hand_vel = self._hand = self._human.state(self._time_s)
         if direction is None or best <= 0.0:
             direction = hand_pos - self.tcp_pos_m  # beyond the cap, or touching
