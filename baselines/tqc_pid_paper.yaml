@@ -1,6 +1,7 @@
 # tqc_pid with the authors' learner exactly (3x512 nets, 5 critics x 25 quantiles): about
-# 11 gradient steps/s on one core here (benchmarks/train_speed.py), 2.5 h per 100k env
-# steps: GPU-scale. For the paper's comparison (configs/sweeps/paper_grid.yaml).
+# 11.5 gradient steps/s on one core of an AVX-512 Xeon and 5.3 on an AVX2 AMD EPYC
+# (benchmarks/train_speed.py; README, Speed), about 2.5 h and 5 h per 100k env steps:
+# GPU-scale. For the paper's comparison (configs/sweeps/paper_grid.yaml).
 # TQC with a PID Lagrangian (Stooke, Achiam, Abbeel 2020): lr is the integral gain, kp and kd
 # damp the oscillation of plain dual ascent. Costs, limits and penalty as in tqc_lag: the penalty
 # is applied to replayed transitions at sampling time.
