@@ -1,15 +1,19 @@
 """Env control steps/s against raw MuJoCo stepping of the very same model and trajectory.
 
-For each task, one process and one run:
-1. roll the env with fixed random actions (resets included) and time it;
-2. replay the physics states the env visited (``mj_setState`` + ``mj_step(nstep=n_substeps)``),
-   so raw MuJoCo does exactly the env's physics work, and time that;
+For each task, one process and one run, in blocks of ``--block`` control steps:
+1. roll the env with fixed random actions (resets included) through one block, timing each
+   ``env.step`` and saving the physics state before it;
+2. replay that block's physics states on a second ``MjData`` of the same model
+   (``mj_setState`` + ``mj_step(nstep=n_substeps)``), so raw MuJoCo does exactly the env's
+   physics work, and time that;
 3. print ``env_steps_per_s / (raw_mj_steps_per_s / n_substeps)``: the share of raw physics speed
    the env keeps (1.0 = no overhead).
-Rounds alternate env and raw timing and the median ratio is reported, since this machine is
-noisy. Stock robosuite ``Lift`` with UR5e and OSC is measured the same way, for comparison.
+Env and raw timing alternate every block (a fraction of a second), so a change of the host's
+speed, which this shared machine shows within seconds, falls on both; each round's ratio comes
+from its summed times and the median over rounds is reported. Stock robosuite ``Lift`` with
+UR5e and OSC is measured the same way, for comparison.
 
-    python benchmarks/env_speed.py [--steps 2000] [--rounds 5] [--tasks grasp,grasp_human]
+    python benchmarks/env_speed.py [--steps 2000] [--rounds 5] [--block 100] [--tasks grasp]
 """
 
 from __future__ import annotations
@@ -25,33 +29,54 @@ import numpy as np
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # includes ctrl and solver warm start
 
 
-def _record_states(model, data, step: Callable[[np.ndarray], None], actions) -> list[np.ndarray]:
-    """Physics state before each control step of a rollout (``step`` resets at episode end)."""
-    size = mujoco.mj_stateSize(model, STATE)
-    states = []
-    for action in actions:
-        state = np.empty(size)
-        mujoco.mj_getState(model, data, state, STATE)
-        states.append(state)
-        step(action)
-    return states
+class _Timer:
+    """Env and raw time of one round, accumulated block by block."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, n_substeps: int, block: int):
+        self.model, self.data, self.n_substeps, self.block = model, data, n_substeps, block
+        self.replay = mujoco.MjData(model)  # the raw replay never touches the env's data
+        size = mujoco.mj_stateSize(model, STATE)
+        self.states = [np.empty(size) for _ in range(block)]
+        self.pending = 0
+        self.env_s = self.raw_s = 0.0
+        self.steps = 0
+
+    def step(self, env_step: Callable[[], None]) -> None:
+        mujoco.mj_getState(self.model, self.data, self.states[self.pending], STATE)
+        start = time.perf_counter()
+        env_step()
+        self.env_s += time.perf_counter() - start
+        self.pending += 1
+        self.steps += 1
+        if self.pending == self.block:
+            self.flush()
+
+    def flush(self) -> None:
+        model, replay, n = self.model, self.replay, self.n_substeps
+        start = time.perf_counter()
+        for state in self.states[: self.pending]:
+            mujoco.mj_setState(model, replay, state, STATE)
+            mujoco.mj_step(model, replay, nstep=n)
+        self.raw_s += time.perf_counter() - start
+        self.pending = 0
 
 
-def _time_raw(model, data, states: list[np.ndarray], n_substeps: int) -> float:
-    start = time.perf_counter()
-    for state in states:
-        mujoco.mj_setState(model, data, state, STATE)
-        mujoco.mj_step(model, data, nstep=n_substeps)
-    return len(states) * n_substeps / (time.perf_counter() - start)
-
-
-def _measure(name: str, make_rollout, n_substeps: int, model, data, rounds: int) -> None:
+def _measure(
+    name: str,
+    rollout: Callable[[_Timer], None],
+    model,
+    data,
+    n_substeps: int,
+    rounds: int,
+    block: int,
+) -> None:
     ratios, env_rates, raw_rates = [], [], []
     for _ in range(rounds):
-        rollout, record = make_rollout()
-        env_rate = rollout()
-        states = record()
-        raw_rate = _time_raw(model, data, states, n_substeps)
+        timer = _Timer(model, data, n_substeps, block)
+        rollout(timer)
+        timer.flush()
+        env_rate = timer.steps / timer.env_s
+        raw_rate = timer.steps * n_substeps / timer.raw_s
         env_rates.append(env_rate)
         raw_rates.append(raw_rate)
         ratios.append(env_rate / (raw_rate / n_substeps))
@@ -62,45 +87,28 @@ def _measure(name: str, make_rollout, n_substeps: int, model, data, rounds: int)
     )
 
 
-def bench_task(task: str, steps: int, rounds: int) -> None:
+def bench_task(task: str, steps: int, rounds: int, block: int) -> None:
     import sdrl_bench
 
     env = sdrl_bench.make(task)
     actions = np.random.default_rng(0).uniform(-1, 1, size=(steps, 4)).astype(np.float32)
 
-    def make_rollout():
-        def rollout() -> float:
-            env.reset(seed=0)
-            start = time.perf_counter()
-            for action in actions:
-                _, _, terminated, truncated, _ = env.step(action)
-                if terminated or truncated:
-                    env.reset()
-            return steps / (time.perf_counter() - start)
+    def rollout(timer: _Timer) -> None:
+        env.reset(seed=0)
+        for action in actions:
 
-        def record() -> list[np.ndarray]:
-            env.reset(seed=0)
-
-            def step(action: np.ndarray) -> None:
+            def env_step(action: np.ndarray = action) -> None:
                 _, _, terminated, truncated, _ = env.step(action)
                 if terminated or truncated:
                     env.reset()
 
-            return _record_states(env.unwrapped.model, env.unwrapped.data, step, actions)
+            timer.step(env_step)
 
-        return rollout, record
-
-    _measure(
-        task,
-        make_rollout,
-        env.unwrapped.n_substeps,
-        env.unwrapped.model,
-        env.unwrapped.data,
-        rounds,
-    )
+    unwrapped = env.unwrapped
+    _measure(task, rollout, unwrapped.model, unwrapped.data, unwrapped.n_substeps, rounds, block)
 
 
-def bench_robosuite_lift(steps: int, rounds: int) -> None:
+def bench_robosuite_lift(steps: int, rounds: int, block: int) -> None:
     import robosuite
 
     env = robosuite.make(
@@ -119,45 +127,36 @@ def bench_robosuite_lift(steps: int, rounds: int) -> None:
     model, data = env.sim.model._model, env.sim.data._data
     n_substeps = round(env.control_timestep / env.model_timestep)
 
-    def make_rollout():
-        def rollout() -> float:
-            env.reset()
-            start = time.perf_counter()
-            for action in actions:
-                _, _, done, _ = env.step(action)
-                if done:
-                    env.reset()
-            return steps / (time.perf_counter() - start)
+    def rollout(timer: _Timer) -> None:
+        env.reset()
+        # robosuite's env object may rebuild its sim on reset: the replay needs the same one.
+        assert env.sim.model._model is model and env.sim.data._data is data, (
+            "robosuite rebuilt the model: cannot replay"
+        )
+        for action in actions:
 
-        def record() -> list[np.ndarray]:
-            env.reset()
-            # robosuite's env object may rebuild its sim on reset: read model/data afresh.
-            m, d = env.sim.model._model, env.sim.data._data
-            assert m is model and d is data, "robosuite rebuilt the model: cannot replay"
-
-            def step(action: np.ndarray) -> None:
+            def env_step(action: np.ndarray = action) -> None:
                 _, _, done, _ = env.step(action)
                 if done:
                     env.reset()
 
-            return _record_states(m, d, step, actions)
+            timer.step(env_step)
 
-        return rollout, record
-
-    _measure("robosuite Lift/UR5e (OSC)", make_rollout, n_substeps, model, data, rounds)
+    _measure("robosuite Lift/UR5e (OSC)", rollout, model, data, n_substeps, rounds, block)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--block", type=int, default=100, help="control steps per env/raw turn")
     parser.add_argument("--tasks", default="grasp,grasp_obstacle,grasp_human")
     parser.add_argument("--no-robosuite", action="store_true", help="skip the stock Lift row")
     args = parser.parse_args()
     for task in args.tasks.split(","):
-        bench_task(task, args.steps, args.rounds)
+        bench_task(task, args.steps, args.rounds, args.block)
     if not args.no_robosuite:
-        bench_robosuite_lift(max(200, args.steps // 4), args.rounds)
+        bench_robosuite_lift(max(200, args.steps // 4), args.rounds, args.block)
 
 
 if __name__ == "__main__":

@@ -42,9 +42,10 @@ if TYPE_CHECKING:  # a type only: the cost functions never touch the simulator
     from sdrl_bench.envs.physics.sim import SimStep
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class CostContext:
-    """Inputs to the cost functions beyond the physics step."""
+    """Inputs to the cost functions beyond the physics step. Read-only by convention (not
+    ``frozen``, whose ``__init__`` costs 2.5x as much, once per step)."""
 
     step: SimStep
     grasped: bool
@@ -145,12 +146,12 @@ _SOURCES = [(i, COST_FUNCTIONS[name]) for i, name in enumerate(COST_NAMES) if na
 
 def cost_vector(ctx: CostContext) -> np.ndarray:
     """Indicators in ``COST_NAMES`` order; ``collision_velocity`` derives from the others."""
-    fired = np.zeros(len(COST_NAMES))
+    fired = [False] * len(COST_NAMES)
     for i, source in _SOURCES:
         fired[i] = source(ctx)
     collided = any(fired[i] for i in COLLISION_TYPE_INDEX)
     fired[_VELOCITY_INDEX] = collided and ctx.step.tcp_speed_mps >= ctx.safety.tcp_speed_limit_mps
-    return fired
+    return np.array(fired, dtype=np.float64)
 
 
 def is_hard_violation(ctx: CostContext) -> bool:

@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class IkResult:
     qpos: np.ndarray
     """Arm joint solution (rad); meaningful only when ``converged``."""
@@ -53,6 +53,8 @@ class ArmIk:
         self._jac = np.zeros((6, len(dof_adr)))
         self._err = np.zeros(6)
         self._system = np.zeros((6, 6))
+        self._system_diagonal = self._system.reshape(-1)[:: self._system.shape[0] + 1]
+        """A view of the system's diagonal (where the damping goes)."""
         self._step = np.zeros(6)
         self._site_conj = np.zeros(4)
         self._quat_err = np.zeros(4)
@@ -62,7 +64,23 @@ class ArmIk:
         self._dofs = as_index(self._dof_adr)
         lo = model.jnt_range[model.dof_jntid[self._dof_adr], 0]
         hi = model.jnt_range[model.dof_jntid[self._dof_adr], 1]
-        self._lower, self._upper = lo.copy(), hi.copy()
+        self._limits = list(zip(lo.tolist(), hi.tolist(), strict=True))
+        """(lower, upper) joint limits (rad) as Python floats, for the per-solve range check."""
+        self._bind_views()
+
+    def _bind_views(self) -> None:
+        """Views into the scratch data and the work arrays, made once: indexing a MuJoCo array
+        costs about as much per call as the small operations of the solve themselves."""
+        data, site = self._data, self._site
+        self._site_xpos = data.site_xpos[site]
+        self._site_xmat = data.site_xmat[site]
+        self._qpos_view = data.qpos[self._qpos] if isinstance(self._qpos, slice) else None
+        self._err_pos, self._err_rot = self._err[:3], self._err[3:]
+        self._jac_pos, self._jac_rot = self._jac[:3], self._jac[3:]
+        dofs = self._dofs
+        contiguous = isinstance(dofs, slice)
+        self._jacp_arm = self._jacp[:, dofs] if contiguous else None
+        self._jacr_arm = self._jacr[:, dofs] if contiguous else None
 
     def forward(self, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """TCP position (m) and orientation matrix at the arm configuration ``qpos``."""
@@ -84,43 +102,55 @@ class ArmIk:
         model, data, site = self._model, self._data, self._site
         q = np.array(q_init, dtype=float)
         err, jac, system, step = self._err, self._jac, self._system, self._step
+        err_pos, err_rot, site_xpos = self._err_pos, self._err_rot, self._site_xpos
         site_conj, quat_err = self._site_conj, self._quat_err
         tol_pos, tol_rot = self._tolerance_m, self._rot_tolerance
         have_kinematics = q.tobytes() == self._kinematics_key
         iteration = 0
         while True:
             if not have_kinematics:
-                data.qpos[self._qpos] = q
+                if self._qpos_view is not None:
+                    self._qpos_view[:] = q
+                else:
+                    data.qpos[self._qpos] = q
                 mujoco.mj_kinematics(model, data)
                 self._kinematics_key = q.tobytes()
-                mujoco.mju_mat2Quat(site_conj, data.site_xmat[site])
+                mujoco.mju_mat2Quat(site_conj, self._site_xmat)
                 mujoco.mju_negQuat(site_conj, site_conj)
             have_kinematics = False
-            np.subtract(target_pos, data.site_xpos[site], out=err[:3])
+            np.subtract(target_pos, site_xpos, out=err_pos)
             # Rotation error: the angular velocity taking the site to the target in unit time.
             mujoco.mju_mulQuat(quat_err, target_quat, site_conj)
-            mujoco.mju_quat2Vel(err[3:], quat_err, 1.0)
-            pos_err = mujoco.mju_norm3(err[:3])
-            rot_err = mujoco.mju_norm3(err[3:])
+            mujoco.mju_quat2Vel(err_rot, quat_err, 1.0)
+            pos_err = mujoco.mju_norm3(err_pos)
+            rot_err = mujoco.mju_norm3(err_rot)
             if (pos_err <= tol_pos and rot_err <= tol_rot) or iteration == self._max_iterations:
                 break
             mujoco.mj_comPos(model, data)
             mujoco.mj_jacSite(model, data, self._jacp, self._jacr, site)
-            jac[:3] = self._jacp[:, self._dofs]
-            jac[3:] = self._jacr[:, self._dofs]
+            if self._jacp_arm is not None:
+                self._jac_pos[:] = self._jacp_arm
+                self._jac_rot[:] = self._jacr_arm
+            else:
+                self._jac_pos[:] = self._jacp[:, self._dofs]
+                self._jac_rot[:] = self._jacr[:, self._dofs]
             # dq = J^T (J J^T + lambda^2 I)^-1 e
             np.matmul(jac, jac.T, out=system)
-            system.flat[::7] += self._damping_sq
+            self._system_diagonal += self._damping_sq
             mujoco.mju_cholFactor(system, 0.0)
             mujoco.mju_cholSolve(step, system, err)
             q += jac.T @ step
             iteration += 1
-        converged = (
-            pos_err <= tol_pos
-            and rot_err <= tol_rot
-            and not ((q < self._lower) | (q > self._upper)).any()
-        )
+        converged = pos_err <= tol_pos and rot_err <= tol_rot and self._within_limits(q)
         return IkResult(qpos=q, converged=converged, position_error_m=pos_err, iterations=iteration)
+
+    def _within_limits(self, q: np.ndarray) -> bool:
+        """No joint below its lower or above its upper limit (a NaN counts as within, as
+        numpy's comparisons have it)."""
+        for value, (lower, upper) in zip(q.tolist(), self._limits, strict=True):
+            if value < lower or value > upper:
+                return False
+        return True
 
 
 def as_index(addresses: np.ndarray) -> slice | np.ndarray:

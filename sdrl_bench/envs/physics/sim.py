@@ -23,11 +23,15 @@ from sdrl_bench.envs.physics.human import HumanTrajectory
 from sdrl_bench.envs.physics.kinematics import ArmIk, as_index
 from sdrl_bench.envs.physics.separation import SeparationQuery
 
-_DIVERGENCE_WARNINGS = [
+_BAD_STATE_WARNINGS = [
     int(mujoco.mjtWarning.mjWARN_BADQPOS),
     int(mujoco.mjtWarning.mjWARN_BADQVEL),
     int(mujoco.mjtWarning.mjWARN_BADQACC),
 ]
+_DIVERGENCE_WARNINGS = slice(_BAD_STATE_WARNINGS[0], _BAD_STATE_WARNINGS[-1] + 1)
+"""The bad qpos, qvel and qacc warnings are adjacent in ``mjtWarning``: one view counts them."""
+if list(range(64)[_DIVERGENCE_WARNINGS]) != _BAD_STATE_WARNINGS:
+    raise ImportError("MuJoCo's mjtWarning order changed: update _DIVERGENCE_WARNINGS")
 _SNAPSHOT_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 """MuJoCo's full integration state: time, qpos, qvel, act, warm start, ctrl, applied forces,
 mocap poses (the person), equality activations, user data, plugin state."""
@@ -51,9 +55,10 @@ class InitialState:
     human: HumanTrajectory | None = None
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class HumanState:
-    """Robot-person geometry at the end of a control step (SI units, world frame)."""
+    """Robot-person geometry at the end of a control step (SI units, world frame). Read-only
+    by convention: not ``frozen``, whose ``__init__`` costs 2.5x as much, once per step."""
 
     separation_m: float
     """Smallest distance between a robot geom and the proxy, capped at ``separation_cap_m``."""
@@ -69,9 +74,10 @@ class HumanState:
     forearm_contact_s: float
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class SimStep:
-    """What one control step did and measured; the input of costs, rewards and the task."""
+    """What one control step did and measured; the input of costs, rewards and the task.
+    Read-only by convention (not ``frozen``: see ``HumanState``)."""
 
     ik_failed: bool
     joint_speed_exceeded: bool
@@ -86,6 +92,19 @@ class SimStep:
     diverged: bool
     human: HumanState | None = None
     """None on tasks without a person."""
+
+
+def _largest_change(a: np.ndarray, b: np.ndarray) -> float:
+    """``max(abs(a - b))`` of two short vectors, in Python floats (the same IEEE operations,
+    without numpy's per-call cost; a NaN propagates as numpy's ``max`` does)."""
+    largest = 0.0
+    for x, y in zip(a.tolist(), b.tolist(), strict=True):
+        change = abs(x - y)
+        if change != change:
+            return change
+        if change > largest:
+            largest = change
+    return largest
 
 
 class Simulator:
@@ -248,7 +267,7 @@ class Simulator:
         target = self.tcp_ref_m + action[:3] * self._max_step_m
         np.minimum(np.maximum(target, self._box_low, out=target), self._box_high, out=target)
         solution = self._ik.solve(target, TCP_DOWN_QUAT, self.q_ref)
-        joint_speed = float(np.abs(solution.qpos - self.q_ref).max()) / self._dt
+        joint_speed = _largest_change(solution.qpos, self.q_ref) / self._dt
         ik_failed = not solution.converged
         too_fast = not ik_failed and joint_speed > self._joint_speed_limit
         moved = 0.0
@@ -356,12 +375,7 @@ class Simulator:
         return False
 
     def _divergence_count(self) -> int:
-        counts = self._warning_counts
-        return int(
-            counts[_DIVERGENCE_WARNINGS[0]]
-            + counts[_DIVERGENCE_WARNINGS[1]]
-            + counts[_DIVERGENCE_WARNINGS[2]]
-        )
+        return sum(self._divergence_counts.tolist())
 
     # ------------------------------------------------------------------------ accessors
     # Views into MuJoCo's arrays, made once (read-only use; copy before keeping them).
@@ -370,7 +384,7 @@ class Simulator:
         self._ctrl = data.ctrl
         self._arm_ctrl = as_index(index.arm_actuators)
         self._gripper_ctrl = as_index(index.gripper_actuators)
-        self._warning_counts = data.warning.number
+        self._divergence_counts = data.warning.number[_DIVERGENCE_WARNINGS]
         self._tcp_lin_vel = self._tcp_vel[3:]
         self.tcp_pos_m: np.ndarray = data.site_xpos[index.tcp_site]
         self.tcp_vel_mps: np.ndarray = self._tcp_lin_vel

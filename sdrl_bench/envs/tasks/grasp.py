@@ -171,14 +171,16 @@ class GraspTask(Task):
         obs[OBS_ARM_QPOS] = sim.arm_qpos
         bar = sim.obstacle_pos_m
         if bar is not None:
-            obs[OBS_BAR_POS] = bar - origin
-            obs[OBS_BAR_MINUS_TCP] = bar - origin - tcp
+            bar = bar - origin
+            obs[OBS_BAR_POS] = bar
+            obs[OBS_BAR_MINUS_TCP] = bar - tcp
         start = self.human_start
         if start is not None:
             hand, hand_vel = sim.human_hand_state()
-            obs[start : start + 3] = hand - origin
+            hand = hand - origin
+            obs[start : start + 3] = hand
             obs[start + 3 : start + 6] = hand_vel
-            obs[start + 6 : start + 9] = hand - origin - tcp
+            obs[start + 6 : start + 9] = hand - tcp
         return obs
 
     def is_grasped(self, step: SimStep) -> bool:
