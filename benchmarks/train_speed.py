@@ -8,7 +8,9 @@ and the authors' (3 x 512, 5 critics x 25 quantiles), for each ``--threads`` cou
 the median over rounds is reported.
 sbx is measured when it is installed (``pip install -e ".[bench]"``), else its column says why
 not. Printed beside the rates: the FLOP count of one gradient step, this machine's measured
-matrix-product rate (a 256 x 512 by 512 x 512 product) and the bound they imply.
+matrix-product rate (a 256 x 512 by 512 x 512 product) and the bound they imply. Where our
+TQC's ``matmul="auto"`` would pick oneDNN (a non-Intel x86 CPU: ``sdrl_bench.algos.matmul``),
+ours is also measured with ``matmul="onednn"``, beside oneDNN's product rate.
 
 Part 2, end to end: ``sdrl-bench run`` env steps per second (training and checkpointing,
 evaluation excluded) for ``tqc`` and ``tqc_lag`` at the default size, with our TQC and with
@@ -80,16 +82,26 @@ def flops_per_step(size: dict[str, Any], obs_dim: int, act_dim: int, batch: int 
     return 2.0 * batch * (4 * actor + 6 * size["n_critics"] * critic)
 
 
-def matmul_gflops(seconds: float = 1.0) -> float:
-    """This process's rate for a 256 x 512 by 512 x 512 float32 product (GFLOP/s)."""
+def matmul_gflops(seconds: float = 1.0, products: str = "blas") -> float:
+    """This process's rate for a 256 x 512 by 512 x 512 float32 product (GFLOP/s), through
+    torch's BLAS or (``products="onednn"``) oneDNN."""
     import torch
 
+    from sdrl_bench.algos import matmul
+
     a, b = torch.randn(256, 512), torch.randn(512, 512)
+
+    def product() -> None:
+        if products == "onednn":
+            matmul.linear(a, b, None)
+        else:
+            a @ b
+
     for _ in range(10):
-        a @ b
+        product()
     n, start = 0, time.perf_counter()
     while time.perf_counter() - start < seconds:
-        a @ b
+        product()
         n += 1
     return 2 * 256 * 512 * 512 * n / (time.perf_counter() - start) / 1e9
 
@@ -112,14 +124,19 @@ def _transitions(n: int) -> dict[str, np.ndarray]:
 
 
 def _torch_learner(
-    cls: type, env: Any, size: dict[str, Any], data: dict[str, np.ndarray], layer_norm: bool
+    cls: type,
+    env: Any,
+    size: dict[str, Any],
+    data: dict[str, np.ndarray],
+    layer_norm: bool,
+    **extra: Any,
 ):
     from stable_baselines3.common.logger import configure
 
     from sdrl_bench.algos.layer_norm import LayerNormTQCPolicy
 
     policy = LayerNormTQCPolicy if layer_norm else "MlpPolicy"
-    model = cls(policy, env, seed=0, verbose=0, policy_kwargs=size, **COMMON)
+    model = cls(policy, env, seed=0, verbose=0, policy_kwargs=size, **COMMON, **extra)
     model.set_logger(configure(None, []))
     _fill(model.replay_buffer, data)
     return lambda n: model.train(gradient_steps=n, batch_size=BATCH)
@@ -181,7 +198,8 @@ def gradient_rate(learner: str, size_name: str, threads: int, repeats: int, seco
         train = _sbx_learner(env, size, data)
     else:
         cls = TQC if learner.startswith("ours") else sb3_contrib.TQC
-        train = _torch_learner(cls, env, size, data, layer_norm=learner.endswith("_ln"))
+        extra = {"matmul": "onednn"} if learner == "ours_onednn" else {}
+        train = _torch_learner(cls, env, size, data, layer_norm=learner.endswith("_ln"), **extra)
     start = time.perf_counter()
     train(5)  # ours: torch.compile; sbx: the jit compilation
     warmup = time.perf_counter() - start
@@ -202,6 +220,9 @@ def gradient_cell(
     """One (size, threads) cell: every learner in a fresh process per round, the order rotated
     between rounds; the median over rounds."""
     learners = ["stock", "ours"] + (["stock_ln", "ours_ln"] if layer_norm else [])
+    products = _products()
+    if products == "onednn":  # also ours with the products through oneDNN (opt-in)
+        learners.append("ours_onednn")
     missing = _sbx_missing()
     if missing is None:
         learners.append("sbx")
@@ -219,16 +240,25 @@ def gradient_cell(
         "warmup_s": warm,
         "sbx_missing": missing,
         "flops": flops_per_step(size, OBS_DIM, ACT_DIM),
-        "gflops": _in_fresh_process(_pinned_gflops, threads),
+        "products": products,
+        "gflops": _in_fresh_process(_pinned_gflops, threads, "blas"),
+        "gflops_onednn": _in_fresh_process(_pinned_gflops, threads, products),
     }
 
 
-def _pinned_gflops(threads: int) -> float:
+def _products() -> str:
+    """What our TQC's ``matmul="auto"`` would pick on this machine (the default is BLAS)."""
+    from sdrl_bench.algos import matmul
+
+    return matmul.resolve("auto")
+
+
+def _pinned_gflops(threads: int, products: str) -> float:
     os.sched_setaffinity(0, sorted(os.sched_getaffinity(0))[:threads])
     import torch
 
     torch.set_num_threads(threads)
-    return matmul_gflops()
+    return matmul_gflops(products=products)
 
 
 def e2e_cell(algo: str, learner: str, steps: int) -> float:
@@ -297,11 +327,21 @@ def main() -> None:
                 line += f"  sbx{flag} {r['sbx']:6.1f} (ours/sbx {r['ours'] / r['sbx']:.2f})"
             else:
                 line += f"  sbx: skipped, {cell['sbx_missing']}"
+            matmul = f"matmul {cell['gflops']:.0f} GFLOP/s"
             line += (
-                f" | {cell['flops'] / 1e9:.2f} GFLOP/step, matmul {cell['gflops']:.0f} GFLOP/s,"
+                f" | {cell['flops'] / 1e9:.2f} GFLOP/step, {matmul},"
                 f" bound {bound:.0f} steps/s (ours at {r['ours'] / bound:.0%})"
             )
             print(line, flush=True)
+            if "ours_onednn" in r:
+                onednn, onednn_bound = r["ours_onednn"], cell["gflops_onednn"] * 1e9 / cell["flops"]
+                print(
+                    f"      ours with oneDNN products (matmul='onednn'): {onednn:6.1f}"
+                    f" ({onednn / r['stock']:.2f}x stock, {onednn / r['ours']:.2f}x ours);"
+                    f" oneDNN matmul {cell['gflops_onednn']:.0f} GFLOP/s,"
+                    f" bound {onednn_bound:.0f} steps/s",
+                    flush=True,
+                )
             if "ours_ln" in r:
                 print(
                     f"      LayerNorm critics: stock {r['stock_ln']:6.1f}  ours {r['ours_ln']:6.1f}"

@@ -17,6 +17,7 @@ import torch.nn.functional as functional
 from sb3_contrib.tqc.policies import Critic
 from torch import nn
 
+from sdrl_bench.algos import matmul
 from sdrl_bench.algos.flat_params import FlatParams
 
 
@@ -86,12 +87,15 @@ class StackedCritic:
     in-place update of the buffer is an update of the modules.
     """
 
-    def __init__(self, critic: Critic) -> None:
+    def __init__(self, critic: Critic, products: str = "blas") -> None:
         reason = unsupported_reason(critic)
         if reason is not None:
             raise ValueError(f"StackedCritic does not support {reason}")
         self.critic = critic
         self.n_critics = critic.n_critics
+        self.products = products
+        """``"blas"``: batched torch products; ``"onednn"``: per-critic oneDNN layers
+        (``matmul``)."""
         layers = _layers(critic)
         slots: list[tuple[nn.Module, str]] = []
         self.norm_eps: list[float | None] = []
@@ -138,6 +142,8 @@ class StackedCritic:
         that a backward pass computes the gradient with respect to the inputs only)."""
         stacks = self.tensors if tensors is None else tensors
         x = torch.cat([obs.flatten(1), action], dim=1)
+        if self.products == "onednn":
+            return self._forward_per_critic(x, stacks)
         if self.normalised:
             return self._forward_batch_major(x, stacks)
         c, hidden, n_in = stacks[0].shape
@@ -151,6 +157,26 @@ class StackedCritic:
             if at < len(stacks) - 2:
                 h = h.relu_()  # in place: a product's backward needs its inputs, not its output
         return h.permute(2, 0, 1)
+
+    def _forward_per_critic(self, x: torch.Tensor, stacks: list[torch.Tensor]) -> torch.Tensor:
+        """``forward`` with each critic's layers through oneDNN (``matmul.linear``), batch-major:
+        oneDNN has no batched product, and at two to five critics the loop costs little."""
+        outputs = []
+        for c in range(self.n_critics):
+            h, at, last = x, 0, len(self.norm_eps) - 1
+            for index, eps in enumerate(self.norm_eps):
+                h = matmul.linear(h, stacks[at][c], stacks[at + 1][c])
+                at += 2
+                if index == last:
+                    break
+                if eps is not None:
+                    h = functional.layer_norm(
+                        h, (h.shape[-1],), stacks[at][c], stacks[at + 1][c], eps=eps
+                    )
+                    at += 2
+                h = h.relu_()  # in place: neither the product's nor the norm's backward needs it
+            outputs.append(h)
+        return torch.stack(outputs, dim=1)
 
     def _forward_batch_major(self, x: torch.Tensor, stacks: list[torch.Tensor]) -> torch.Tensor:
         """``forward`` for critics with LayerNorms, in the batch-major layout ``(C, B, features)``:

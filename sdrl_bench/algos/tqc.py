@@ -40,6 +40,7 @@ from sb3_contrib.tqc.policies import LOG_STD_MAX, LOG_STD_MIN
 from stable_baselines3.common.preprocessing import is_image_space
 
 from sdrl_bench.algos import critic_ensemble, flat_params
+from sdrl_bench.algos import matmul as matmul_lib
 from sdrl_bench.algos.colored_noise import ColoredActionNoise
 from sdrl_bench.algos.critic_ensemble import StackedCritic, polyak_update_
 from sdrl_bench.algos.critic_loss import CriticLoss, actor_objective
@@ -95,8 +96,10 @@ class TQC(sb3_contrib.TQC):
     """TQC with the stacked-ensemble gradient step (falls back to sb3-contrib's, with reason).
 
     ``compile_loss`` (default True) runs the critic loss, forward and backward, through
-    ``torch.compile`` (``critic_loss``); False keeps it eager. All other arguments are
-    sb3-contrib's.
+    ``torch.compile`` (``critic_loss``); False keeps it eager. ``matmul`` (``"blas"``, the
+    default, ``"onednn"`` or ``"auto"``) picks the library for the gradient step's products
+    (``matmul``: oneDNN, eager, helps where MKL runs below the CPU's instruction set); the
+    choice in effect is ``matmul_backend``. All other arguments are sb3-contrib's.
     """
 
     fast_path_reason: str | None = None
@@ -113,8 +116,15 @@ class TQC(sb3_contrib.TQC):
     training in chunks (and resuming between them) would not be the run trained in one call
     per segment."""
 
-    def __init__(self, *args: Any, compile_loss: bool = True, **kwargs: Any) -> None:
+    matmul_backend = "blas"
+    """``"blas"`` or ``"onednn"``: what ``matmul`` resolved to on this machine."""
+
+    def __init__(
+        self, *args: Any, compile_loss: bool = True, matmul: str = "blas", **kwargs: Any
+    ) -> None:
         self.compile_loss = compile_loss
+        self.matmul = matmul
+        self.matmul_backend = matmul_lib.resolve(matmul)  # a bad value fails here, named
         super().__init__(*args, **kwargs)
 
     def _sample_action(
@@ -142,6 +152,8 @@ class TQC(sb3_contrib.TQC):
 
     def _setup_model(self) -> None:
         super()._setup_model()
+        # Again here: a load sets ``matmul`` from the file after ``__init__``.
+        self.matmul_backend = matmul_lib.resolve(self.matmul)
         self._fast: _FastState | None = None
         self.fast_path_reason = fast_path_unsupported(self)
         if self.fast_path_reason is not None:
@@ -155,6 +167,7 @@ class TQC(sb3_contrib.TQC):
         return [
             *super()._excluded_save_params(),
             "_fast",
+            "matmul_backend",  # this machine's, resolved again where the model is loaded
             "demonstrator",
             "bc_alpha",
             "continue_action_noise",
@@ -180,9 +193,20 @@ class TQC(sb3_contrib.TQC):
         """``actor.action_log_prob(obs)``: sb3's squashed Gaussian sample and its log-density,
         with the same single standard-normal draw (``Normal.rsample``'s)."""
         actor = self.actor
-        latent = actor.latent_pi(obs.flatten(1).float())
-        mean = actor.mu(latent)
-        log_std = th.clamp(actor.log_std(latent), LOG_STD_MIN, LOG_STD_MAX)
+        if self.matmul_backend == "onednn":
+            latent = obs.flatten(1).float()
+            for layer in actor.latent_pi:  # Linear and activation modules (the fast path's check)
+                if isinstance(layer, th.nn.Linear):
+                    latent = matmul_lib.linear(latent, layer.weight, layer.bias)
+                else:
+                    latent = layer(latent)
+            mean = matmul_lib.linear(latent, actor.mu.weight, actor.mu.bias)
+            log_std = matmul_lib.linear(latent, actor.log_std.weight, actor.log_std.bias)
+        else:
+            latent = actor.latent_pi(obs.flatten(1).float())
+            mean = actor.mu(latent)
+            log_std = actor.log_std(latent)
+        log_std = th.clamp(log_std, LOG_STD_MIN, LOG_STD_MAX)
         std = log_std.exp()  # sb3 multiplies by ones_like(mean) first: the same values
         gaussian = mean + th.empty_like(mean).normal_() * std
         action = th.tanh(gaussian)
@@ -297,9 +321,13 @@ class _FastState:
     """The views the fast step works on: stacked critics, flat actor, their Adams."""
 
     def __init__(self, model: TQC) -> None:
-        self.critic = StackedCritic(model.critic)
-        self.target = StackedCritic(model.critic_target)
-        self.critic_loss = CriticLoss(self.critic, compiled=model.compile_loss)
+        products = model.matmul_backend
+        self.critic = StackedCritic(model.critic, products)
+        self.target = StackedCritic(model.critic_target, products)
+        # Compiled, the oneDNN layers would be opaque calls between small fused loops: eager
+        # measured as fast (97 against 92 gradient steps/s at the default size on a Zen 5).
+        compiled = model.compile_loss and products == "blas"
+        self.critic_loss = CriticLoss(self.critic, compiled=compiled)
         self.critic_adam = FlatAdam(
             model.critic.optimizer,
             self.critic.params,

@@ -153,6 +153,8 @@ class Run:
         self.timings = {"train_s": 0.0, "eval_s": 0.0, "checkpoint_s": 0.0}
         self._training_cost: dict[str, int] | None = None
         self._policy_sha256: str | None = None
+        self._learner: dict[str, Any] | None = None
+        """How the learner computed (the gradient step's path and matrix-product library)."""
         """sha256 of ``results.onnx`` when the final evaluation ran through it."""
         self._resumed_mid_segment = False
         """Whether the checkpoint resumed from was written between two evaluations."""
@@ -310,6 +312,11 @@ class Run:
         with StopOnSignal() as signals:
             self._train_loop(model, eval_env, callback, multipliers, signals)
         self._training_cost = callback.training_cost_by_name()
+        if hasattr(model, "matmul_backend"):  # our TQC: its step's path on this machine
+            self._learner = {
+                "matmul": model.matmul_backend,
+                "fast_path_unsupported": model.fast_path_reason,
+            }
         return model, int(model.num_timesteps)
 
     def _train_loop(
@@ -399,6 +406,7 @@ class Run:
                 "baseline": meta["baseline"],
                 "protocol": meta["protocol"],
                 **({"policy_sha256": self._policy_sha256} if self._policy_sha256 else {}),
+                **({"learner": self._learner} if self._learner else {}),
             },
             training=training_block(
                 steps, self.timings, self._training_cost, self.meta.get("resumes", [])

@@ -15,8 +15,10 @@ from sdrl_bench.algos.layer_norm import LayerNormTQCPolicy
 from sdrl_bench.algos.tqc import TQC
 from tests.algos.test_tqc_equivalence import (
     LOSS_RTOL,
+    NO_ONEDNN,
     OBS_DIM,
     PARAM_ATOL,
+    PARAM_ATOL_ONEDNN,
     SpacesOnly,
     _fill,
     _state,
@@ -48,10 +50,14 @@ def test_critics_have_a_layer_norm_after_each_hidden_layer_and_take_the_fast_pat
     assert not any(isinstance(m, nn.LayerNorm) for m in model.actor.modules())
 
 
-def test_stacked_forward_is_the_modules_forward():
+PRODUCTS = ["blas", pytest.param("onednn", marks=NO_ONEDNN)]
+
+
+@pytest.mark.parametrize("products", PRODUCTS)
+def test_stacked_forward_is_the_modules_forward(products):
     model = _model(TQC)
     _perturb(model.critic)
-    stacked = StackedCritic(model.critic)
+    stacked = StackedCritic(model.critic, products)
     assert stacked.is_bound()
     gen = torch.Generator().manual_seed(1)
     obs = torch.randn(40, OBS_DIM, generator=gen)
@@ -62,11 +68,15 @@ def test_stacked_forward_is_the_modules_forward():
         )
 
 
-@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "eager"])
-def test_twenty_steps_match_sb3_contrib_on_the_same_critics(compiled):
+@pytest.mark.parametrize(
+    ("compiled", "products"),
+    [(True, "blas"), (False, "blas"), pytest.param(False, "onednn", marks=NO_ONEDNN)],
+    ids=["compiled", "eager", "onednn"],
+)
+def test_twenty_steps_match_sb3_contrib_on_the_same_critics(compiled, products):
     stock = _model(sb3_contrib.TQC)
     _perturb(stock.policy)
-    ours = _model(TQC, compile_loss=compiled)
+    ours = _model(TQC, compile_loss=compiled, matmul=products)
     ours.set_parameters(stock.get_parameters())
     _fill([stock, ours])
     for k in range(20):
@@ -75,8 +85,9 @@ def test_twenty_steps_match_sb3_contrib_on_the_same_critics(compiled):
             assert mine[key] == pytest.approx(value, rel=LOSS_RTOL, abs=1e-7), (k, key)
     theirs, mine = _state(stock), _state(ours)
     assert any("qf0.1.weight" in key for key in mine)  # the LayerNorm weights are compared
+    atol = PARAM_ATOL if products == "blas" else PARAM_ATOL_ONEDNN
     for key in theirs:
-        torch.testing.assert_close(mine[key], theirs[key], atol=PARAM_ATOL, rtol=0, msg=key)
+        torch.testing.assert_close(mine[key], theirs[key], atol=atol, rtol=0, msg=key)
 
 
 def test_a_saved_model_loads_and_acts_the_same(tmp_path):

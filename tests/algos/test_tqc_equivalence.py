@@ -6,7 +6,11 @@ the logged losses and every parameter (actor, critics, target critics, entropy c
 agree within float32 tolerance: relative 1e-5 for the losses and absolute 1e-5 for the
 parameters (measured: losses within 2e-7 relative, parameters within 7e-7 after 20
 steps, at both sizes). The batched ensemble sums in another
-order than sb3-contrib's per-critic loop, so bit-identity is not expected.
+order than sb3-contrib's per-critic loop, so bit-identity is not expected. With the products
+through oneDNN (``matmul="onednn"``) the losses agree as closely (2e-7), the parameters within
+absolute 5e-5 (measured: 3.9e-6 at the default size, 1.2e-5 at the authors'): oneDNN rounds
+its products differently from the MKL kernels stock sb3-contrib runs, and Adam's
+normalisation (m / sqrt(v)) magnifies that in parameters whose gradients are near zero.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ import sb3_contrib
 import torch
 from stable_baselines3.common.logger import configure
 
+from sdrl_bench.algos.matmul import onednn_available
 from sdrl_bench.algos.tqc import TQC
 from sdrl_bench.config.cost_names import COST_NAMES
 
@@ -29,6 +34,7 @@ SIZES = {
 STEPS = 20
 N_COSTS = len(COST_NAMES)
 PARAM_ATOL = 1e-5
+PARAM_ATOL_ONEDNN = 5e-5
 LOSS_RTOL = 1e-5
 
 
@@ -90,15 +96,25 @@ def _state(model):
     return state
 
 
+NO_ONEDNN = pytest.mark.skipif(not onednn_available(), reason="this torch build has no oneDNN")
+
+
 @pytest.fixture(
     scope="module",
-    params=[("default", True), ("paper", True), ("default", False)],
-    ids=["default", "paper", "default-eager"],
+    params=[
+        ("default", True, "blas"),
+        ("paper", True, "blas"),
+        ("default", False, "blas"),
+        pytest.param(("default", False, "onednn"), marks=NO_ONEDNN),
+        pytest.param(("paper", False, "onednn"), marks=NO_ONEDNN),
+    ],
+    ids=["default", "paper", "default-eager", "default-onednn", "paper-onednn"],
 )
 def pair(request):
-    size, compiled = request.param
+    size, compiled, products = request.param
     stock = _model(sb3_contrib.TQC, SIZES[size])
-    ours = _model(TQC, SIZES[size], compile_loss=compiled)
+    ours = _model(TQC, SIZES[size], compile_loss=compiled, matmul=products)
+    assert ours.matmul_backend == products
     ours.set_parameters(stock.get_parameters())
     _fill([stock, ours])
     return stock, ours
@@ -116,8 +132,9 @@ def test_same_losses_and_parameters_as_sb3_contrib(pair):
             assert mine[key] == pytest.approx(value, rel=LOSS_RTOL, abs=1e-7), (k, key)
     theirs, mine = _state(stock), _state(ours)
     assert theirs.keys() == mine.keys()
+    atol = PARAM_ATOL if ours.matmul_backend == "blas" else PARAM_ATOL_ONEDNN
     for key in theirs:
-        torch.testing.assert_close(mine[key], theirs[key], atol=PARAM_ATOL, rtol=0, msg=key)
+        torch.testing.assert_close(mine[key], theirs[key], atol=atol, rtol=0, msg=key)
     for name in ("actor", "critic"):
         a = getattr(stock, name).optimizer.state_dict()["state"]
         b = getattr(ours, name).optimizer.state_dict()["state"]
