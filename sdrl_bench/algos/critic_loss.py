@@ -59,13 +59,27 @@ def actor_objective(
     return (ent_coef * log_prob - q).mean()
 
 
+def _quantile_loss(current: torch.Tensor, target_quantiles: torch.Tensor) -> torch.Tensor:
+    """sb3-contrib's loss of given ``current`` quantiles (what is compiled when the products
+    run through oneDNN, outside the compiled graph)."""
+    return sb3_quantile_huber_loss(current, target_quantiles, sum_over_quantiles=False)
+
+
 class CriticLoss:
     """``critic_loss`` for one stacked critic, compiled unless ``compiled`` is False or
-    compilation fails (then eager, with the fused quantile loss)."""
+    compilation fails (then eager, with the fused quantile loss).
+
+    With the critic's products through oneDNN (``critic.products == "onednn"``) the ensemble
+    runs eagerly and only the quantile loss is compiled: oneDNN's products inside the graph
+    (as ``torch.library`` custom ops) made the step slower (51-56 against 62-64 gradient
+    steps/s at the default size on a Zen 5), while the compiled loss alone took the authors'
+    size from 5.9-6.0 to 7.2-9.1 (the default size: within the noise, 54-57 against 50-60).
+    """
 
     def __init__(self, critic: StackedCritic, compiled: bool) -> None:
         self.ensemble = critic
         self.compiled = compiled
+        self._loss_only = critic.products == "onednn"
         self._compiled_fn: LossFn | None = None
 
     def __call__(
@@ -77,8 +91,12 @@ class CriticLoss:
     ) -> torch.Tensor:
         if self.compiled:
             if self._compiled_fn is None:
-                self._compiled_fn = torch.compile(critic_loss, dynamic=False)
+                body = _quantile_loss if self._loss_only else critic_loss
+                self._compiled_fn = torch.compile(body, dynamic=False)
             try:
+                if self._loss_only:
+                    current = self.ensemble.forward(obs, actions, tensors)
+                    return self._compiled_fn(current, target_quantiles)
                 return self._compiled_fn(self.ensemble, tensors, obs, actions, target_quantiles)
             except Exception as err:  # inductor reports a missing toolchain in many ways
                 log.warning("TQC: torch.compile of the critic loss failed (%s); running eager", err)

@@ -11,18 +11,20 @@ its products through oneDNN:
 
 - ``"blas"`` (the default): torch's own ops (MKL), the critic loss ``torch.compile``-d;
 - ``"onednn"``: each linear layer, forward and both gradients, through oneDNN
-  (``linear``), everything else as before but eager;
+  (``linear``), the critics one after the other, only the quantile loss compiled
+  (``critic_loss.CriticLoss``);
 - ``"auto"``: ``"onednn"`` on a non-Intel x86-64 CPU where torch has oneDNN, else ``"blas"``.
   The choice depends on the machine only (never on a timing).
 
 ``"blas"`` stays the default because it is the arithmetic every official entry was trained
 with: on the same kind of machine a rerun repeats it. Measured with
-``benchmarks/train_speed.py`` on the Zen 5 (gradient steps/s, one fresh process per learner):
-oneDNN took the default size from 54.9 to 62.6 on one thread (1.14x) but not on two (71.2
-against 67.7: its small products gain little from the second thread, and the eager loss
-loses the compiled one's fusion), and the authors' size from 5.3 to 6.8 (1.28x) on one
-thread and 8.9 to 10.5 on two. A baseline turns it on with ``hyperparameters.matmul:
-onednn``; the results file records the choice in effect (``provenance.learner``).
+``benchmarks/train_speed.py`` on the Zen 5 (gradient steps/s, one fresh process per learner,
+a noisy shared host): oneDNN took the default size from 42.0 to 51.5 on one thread (2.04x
+stock sb3-contrib against 1.66x) but not on two (56.5 against 62.4: its small products gain
+little from the second thread, and the BLAS path's loss is compiled whole), and the authors'
+size from 5.3 to 6.3 on one thread (2.29x stock) and from 8.7 to 9.7 on two. A baseline
+turns it on with ``hyperparameters.matmul: onednn``; the results file records the choice in
+effect (``provenance.learner``).
 
 The two differ in float32 rounding only (the equivalence tests hold both to sb3-contrib's
 step). oneDNN on one thread is deterministic: the same inputs give the same bits.

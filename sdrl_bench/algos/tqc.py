@@ -324,10 +324,7 @@ class _FastState:
         products = model.matmul_backend
         self.critic = StackedCritic(model.critic, products)
         self.target = StackedCritic(model.critic_target, products)
-        # Compiled, the oneDNN layers would be opaque calls between small fused loops: eager
-        # measured as fast (97 against 92 gradient steps/s at the default size on a Zen 5).
-        compiled = model.compile_loss and products == "blas"
-        self.critic_loss = CriticLoss(self.critic, compiled=compiled)
+        self.critic_loss = CriticLoss(self.critic, compiled=model.compile_loss)
         self.critic_adam = FlatAdam(
             model.critic.optimizer,
             self.critic.params,

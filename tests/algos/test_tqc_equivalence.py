@@ -106,7 +106,7 @@ NO_ONEDNN = pytest.mark.skipif(not onednn_available(), reason="this torch build 
         ("paper", True, "blas"),
         ("default", False, "blas"),
         pytest.param(("default", False, "onednn"), marks=NO_ONEDNN),
-        pytest.param(("paper", False, "onednn"), marks=NO_ONEDNN),
+        pytest.param(("paper", True, "onednn"), marks=NO_ONEDNN),
     ],
     ids=["default", "paper", "default-eager", "default-onednn", "paper-onednn"],
 )
