@@ -48,16 +48,21 @@ def onednn_available() -> bool:
     )
 
 
-@functools.cache
-def cpu_vendor() -> str | None:
-    """The CPU's vendor string (``GenuineIntel``, ``AuthenticAMD``, ...), or None if unknown."""
+def cpuinfo_field(key: str) -> str | None:
+    """The first ``key`` line's value in ``/proc/cpuinfo`` (Linux), or None."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("vendor_id"):
+            if line.startswith(key):
                 return line.split(":", 1)[1].strip()
     except OSError:
         pass
     return None
+
+
+@functools.cache
+def cpu_vendor() -> str | None:
+    """The CPU's vendor string (``GenuineIntel``, ``AuthenticAMD``, ...), or None if unknown."""
+    return cpuinfo_field("vendor_id")
 
 
 def resolve(choice: str) -> str:

@@ -7,7 +7,6 @@ import platform
 import subprocess
 import sys
 from importlib import metadata
-from pathlib import Path
 from typing import Any
 
 from sdrl_bench.config.paths import repo_root
@@ -52,26 +51,15 @@ def git_state() -> dict[str, Any]:
     return {"commit": commit, "dirty": dirty}
 
 
-def cpu_model() -> str | None:
-    """The CPU's model name from ``/proc/cpuinfo`` (Linux), or None."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return None
-
-
 def hardware() -> dict[str, Any]:
-    from sdrl_bench.algos.matmul import cpu_vendor
+    from sdrl_bench.algos.matmul import cpu_vendor, cpuinfo_field
 
     return {
         "platform": platform.platform(),
         "machine": platform.machine(),
         "processor": platform.processor() or None,
         "cpu_vendor": cpu_vendor(),
-        "cpu_model": cpu_model(),
+        "cpu_model": cpuinfo_field("model name"),
         "cpu_count": os.cpu_count(),
         "python": sys.version.split()[0],
     }

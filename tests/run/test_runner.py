@@ -108,6 +108,12 @@ def test_every_baseline_runs_and_writes_a_valid_results_file(tmp_path, algo):
     data = results.data
     assert data["provenance"]["task_spec_hash"] == data["final_evaluation"]["task_spec_hash"]
     assert data["provenance"]["packages"]["mujoco"].startswith("3.")
+    assert {"cpu_vendor", "cpu_model"} <= set(data["provenance"]["hardware"])
+    learner = data["provenance"].get("learner")
+    if algo.startswith("tqc"):  # our TQC: the step's path and its products' library
+        assert learner == {"matmul": "blas", "fast_path_unsupported": None}
+    else:
+        assert learner is None
     steps = [block["env_steps"] for block in results.curve]
     if algo in ("scripted", "random"):
         assert steps == [] and results.env_steps == 0
