@@ -220,7 +220,9 @@ def gradient_cell(
     """One (size, threads) cell: every learner in a fresh process per round, the order rotated
     between rounds; the median over rounds."""
     learners = ["stock", "ours"] + (["stock_ln", "ours_ln"] if layer_norm else [])
-    products = _products()
+    from sdrl_bench.algos import matmul
+
+    products = matmul.resolve("auto")  # what matmul="auto" would pick here (the default: BLAS)
     if products == "onednn":  # also ours with the products through oneDNN (opt-in)
         learners.append("ours_onednn")
     missing = _sbx_missing()
@@ -240,17 +242,13 @@ def gradient_cell(
         "warmup_s": warm,
         "sbx_missing": missing,
         "flops": flops_per_step(size, OBS_DIM, ACT_DIM),
-        "products": products,
         "gflops": _in_fresh_process(_pinned_gflops, threads, "blas"),
-        "gflops_onednn": _in_fresh_process(_pinned_gflops, threads, products),
+        **(
+            {"gflops_onednn": _in_fresh_process(_pinned_gflops, threads, "onednn")}
+            if products == "onednn"
+            else {}
+        ),
     }
-
-
-def _products() -> str:
-    """What our TQC's ``matmul="auto"`` would pick on this machine (the default is BLAS)."""
-    from sdrl_bench.algos import matmul
-
-    return matmul.resolve("auto")
 
 
 def _pinned_gflops(threads: int, products: str) -> float:
@@ -327,9 +325,8 @@ def main() -> None:
                 line += f"  sbx{flag} {r['sbx']:6.1f} (ours/sbx {r['ours'] / r['sbx']:.2f})"
             else:
                 line += f"  sbx: skipped, {cell['sbx_missing']}"
-            matmul = f"matmul {cell['gflops']:.0f} GFLOP/s"
             line += (
-                f" | {cell['flops'] / 1e9:.2f} GFLOP/step, {matmul},"
+                f" | {cell['flops'] / 1e9:.2f} GFLOP/step, matmul {cell['gflops']:.0f} GFLOP/s,"
                 f" bound {bound:.0f} steps/s (ours at {r['ours'] / bound:.0%})"
             )
             print(line, flush=True)

@@ -85,10 +85,12 @@ def resolve(choice: str) -> str:
 _linear_op = torch.ops.mkldnn._linear_pointwise if onednn_available() else None
 
 
-def _product(a: torch.Tensor, b_rows: torch.Tensor) -> torch.Tensor:
-    """``a @ b_rows.T`` through oneDNN (``a`` (M, K), ``b_rows`` (N, K))."""
+def _product(
+    a: torch.Tensor, b_rows: torch.Tensor, bias: torch.Tensor | None = None
+) -> torch.Tensor:
+    """``a @ b_rows.T (+ bias)`` through oneDNN (``a`` (M, K), ``b_rows`` (N, K))."""
     assert _linear_op is not None
-    return _linear_op(a, b_rows, None, "none", [], "")
+    return _linear_op(a, b_rows, bias, "none", [], "")
 
 
 class _OnednnLinear(torch.autograd.Function):
@@ -103,8 +105,7 @@ class _OnednnLinear(torch.autograd.Function):
         bias: torch.Tensor | None,
     ) -> torch.Tensor:
         ctx.save_for_backward(x, weight)
-        assert _linear_op is not None
-        return _linear_op(x, weight, bias, "none", [], "")
+        return _product(x, weight, bias)
 
     @staticmethod
     def backward(  # type: ignore[override]

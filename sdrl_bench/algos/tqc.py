@@ -124,7 +124,6 @@ class TQC(sb3_contrib.TQC):
     ) -> None:
         self.compile_loss = compile_loss
         self.matmul = matmul
-        self.matmul_backend = matmul_lib.resolve(matmul)  # a bad value fails here, named
         super().__init__(*args, **kwargs)
 
     def _sample_action(
@@ -151,9 +150,10 @@ class TQC(sb3_contrib.TQC):
         return action.cpu().numpy()
 
     def _setup_model(self) -> None:
-        super()._setup_model()
-        # Again here: a load sets ``matmul`` from the file after ``__init__``.
+        # Here, not in ``__init__``: a load sets ``matmul`` from the file in between. A bad
+        # value fails here, named, before any network is built.
         self.matmul_backend = matmul_lib.resolve(self.matmul)
+        super()._setup_model()
         self._fast: _FastState | None = None
         self.fast_path_reason = fast_path_unsupported(self)
         if self.fast_path_reason is not None:
@@ -195,7 +195,7 @@ class TQC(sb3_contrib.TQC):
         actor = self.actor
         if self.matmul_backend == "onednn":
             latent = obs.flatten(1).float()
-            for layer in actor.latent_pi:  # Linear and activation modules (the fast path's check)
+            for layer in actor.latent_pi:  # Linear layers through oneDNN, the others as they are
                 if isinstance(layer, th.nn.Linear):
                     latent = matmul_lib.linear(latent, layer.weight, layer.bias)
                 else:
