@@ -226,3 +226,12 @@ def test_position_gripper_action_sets_the_closure_target():
         update={"control": spec.control.model_copy(update={"gripper_action": "position"})}
     )
     assert spec.control.gripper_action == "sign" and changed.spec_hash != spec.spec_hash
+
+
+@pytest.mark.parametrize("task", [*NOMINAL_TASKS, "grasp_human"])
+def test_physics_steps_skip_the_bvh_drawing_flags(env_cache, task):
+    """With ``bvactive`` on (MuJoCo's default) every physics step clears one flag byte per BVH
+    node (340k here) for drawing alone; the models turn it off."""
+    model = env_cache(task).unwrapped.model
+    assert model.nbvh > 100_000
+    assert model.vis.global_.bvactive == 0

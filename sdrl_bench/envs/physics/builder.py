@@ -230,6 +230,10 @@ def build_scene(spec: TaskSpec) -> tuple[mujoco.MjModel, SceneIndex]:
     mj_spec.option.timestep = spec.sim.physics_timestep_s
     _edit_spec(mj_spec, spec)
     model = mj_spec.compile()
+    # Off: MuJoCo then skips clearing its per-node "active" flags (one byte per BVH node, for
+    # drawing the BVHs that collided; 340k nodes in robosuite's meshes) in every physics step.
+    # Drawing only: contacts and dynamics are the same bit for bit, and steps take 10-20 % less.
+    model.vis.global_.bvactive = 0
 
     def body(name: str) -> int:
         return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
