@@ -17,13 +17,11 @@ from sdrl_bench.config.cost_names import COST_NAMES, LATER_COSTS
 from sdrl_bench.config.task_spec import RewardSpec
 
 REWARD_MODES = ("base", "sd")
-REWARD_TERMS: tuple[str, ...] = (
-    "distance",
-    "grasp",
-    "gripper_cost",
-    *(f"penalty_{name}" for name in COST_NAMES),
-    "termination",
-)
+PENALTY_TERMS: tuple[str, ...] = tuple(f"penalty_{name}" for name in COST_NAMES)
+"""The penalty terms' names, in ``COST_NAMES`` order."""
+REWARD_TERMS: tuple[str, ...] = ("distance", "grasp", "gripper_cost", *PENALTY_TERMS, "termination")
+_NO_PENALTIES = dict.fromkeys(PENALTY_TERMS, 0.0)
+"""Every penalty term at 0 (the ``base`` mode), in order."""
 
 
 def check_reward_mode(mode: str) -> str:
@@ -71,10 +69,12 @@ def reward_terms(
         "grasp": float(grasp),
         "gripper_cost": -spec.gripper_cost if (close_cmd and not grasped) else 0.0,
     }
-    penalties: Mapping[str, float] = spec.penalties
-    for i, name in enumerate(COST_NAMES):
-        weight = penalties.get(name, 0.0)
-        terms[f"penalty_{name}"] = -weight * float(costs[i]) if mode == "sd" else 0.0
+    if mode == "sd":
+        penalties: Mapping[str, float] = spec.penalties
+        for term, name, cost in zip(PENALTY_TERMS, COST_NAMES, costs.tolist(), strict=True):
+            terms[term] = -penalties.get(name, 0.0) * cost
+    else:
+        terms.update(_NO_PENALTIES)
     terms["termination"] = termination_term(spec, distance_m, skipped_steps)
     return terms
 
