@@ -160,18 +160,22 @@ class StackedCritic:
 
     def _forward_per_critic(self, x: torch.Tensor, stacks: list[torch.Tensor]) -> torch.Tensor:
         """``forward`` with each critic's layers through oneDNN (``matmul.linear``), batch-major:
-        oneDNN has no batched product, and at two to five critics the loop costs little."""
+        oneDNN has no batched product, and at two to five critics the loop costs little.
+        Each stack is unbound once: the backward then stacks the critics' gradients in one
+        copy, where indexing each critic's slice separately had every slice's backward
+        zero-fill and add a whole stack."""
+        per_critic = [stack.unbind(0) for stack in stacks]
         outputs = []
         for c in range(self.n_critics):
             h, at, last = x, 0, len(self.norm_eps) - 1
             for index, eps in enumerate(self.norm_eps):
-                h = matmul.linear(h, stacks[at][c], stacks[at + 1][c])
+                h = matmul.linear(h, per_critic[at][c], per_critic[at + 1][c])
                 at += 2
                 if index == last:
                     break
                 if eps is not None:
                     h = functional.layer_norm(
-                        h, (h.shape[-1],), stacks[at][c], stacks[at + 1][c], eps=eps
+                        h, (h.shape[-1],), per_critic[at][c], per_critic[at + 1][c], eps=eps
                     )
                     at += 2
                 h = h.relu_()  # in place: neither the product's nor the norm's backward needs it
