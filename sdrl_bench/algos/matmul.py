@@ -114,8 +114,8 @@ class _OnednnLinear(torch.autograd.Function):
         x, weight = ctx.saved_tensors  # type: ignore[attr-defined]
         needs = ctx.needs_input_grad  # type: ignore[attr-defined]
         grad_x = _product(grad, weight.t()) if needs[0] else None
-        # On the transposed views: copying them contiguous first cost more than it saved
-        # (default size 4.6 % and the authors' 4.8 % more gradient steps/s without the copies).
+        # On the transposed views: oneDNN on them beat copy + product at every layer shape
+        # measured on the Zen 5 (256 x 256 x 256: 313 against 359 us).
         grad_w = _product(grad.t(), x.t()) if needs[1] else None
         grad_b = grad.sum(0) if len(needs) > 2 and needs[2] else None
         return grad_x, grad_w, grad_b
