@@ -73,22 +73,17 @@ def child(mode: str, task: str, steps: int, workdir: Path) -> None:
             mujoco.mj_step(model, replay, nstep=n_substeps)
 
 
-def _instructions(mode: str, task: str, steps: int, workdir: Path) -> int:
-    command = [
-        "valgrind",
-        "--tool=callgrind",
-        f"--callgrind-out-file={workdir / f'callgrind.{mode}.out'}",
+def _child_command(mode: str, task: str, steps: int, workdir: Path) -> list[str]:
+    return [
         sys.executable,
         __file__,
-        "--child",
-        mode,
-        "--task",
-        task,
-        "--steps",
-        str(steps),
-        "--workdir",
-        str(workdir),
+        *("--child", mode, "--task", task, "--steps", str(steps), "--workdir", str(workdir)),
     ]
+
+
+def _instructions(mode: str, task: str, steps: int, workdir: Path) -> int:
+    callgrind = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={workdir / mode}.out"]
+    command = [*callgrind, *_child_command(mode, task, steps, workdir)]
     done = subprocess.run(command, capture_output=True, text=True, check=True)
     found = re.search(r"Collected : (\d+)", done.stderr)
     if found is None:
@@ -111,8 +106,7 @@ def main() -> None:
         sys.exit("env_instructions: needs valgrind (Debian: apt install valgrind); not found")
     with tempfile.TemporaryDirectory() as tmp:
         workdir = Path(tmp)
-        child_args = [sys.executable, __file__, "--task", args.task, "--steps", str(args.steps)]
-        subprocess.run([*child_args, "--child", "record", "--workdir", tmp], check=True)
+        subprocess.run(_child_command("record", args.task, args.steps, workdir), check=True)
         counts = {m: _instructions(m, args.task, args.steps, workdir) for m in modes[1:]}
     env_step = (counts["env"] - counts["setup"]) / args.steps
     raw_step = (counts["raw"] - counts["setup"]) / args.steps
