@@ -4,11 +4,13 @@
 ``mujoco.mj_geomDistance`` per pair is exact but costs a narrow-phase query each (13 robot
 geoms x 2 proxy geoms = 26 per control step on ``grasp_human``). Each geom lies inside its
 bounding sphere (``model.geom_rbound`` about ``data.geom_xpos``), so the distance of a pair is
-at least the distance of the centres minus both radii. The query visits the pairs in order of
-that lower bound and stops at the first whose bound exceeds the best distance found by more
-than ``SLACK_M`` (room for the narrow phase's own tolerance): the pairs it skips cannot be
-nearer. The result is the all-pairs loop's exactly, ties included (the first pair in
-robot-major order among equally near ones gives the direction).
+at least the distance of the centres minus both radii. The query asks the pair with the
+smallest such lower bound first, then every other pair in robot-major order whose bound does
+not exceed the best distance found so far by more than ``SLACK_M`` (room for the narrow
+phase's own tolerance): the pairs it skips cannot be nearer. The result is the all-pairs
+loop's exactly, ties included (the first pair in robot-major order among equally near ones
+gives the direction). The bounds are a few in-place ufunc calls on preallocated buffers, with
+no sort: on this per-step path numpy's per-call cost, not the arithmetic, is what counts.
 """
 
 from __future__ import annotations
@@ -42,22 +44,51 @@ class SeparationQuery:
         self._reach = np.where(bounded, radius[self._robot] + radius[self._human], np.inf)
         self._cap = float(cap_m)
         self._fromto = np.zeros(6)
+        self._best_fromto = np.zeros(6)
+        n = len(pairs)
+        self._robot_xpos = np.zeros((n, 3))
+        self._human_xpos = np.zeros((n, 3))
+        self._bound = np.zeros(n)
+        self._ones = np.ones(3)
+
+    def lower_bounds(self, data: mujoco.MjData) -> np.ndarray:
+        """Each pair's lower bound on its distance (m): centre distance minus both bounding
+        radii (``inf`` for a pair with an unbounded geom). A view of a reused buffer."""
+        xpos, gap, bound = data.geom_xpos, self._robot_xpos, self._bound
+        xpos.take(self._robot, axis=0, out=gap, mode="clip")  # indices are valid: no check
+        xpos.take(self._human, axis=0, out=self._human_xpos, mode="clip")
+        np.subtract(gap, self._human_xpos, out=gap)
+        np.multiply(gap, gap, out=gap)
+        np.matmul(gap, self._ones, out=bound)
+        np.sqrt(bound, out=bound)
+        return np.subtract(bound, self._reach, out=bound)
 
     def __call__(
         self, model: mujoco.MjModel, data: mujoco.MjData
     ) -> tuple[float, np.ndarray | None]:
-        xpos, fromto, cap = data.geom_xpos, self._fromto, self._cap
-        gap = xpos[self._robot] - xpos[self._human]
-        lower = np.sqrt(np.einsum("ij,ij->i", gap, gap)) - self._reach
-        best, best_pair, direction = cap, len(self._pairs), None
-        for pair in np.argsort(lower, kind="stable").tolist():
-            if lower[pair] > best + SLACK_M:
-                break  # this pair and every later one are farther than the best
-            robot_geom, human_geom = self._pairs[pair]
+        bounds = self.lower_bounds(data)
+        nearest = int(bounds.argmin())
+        cap, fromto, pairs = self._cap, self._fromto, self._pairs
+        best, best_pair = cap, len(pairs)
+        if bounds[nearest] > cap + SLACK_M:
+            return cap, None  # every pair is farther than the cap
+        robot_geom, human_geom = pairs[nearest]
+        distance = mujoco.mj_geomDistance(model, data, robot_geom, human_geom, cap, fromto)
+        if distance < best:
+            best, best_pair = distance, nearest
+            self._best_fromto[:] = fromto
+        for pair, bound in enumerate(bounds.tolist()):
+            if bound > best + SLACK_M or pair == nearest:
+                continue  # farther than the best: cannot be nearer (or already asked)
+            robot_geom, human_geom = pairs[pair]
             distance = mujoco.mj_geomDistance(model, data, robot_geom, human_geom, cap, fromto)
             if distance < best or (distance == best < cap and pair < best_pair):
-                best, best_pair, direction = distance, pair, fromto[3:] - fromto[:3]
-        return best, direction
+                best, best_pair = distance, pair
+                self._best_fromto[:] = fromto
+        if best_pair == len(pairs):
+            return best, None
+        closest = self._best_fromto
+        return best, closest[3:] - closest[:3]
 
     def all_pairs(
         self, model: mujoco.MjModel, data: mujoco.MjData
