@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from sdrl_bench.envs.physics import vec3
+
 
 @dataclass(slots=True)
 class IkResult:
@@ -56,8 +58,8 @@ class ArmIk:
         self._system_diagonal = self._system.reshape(-1)[:: self._system.shape[0] + 1]
         """A view of the system's diagonal (where the damping goes)."""
         self._step = np.zeros(6)
-        self._site_conj = np.zeros(4)
-        self._quat_err = np.zeros(4)
+        self._site_conj: vec3.Quat = (1.0, 0.0, 0.0, 0.0)
+        """Conjugate orientation of the site in the scratch data's kinematics."""
         self._kinematics_key = b""
         """Bytes of the arm configuration whose kinematics the scratch data holds."""
         self._qpos = as_index(self._qpos_adr)
@@ -75,8 +77,8 @@ class ArmIk:
         self._site_xpos = data.site_xpos[site]
         self._site_xmat = data.site_xmat[site]
         self._qpos_view = data.qpos[self._qpos] if isinstance(self._qpos, slice) else None
-        self._err_pos, self._err_rot = self._err[:3], self._err[3:]
         self._jac_pos, self._jac_rot = self._jac[:3], self._jac[3:]
+        self._jac_t = self._jac.T
         dofs = self._dofs
         contiguous = isinstance(dofs, slice)
         self._jacp_arm = self._jacp[:, dofs] if contiguous else None
@@ -87,6 +89,7 @@ class ArmIk:
         data = self._data
         data.qpos[self._qpos_adr] = qpos
         mujoco.mj_kinematics(self._model, data)
+        self._kinematics_key = b""  # not a solve's configuration: the next solve recomputes
         return data.site_xpos[self._site].copy(), data.site_xmat[self._site].reshape(3, 3).copy()
 
     def solve(
@@ -99,13 +102,15 @@ class ArmIk:
         ``q_init`` is the configuration the scratch data already holds (the previous solve's
         result, the usual warm start), its forward kinematics are reused, not recomputed.
         """
-        model, data, site = self._model, self._data, self._site
+        model, data = self._model, self._data
         q = np.array(q_init, dtype=float)
-        err, jac, system, step = self._err, self._jac, self._system, self._step
-        err_pos, err_rot, site_xpos = self._err_pos, self._err_rot, self._site_xpos
-        site_conj, quat_err = self._site_conj, self._quat_err
+        jac, system, step = self._jac, self._system, self._step
+        site_xpos, site_xmat = self._site_xpos, self._site_xmat
         tol_pos, tol_rot = self._tolerance_m, self._rot_tolerance
+        target = [float(x) for x in target_pos]
+        goal = (*map(float, target_quat),)
         have_kinematics = q.tobytes() == self._kinematics_key
+        site_conj = self._site_conj
         iteration = 0
         while True:
             if not have_kinematics:
@@ -115,19 +120,20 @@ class ArmIk:
                     data.qpos[self._qpos] = q
                 mujoco.mj_kinematics(model, data)
                 self._kinematics_key = q.tobytes()
-                mujoco.mju_mat2Quat(site_conj, self._site_xmat)
-                mujoco.mju_negQuat(site_conj, site_conj)
+                self._site_conj = site_conj = vec3.neg_quat(vec3.mat2quat(site_xmat.tolist()))
             have_kinematics = False
-            np.subtract(target_pos, site_xpos, out=err_pos)
-            # Rotation error: the angular velocity taking the site to the target in unit time.
-            mujoco.mju_mulQuat(quat_err, target_quat, site_conj)
-            mujoco.mju_quat2Vel(err_rot, quat_err, 1.0)
-            pos_err = mujoco.mju_norm3(err_pos)
-            rot_err = mujoco.mju_norm3(err_rot)
+            # Position error, and the rotation error: the angular velocity taking the site to
+            # the target in unit time (MuJoCo's arithmetic in Python floats, see ``vec3``).
+            tcp = site_xpos.tolist()
+            err_pos = (target[0] - tcp[0], target[1] - tcp[1], target[2] - tcp[2])
+            err_rot = vec3.quat2vel(vec3.mul_quat(goal, site_conj), 1.0)
+            pos_err = vec3.norm3(err_pos)
+            rot_err = vec3.norm3(err_rot)
             if (pos_err <= tol_pos and rot_err <= tol_rot) or iteration == self._max_iterations:
                 break
+            self._err[:] = err_pos + err_rot
             mujoco.mj_comPos(model, data)
-            mujoco.mj_jacSite(model, data, self._jacp, self._jacr, site)
+            mujoco.mj_jacSite(model, data, self._jacp, self._jacr, self._site)
             if self._jacp_arm is not None:
                 self._jac_pos[:] = self._jacp_arm
                 self._jac_rot[:] = self._jacr_arm
@@ -135,11 +141,11 @@ class ArmIk:
                 self._jac_pos[:] = self._jacp[:, self._dofs]
                 self._jac_rot[:] = self._jacr[:, self._dofs]
             # dq = J^T (J J^T + lambda^2 I)^-1 e
-            np.matmul(jac, jac.T, out=system)
+            np.matmul(jac, self._jac_t, out=system)
             self._system_diagonal += self._damping_sq
             mujoco.mju_cholFactor(system, 0.0)
-            mujoco.mju_cholSolve(step, system, err)
-            q += jac.T @ step
+            mujoco.mju_cholSolve(step, system, self._err)
+            q += self._jac_t @ step
             iteration += 1
         converged = pos_err <= tol_pos and rot_err <= tol_rot and self._within_limits(q)
         return IkResult(qpos=q, converged=converged, position_error_m=pos_err, iterations=iteration)
