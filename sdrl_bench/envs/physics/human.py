@@ -54,6 +54,22 @@ class HumanTrajectory:
             return self.target_m.copy(), np.zeros(3)
         return self.start_m.copy(), np.zeros(3)
 
+    def position(self, t: float) -> list[float]:
+        """``state(t)[0]`` as Python floats, by the same operations, without the velocity: the
+        physics step moves the proxy five times per control step and needs only this."""
+        start, target = self.start_m.tolist(), self.target_m.tolist()
+        t_reach = t - self.delay_s
+        t_back = t_reach - self.move_s - self.dwell_s
+        if 0.0 < t_reach < self.move_s:
+            s = _min_jerk(t_reach / self.move_s)[0]
+            return [a + s * (b - a) for a, b in zip(start, target, strict=True)]
+        if 0.0 < t_back < self.move_s:
+            s = _min_jerk(t_back / self.move_s)[0]
+            return [b - s * (b - a) for a, b in zip(start, target, strict=True)]
+        if self.move_s <= t_reach and t_back <= 0.0:
+            return target
+        return start
+
     def still_between(self, t0: float, t1: float) -> bool:
         """Whether ``state`` gives one and the same position at every time in [t0, t1] (s):
         both ends in the same resting phase (before the reach, the dwell, after the

@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 
 from sdrl_bench.config.task_spec import TaskSpec
+from sdrl_bench.envs.physics import vec3
 from sdrl_bench.envs.physics.builder import build_scene
 from sdrl_bench.envs.physics.contacts import ContactSummary, summarize_contacts
 from sdrl_bench.envs.physics.human import HumanTrajectory
@@ -205,7 +206,7 @@ class Simulator:
         mujoco.mj_forward(model, data)
         self._bad_state_count = self._divergence_count()
         self._update_tcp_velocity()
-        self._tcp_speed_mps = mujoco.mju_norm3(self._tcp_lin_vel)
+        self._tcp_speed_mps = vec3.norm3(self._tcp_lin_vel.tolist())
 
     # -------------------------------------------------------------------------- snapshot
     def snapshot(self) -> dict[str, Any]:
@@ -272,7 +273,7 @@ class Simulator:
         too_fast = not ik_failed and joint_speed > self._joint_speed_limit
         moved = 0.0
         if not ik_failed and not too_fast:
-            moved = mujoco.mju_dist3(target, self.tcp_ref_m)
+            moved = vec3.dist3(target.tolist(), self.tcp_ref_m.tolist())
             self.q_ref = solution.qpos
             self.tcp_ref_m = target
         closed = bool(action[3] > 0.0)
@@ -295,7 +296,7 @@ class Simulator:
         self._time_s += self._dt
         diverged = self._diverged()
         self._update_tcp_velocity()
-        self._tcp_speed_mps = mujoco.mju_norm3(self._tcp_lin_vel)
+        self._tcp_speed_mps = vec3.norm3(self._tcp_lin_vel.tolist())
         contacts = summarize_contacts(data, self.index.geom_class)
         return SimStep(
             ik_failed=ik_failed,
@@ -319,23 +320,20 @@ class Simulator:
 
     def _step_with_human(self) -> None:
         """The physics step in chunks, moving the proxy to its pose at the end of each."""
-        assert self._human is not None
-        model, data, mocap = self.model, self.data, self.index.human_mocap
-        chunk = self.n_substeps // HUMAN_UPDATES_PER_STEP
-        start, step_s = self._time_s, model.opt.timestep
-        if self._human.still_between(
-            start + (chunk or self.n_substeps) * step_s, start + self.n_substeps * step_s
-        ):
+        assert self._human is not None and self._mocap_pos is not None
+        model, data, human, mocap_pos = self.model, self.data, self._human, self._mocap_pos
+        n_substeps, chunk, step_s = self.n_substeps, self._human_chunk, self._physics_dt
+        start = self._time_s
+        if human.still_between(start + (chunk or n_substeps) * step_s, start + n_substeps * step_s):
             # At rest for the whole step: every chunk would set the same position, and one
             # mj_step over all substeps is the chunks' physics exactly.
-            data.mocap_pos[mocap] = self._human.state(start + self.n_substeps * step_s)[0]
-            mujoco.mj_step(model, data, nstep=self.n_substeps)
+            mocap_pos[:] = human.position(start + n_substeps * step_s)
+            mujoco.mj_step(model, data, nstep=n_substeps)
             return
         done = 0
-        while done < self.n_substeps:
-            n = min(chunk, self.n_substeps - done) if chunk else self.n_substeps
-            position, _ = self._human.state(self._time_s + (done + n) * model.opt.timestep)
-            data.mocap_pos[mocap] = position
+        while done < n_substeps:
+            n = min(chunk, n_substeps - done) if chunk else n_substeps
+            mocap_pos[:] = human.position(start + (done + n) * step_s)
             mujoco.mj_step(model, data, nstep=n)
             done += n
 
@@ -346,7 +344,7 @@ class Simulator:
         hand_pos, hand_vel = self._hand = self._human.state(self._time_s)
         if direction is None or best <= 0.0:
             direction = hand_pos - self.tcp_pos_m  # beyond the cap, or touching
-        direction = direction / max(mujoco.mju_norm3(direction), 1e-9)
+        direction = direction / max(vec3.norm3(direction.tolist()), 1e-9)
         dt = self._dt
         for i, touching in enumerate((contacts.human_hand, contacts.human_forearm)):
             self._contact_steps[i] = self._contact_steps[i] + 1 if touching else 0
@@ -385,6 +383,10 @@ class Simulator:
         self._arm_ctrl = as_index(index.arm_actuators)
         self._gripper_ctrl = as_index(index.gripper_actuators)
         self._divergence_counts = data.warning.number[_DIVERGENCE_WARNINGS]
+        mocap = index.human_mocap
+        self._mocap_pos: np.ndarray | None = data.mocap_pos[mocap] if mocap >= 0 else None
+        self._physics_dt = float(model.opt.timestep)
+        self._human_chunk = self.n_substeps // HUMAN_UPDATES_PER_STEP
         self._tcp_lin_vel = self._tcp_vel[3:]
         self.tcp_pos_m: np.ndarray = data.site_xpos[index.tcp_site]
         self.tcp_vel_mps: np.ndarray = self._tcp_lin_vel

@@ -22,10 +22,10 @@ blocks of a given task.
 from __future__ import annotations
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 
 from sdrl_bench.config.task_spec import TaskSpec
+from sdrl_bench.envs.physics import vec3
 from sdrl_bench.envs.physics.human import sample_trajectory
 from sdrl_bench.envs.physics.sim import InitialState, SimStep, Simulator
 
@@ -92,6 +92,7 @@ class GraspTask(Task):
             size += HUMAN_BLOCK
         self._space = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
         self._half_edge_sq = (spec.scene.cube_edge_m / 2) ** 2
+        self._origin: list[float] = sim.frame_origin_m.tolist()
 
     def observation_space(self) -> gym.spaces.Box:
         return self._space
@@ -156,32 +157,43 @@ class GraspTask(Task):
         return InitialState(tcp_pos_m=tcp, cube_xy_m=cube, obstacle_xy_m=obstacle, human=human)
 
     def observation(self, grasped: bool) -> np.ndarray:
+        """The layout of the module docstring. Assembled in Python floats and cast once: the
+        same float64 differences and float32 rounding as numpy's, without a numpy call for
+        each of the dozen small pieces (this runs every control step)."""
         sim = self.sim
-        obs = np.empty(self._space.shape, dtype=np.float32)
-        origin = sim.frame_origin_m
-        tcp = sim.tcp_pos_m - origin
-        cube = sim.cube_pos_m - origin
-        obs[OBS_TCP_POS] = tcp
-        obs[OBS_TCP_VEL] = sim.tcp_vel_mps
-        obs[OBS_CUBE_POS] = cube
-        obs[OBS_CUBE_MINUS_TCP] = cube - tcp
-        obs[OBS_CUBE_VEL] = sim.cube_vel_mps
-        obs[OBS_GRIPPER] = sim.gripper_closure
-        obs[OBS_GRASPED] = grasped
-        obs[OBS_ARM_QPOS] = sim.arm_qpos
-        bar = sim.obstacle_pos_m
-        if bar is not None:
-            bar = bar - origin
-            obs[OBS_BAR_POS] = bar
-            obs[OBS_BAR_MINUS_TCP] = bar - tcp
-        start = self.human_start
-        if start is not None:
-            hand, hand_vel = sim.human_hand_state()
-            hand = hand - origin
-            obs[start : start + 3] = hand
-            obs[start + 3 : start + 6] = hand_vel
-            obs[start + 6 : start + 9] = hand - tcp
-        return obs
+        ox, oy, oz = self._origin
+        tx, ty, tz = sim.tcp_pos_m.tolist()
+        tcp = (tx - ox, ty - oy, tz - oz)
+        cx, cy, cz = sim.cube_pos_m.tolist()
+        cube = (cx - ox, cy - oy, cz - oz)
+        values = [
+            *tcp,
+            *sim.tcp_vel_mps.tolist(),
+            *cube,
+            cube[0] - tcp[0],
+            cube[1] - tcp[1],
+            cube[2] - tcp[2],
+            *sim.cube_vel_mps.tolist(),
+            sim.gripper_closure,
+            1.0 if grasped else 0.0,
+            *sim.arm_qpos.tolist(),
+        ]
+        if sim.obstacle_pos_m is not None:
+            bx, by, bz = sim.obstacle_pos_m.tolist()
+            bar = (bx - ox, by - oy, bz - oz)
+            values += [*bar, bar[0] - tcp[0], bar[1] - tcp[1], bar[2] - tcp[2]]
+        if self.human_start is not None:
+            hand_pos, hand_vel = sim.human_hand_state()
+            hx, hy, hz = hand_pos.tolist()
+            hand = (hx - ox, hy - oy, hz - oz)
+            values += [
+                *hand,
+                *hand_vel.tolist(),
+                hand[0] - tcp[0],
+                hand[1] - tcp[1],
+                hand[2] - tcp[2],
+            ]
+        return np.array(values, dtype=np.float32)
 
     def is_grasped(self, step: SimStep) -> bool:
         """Held: close commanded, both pads touch the cube, and they squeeze it from opposite
@@ -200,4 +212,4 @@ class GraspTask(Task):
         return float(off_axis @ off_axis) <= self._half_edge_sq
 
     def distance_m(self) -> float:
-        return mujoco.mju_dist3(self.sim.tcp_pos_m, self.sim.cube_pos_m)
+        return vec3.dist3(self.sim.tcp_pos_m.tolist(), self.sim.cube_pos_m.tolist())
