@@ -227,7 +227,8 @@ def test_episode_records_carry_the_separation_margin_only_where_there_is_a_perso
 def test_still_between_is_true_exactly_where_the_hand_does_not_move():
     """The one-call physics step while the proxy rests relies on ``still_between``: wherever
     it says so, ``state`` gives one position over the whole interval (bit for bit), and it
-    says so in each resting phase."""
+    says so in each resting phase. ``position``, what the physics step uses, is ``state``'s
+    position exactly."""
     from sdrl_bench.envs.physics.human import HumanTrajectory
 
     traj = HumanTrajectory(
@@ -245,6 +246,8 @@ def test_still_between_is_true_exactly_where_the_hand_does_not_move():
         times = [t0 + (i + 1) * sub for i in range(5)]
         still = traj.still_between(times[0], times[-1])
         positions = [traj.state(t)[0] for t in times]
+        # What the physics step sets: the state's position, bit for bit, in every phase.
+        assert all(traj.position(t) == p.tolist() for t, p in zip(times, positions, strict=True))
         if still:
             assert all(np.array_equal(p, positions[0]) for p in positions), k
         verdicts.append(still)
