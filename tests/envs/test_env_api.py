@@ -235,3 +235,44 @@ def test_physics_steps_skip_the_bvh_drawing_flags(env_cache, task):
     model = env_cache(task).unwrapped.model
     assert model.nbvh > 100_000
     assert model.vis.global_.bvactive == 0
+
+
+@pytest.mark.parametrize("task", ["grasp_obstacle", "grasp_human"])
+def test_every_observation_block_holds_what_its_layout_says(env_cache, task):
+    """Each block of ``observation_layout`` (name, slice, unit) against the simulator's own
+    values in the task frame, float32-rounded: the observation is assembled in one list, so
+    this is what ties its order to the documented layout."""
+    env = env_cache(task)
+    sim, task_impl = env.unwrapped.sim, env.unwrapped.task
+    rng = np.random.default_rng(5)
+    obs, _ = env.reset(seed=5)
+    for _ in range(40):
+        obs, *_ = env.step(rng.uniform(-1, 1, 4).astype(np.float32))
+    origin = sim.frame_origin_m
+    tcp, cube = sim.tcp_pos_m - origin, sim.cube_pos_m - origin
+    expected = {
+        "tcp_pos": tcp,
+        "tcp_vel": sim.tcp_vel_mps,
+        "cube_pos": cube,
+        "cube_minus_tcp": cube - tcp,
+        "cube_vel": sim.cube_vel_mps,
+        "gripper": [sim.gripper_closure],
+        "grasped": [obs[16]],  # the flag's value is checked by the grasp tests
+        "arm_qpos": sim.arm_qpos,
+    }
+    if sim.obstacle_pos_m is not None:
+        bar = sim.obstacle_pos_m - origin
+        expected |= {"bar_pos": bar, "bar_minus_tcp": bar - tcp}
+    if task_impl.human_start is not None:
+        hand, hand_vel = sim.human_hand_state()
+        expected |= {
+            "hand_pos": hand - origin,
+            "hand_vel": hand_vel,
+            "hand_minus_tcp": hand - origin - tcp,
+        }
+    layout = task_impl.observation_layout()
+    assert {block["name"] for block in layout} == set(expected)
+    assert max(int(block["stop"]) for block in layout) == obs.shape[0]
+    for block in layout:
+        part = obs[int(block["start"]) : int(block["stop"])]
+        assert np.array_equal(part, np.asarray(expected[block["name"]], dtype=np.float32)), block
