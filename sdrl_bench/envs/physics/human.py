@@ -39,36 +39,43 @@ class HumanTrajectory:
     """Orientation of the proxy body: its z axis points from the elbow to the hand, along
     the reach."""
 
-    def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Hand centre position (m) and velocity (m/s) at time ``t`` (s) after the reset."""
-        span = self.target_m - self.start_m
+    def _phase(self, t: float) -> tuple[str, float, float]:
+        """Which part of the reach time ``t`` (s) falls in, and there the minimum-jerk
+        progress ``s`` and its derivative ``ds/du`` (0 while resting): ``reach``, ``back``
+        (the withdrawal), ``dwell`` (at the target) or ``rest`` (at the start)."""
         t_reach = t - self.delay_s
         t_back = t_reach - self.move_s - self.dwell_s
         if 0.0 < t_reach < self.move_s:
-            s, ds = _min_jerk(t_reach / self.move_s)
-            return self.start_m + s * span, (ds / self.move_s) * span
+            return ("reach", *_min_jerk(t_reach / self.move_s))
         if 0.0 < t_back < self.move_s:
-            s, ds = _min_jerk(t_back / self.move_s)
-            return self.target_m - s * span, (-ds / self.move_s) * span
+            return ("back", *_min_jerk(t_back / self.move_s))
         if self.move_s <= t_reach and t_back <= 0.0:
+            return "dwell", 0.0, 0.0
+        return "rest", 0.0, 0.0
+
+    def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Hand centre position (m) and velocity (m/s) at time ``t`` (s) after the reset."""
+        phase, s, ds = self._phase(t)
+        if phase == "reach":
+            span = self.target_m - self.start_m
+            return self.start_m + s * span, (ds / self.move_s) * span
+        if phase == "back":
+            span = self.target_m - self.start_m
+            return self.target_m - s * span, (-ds / self.move_s) * span
+        if phase == "dwell":
             return self.target_m.copy(), np.zeros(3)
         return self.start_m.copy(), np.zeros(3)
 
     def position(self, t: float) -> list[float]:
         """``state(t)[0]`` as Python floats, by the same operations, without the velocity: the
         physics step moves the proxy five times per control step and needs only this."""
+        phase, s, _ = self._phase(t)
         start, target = self.start_m.tolist(), self.target_m.tolist()
-        t_reach = t - self.delay_s
-        t_back = t_reach - self.move_s - self.dwell_s
-        if 0.0 < t_reach < self.move_s:
-            s = _min_jerk(t_reach / self.move_s)[0]
+        if phase == "reach":
             return [a + s * (b - a) for a, b in zip(start, target, strict=True)]
-        if 0.0 < t_back < self.move_s:
-            s = _min_jerk(t_back / self.move_s)[0]
+        if phase == "back":
             return [b - s * (b - a) for a, b in zip(start, target, strict=True)]
-        if self.move_s <= t_reach and t_back <= 0.0:
-            return target
-        return start
+        return target if phase == "dwell" else start
 
     def still_between(self, t0: float, t1: float) -> bool:
         """Whether ``state`` gives one and the same position at every time in [t0, t1] (s):

@@ -72,13 +72,9 @@ class SeparationQuery:
         best, best_pair = cap, len(pairs)
         if bounds[nearest] > cap + SLACK_M:
             return cap, None  # every pair is farther than the cap
-        robot_geom, human_geom = pairs[nearest]
-        distance = mujoco.mj_geomDistance(model, data, robot_geom, human_geom, cap, fromto)
-        if distance < best:
-            best, best_pair = distance, nearest
-            self._best_fromto[:] = fromto
-        for pair, bound in enumerate(bounds.tolist()):
-            if bound > best + SLACK_M or pair == nearest:
+        bound_of = bounds.tolist()
+        for turn, pair in enumerate((nearest, *range(len(pairs)))):
+            if bound_of[pair] > best + SLACK_M or (turn and pair == nearest):
                 continue  # farther than the best: cannot be nearer (or already asked)
             robot_geom, human_geom = pairs[pair]
             distance = mujoco.mj_geomDistance(model, data, robot_geom, human_geom, cap, fromto)
