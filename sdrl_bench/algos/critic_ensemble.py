@@ -17,7 +17,7 @@ import torch.nn.functional as functional
 from sb3_contrib.tqc.policies import Critic
 from torch import nn
 
-from sdrl_bench.algos import matmul
+from sdrl_bench.algos import matmul, onednn_mlp
 from sdrl_bench.algos.flat_params import FlatParams
 
 
@@ -95,7 +95,7 @@ class StackedCritic:
         self.n_critics = critic.n_critics
         self.products = products
         """``"blas"``: batched torch products; ``"onednn"``: per-critic oneDNN layers
-        (``matmul``)."""
+        (``onednn_mlp``; with LayerNorms ``matmul.linear`` layer by layer)."""
         layers = _layers(critic)
         slots: list[tuple[nn.Module, str]] = []
         self.norm_eps: list[float | None] = []
@@ -130,6 +130,11 @@ class StackedCritic:
     def is_bound(self) -> bool:
         return self.params.is_bound()
 
+    @staticmethod
+    def inputs(obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """The critics' input rows, ``[obs, action]`` (B, obs + action)."""
+        return torch.cat([obs.flatten(1), action], dim=1)
+
     def forward(
         self,
         obs: torch.Tensor,
@@ -141,8 +146,10 @@ class StackedCritic:
         ``tensors`` replaces the stacks (e.g. leaves that require grad, or ``detach``-ed ones so
         that a backward pass computes the gradient with respect to the inputs only)."""
         stacks = self.tensors if tensors is None else tensors
-        x = torch.cat([obs.flatten(1), action], dim=1)
+        x = self.inputs(obs, action)
         if self.products == "onednn":
+            if not self.normalised:
+                return onednn_mlp.ensemble_mlp(x, stacks)
             return self._forward_per_critic(x, stacks)
         if self.normalised:
             return self._forward_batch_major(x, stacks)

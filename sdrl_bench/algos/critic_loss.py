@@ -22,6 +22,7 @@ from collections.abc import Callable
 import torch
 from sb3_contrib.common.utils import quantile_huber_loss as sb3_quantile_huber_loss
 
+from sdrl_bench.algos import onednn_mlp, quantile_loss
 from sdrl_bench.algos.critic_ensemble import StackedCritic
 from sdrl_bench.algos.quantile_loss import quantile_huber_loss as fused_quantile_huber_loss
 
@@ -74,6 +75,9 @@ class CriticLoss:
     (as ``torch.library`` custom ops) made the step slower (51-56 against 62-64 gradient
     steps/s at the default size on a Zen 5), while the compiled loss alone took the authors'
     size from 5.9-6.0 to 7.2-9.1 (the default size: within the noise, 54-57 against 50-60).
+    Without LayerNorms, ``value_and_grads`` then needs no autograd at all: measured in one
+    process against the autograd version (16 alternating blocks, Zen 5), 1.05-1.08 times the
+    gradient steps/s on one thread and 1.10 on two at the default size.
     """
 
     def __init__(self, critic: StackedCritic, compiled: bool) -> None:
@@ -81,6 +85,59 @@ class CriticLoss:
         self.compiled = compiled
         self._loss_only = critic.products == "onednn"
         self._compiled_fn: LossFn | None = None
+        self._written_out = critic.products == "onednn" and not critic.normalised
+        """oneDNN critics without LayerNorms: ``value_and_grads`` needs no autograd."""
+        self._compiled_loss_and_grad: LossFn | None = None
+
+    def value_and_grads(
+        self,
+        tensors: list[torch.Tensor],
+        obs: torch.Tensor,
+        actions: torch.Tensor,
+        target_quantiles: torch.Tensor,
+    ) -> tuple[torch.Tensor, list[torch.Tensor]]:
+        """The loss (detached) and its gradients with respect to ``tensors`` (the stacks).
+
+        With oneDNN critics without LayerNorms the whole computation is written out, with no
+        autograd graph: the ensemble forward (``onednn_mlp.forward``), the loss and its
+        gradient with respect to the quantiles in one pass (``quantile_loss.loss_and_grad``,
+        compiled as one inference graph), and the ensemble's backward
+        (``onednn_mlp.backward``). Otherwise autograd differentiates ``__call__``."""
+        if not self._written_out:
+            leaves = [t.detach().requires_grad_() for t in tensors]
+            loss = self(leaves, obs, actions, target_quantiles)
+            return loss.detach(), list(torch.autograd.grad(loss, leaves))
+        with torch.no_grad():
+            x = self.ensemble.inputs(obs, actions)
+            current, members = onednn_mlp.forward(x, tensors)
+            loss, grad_current = self._loss_and_grad(current, target_quantiles.contiguous())
+            _, grads = onednn_mlp.backward(grad_current, members, tensors)
+        assert grads is not None
+        return loss, grads
+
+    def _loss_and_grad(
+        self, current: torch.Tensor, target_quantiles: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """sb3-contrib's loss (mean over all pairs) and its gradient with respect to
+        ``current``, compiled unless compilation is off or fails."""
+        cum_prob, divisor = quantile_loss.cum_prob_and_divisor(
+            current, target_quantiles, sum_over_quantiles=False
+        )
+        if self.compiled:
+            if self._compiled_loss_and_grad is None:
+                self._compiled_loss_and_grad = torch.compile(
+                    quantile_loss.loss_and_grad, dynamic=False
+                )
+            try:
+                loss, grad, _ = self._compiled_loss_and_grad(
+                    current, target_quantiles, cum_prob, divisor
+                )
+                return loss, grad
+            except Exception as err:  # inductor reports a missing toolchain in many ways
+                log.warning("TQC: torch.compile of the critic loss failed (%s); running eager", err)
+                self.compiled = False
+        loss, grad, _ = quantile_loss.loss_and_grad(current, target_quantiles, cum_prob, divisor)
+        return loss, grad
 
     def __call__(
         self,

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import torch
 from torch import nn
-from torch.optim.adam import adam as functional_adam
 
 
 class FlatParams:
@@ -72,8 +71,8 @@ class FlatAdam:
     """``optimizer``'s Adam over ``segments``, views that tile ``flat.flat``; the optimizer's
     per-parameter state is views into our moment buffers.
 
-    The update is torch's fused Adam kernel (``torch.optim.Adam(fused=True)``'s, through the
-    functional ``adam``): one vectorised pass per segment instead of a dozen elementwise ops
+    The update is torch's fused Adam kernel (``torch.optim.Adam(fused=True)``'s, called
+    directly): one vectorised pass per segment instead of a dozen elementwise ops
     per parameter; the default (for-loop) Adam that SB3 builds computes the same update in
     another order, so the two agree to float32 rounding (and on this CPU the default one is
     also 20 times slower on exactly-zero second moments, e.g. inactive ReLU units). Build it
@@ -200,22 +199,26 @@ def _fused_adam(
     grads = [grad if grad.is_contiguous() else grad.contiguous() for grad in grads]
     group = optimizer.param_groups[0]
     beta1, beta2 = group["betas"]
-    functional_adam(
+    # What ``torch.optim.adam``'s fused path runs for tensors on one device and dtype (ours
+    # always are), without its grouping and dispatch wrappers, which cost more than the kernel
+    # on TQC's small parameter sets.
+    torch._foreach_add_(steps, 1)
+    torch._fused_adam_(
         params,
         grads,
         exp_avgs,
         exp_avg_sqs,
         [],
         steps,
-        foreach=False,
-        fused=True,
         amsgrad=False,
+        lr=group["lr"],
         beta1=beta1,
         beta2=beta2,
-        lr=group["lr"],
         weight_decay=group["weight_decay"],
         eps=group["eps"],
         maximize=False,
+        grad_scale=None,
+        found_inf=None,
     )
 
 

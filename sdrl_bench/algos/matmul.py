@@ -10,8 +10,9 @@ On the Intel Xeon MKL itself reached 157 GFLOP/s. So the gradient step (``TQC.tr
 its products through oneDNN:
 
 - ``"blas"`` (the default): torch's own ops (MKL), the critic loss ``torch.compile``-d;
-- ``"onednn"``: each linear layer, forward and both gradients, through oneDNN
-  (``linear``), the critics one after the other, only the quantile loss compiled
+- ``"onednn"``: every product, forward and both gradients, through oneDNN: the ReLU MLPs
+  (critics, the actor's hidden layers and heads) as ``onednn_mlp`` ensembles, critics with
+  LayerNorms layer by layer (``linear``); the quantile loss and its gradient compiled
   (``critic_loss.CriticLoss``);
 - ``"auto"``: ``"onednn"`` on a non-Intel x86-64 CPU where torch has oneDNN, else ``"blas"``.
   The choice depends on the machine only (never on a timing).
@@ -85,12 +86,17 @@ def resolve(choice: str) -> str:
 _linear_op = torch.ops.mkldnn._linear_pointwise if onednn_available() else None
 
 
-def _product(
-    a: torch.Tensor, b_rows: torch.Tensor, bias: torch.Tensor | None = None
+def product(
+    a: torch.Tensor,
+    b_rows: torch.Tensor,
+    bias: torch.Tensor | None = None,
+    relu: bool = False,
 ) -> torch.Tensor:
-    """``a @ b_rows.T (+ bias)`` through oneDNN (``a`` (M, K), ``b_rows`` (N, K))."""
+    """``a @ b_rows.T (+ bias)``, then ReLU if ``relu`` (fused: oneDNN's post-op), through
+    oneDNN (``a`` (M, K), ``b_rows`` (N, K)). oneDNN copies a non-contiguous ``a`` first; a
+    transposed ``b_rows`` it reads in place."""
     assert _linear_op is not None
-    return _linear_op(a, b_rows, bias, "none", [], "")
+    return _linear_op(a, b_rows, bias, "relu" if relu else "none", [], "")
 
 
 class _OnednnLinear(torch.autograd.Function):
@@ -105,7 +111,7 @@ class _OnednnLinear(torch.autograd.Function):
         bias: torch.Tensor | None,
     ) -> torch.Tensor:
         ctx.save_for_backward(x, weight)
-        return _product(x, weight, bias)
+        return product(x, weight, bias)
 
     @staticmethod
     def backward(  # type: ignore[override]
@@ -113,10 +119,10 @@ class _OnednnLinear(torch.autograd.Function):
     ) -> tuple[torch.Tensor | None, ...]:
         x, weight = ctx.saved_tensors  # type: ignore[attr-defined]
         needs = ctx.needs_input_grad  # type: ignore[attr-defined]
-        grad_x = _product(grad, weight.t()) if needs[0] else None
+        grad_x = product(grad, weight.t()) if needs[0] else None
         # On the transposed views: oneDNN on them beat copy + product at every layer shape
         # measured on the Zen 5 (256 x 256 x 256: 313 against 359 us).
-        grad_w = _product(grad.t(), x.t()) if needs[1] else None
+        grad_w = product(grad.t(), x.t()) if needs[1] else None
         grad_b = grad.sum(0) if len(needs) > 2 and needs[2] else None
         return grad_x, grad_w, grad_b
 

@@ -21,6 +21,35 @@ from __future__ import annotations
 import torch
 
 
+def loss_and_grad(
+    current: torch.Tensor,
+    target: torch.Tensor,
+    cum_prob: torch.Tensor,
+    divisor: float,
+    with_target_grad: bool = False,
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
+    """The loss (the weighted Huber terms summed, over ``divisor``) and its gradients with
+    respect to ``current`` and (if ``with_target_grad``) ``target``, in a few passes over the
+    pairwise tensor. Contiguous inputs; ``cum_prob`` broadcasts like ``current.unsqueeze(-1)``.
+    No autograd involved: ``torch.compile`` of it is one inference graph."""
+    delta = target.unsqueeze(-2) - current.unsqueeze(-1)
+    clipped = delta.clamp(-1.0, 1.0)
+    # w * c = tau * c + (1 - 2 tau) * min(c, 0), since c has the sign of d.
+    weighted = clipped.clamp_max(0.0).mul_(1.0 - 2.0 * cum_prob).addcmul_(clipped, cum_prob)
+    half_huber = clipped.mul_(-0.5).add_(delta)  # d - c/2; huber = c * (d - c/2)
+    # A product then a (pairwise) sum: a plain dot product over millions of float32 values
+    # loses about 6 digits; this keeps the value as exact as sb3-contrib's.
+    loss = half_huber.mul_(weighted).sum() / divisor
+    del delta, clipped, half_huber
+    grad_current = weighted.sum(dim=-1).mul_(-1.0 / divisor)
+    grad_target = None
+    if with_target_grad:
+        # Sum over the axes the target was broadcast along, back to its own shape.
+        grad_target = weighted.sum_to_size(target.unsqueeze(-2).shape).squeeze(-2)
+        grad_target = grad_target.mul_(1.0 / divisor)
+    return loss, grad_current, grad_target
+
+
 class _QuantileHuberLoss(torch.autograd.Function):
     @staticmethod
     def forward(  # type: ignore[override]
@@ -30,21 +59,9 @@ class _QuantileHuberLoss(torch.autograd.Function):
         cum_prob: torch.Tensor,
         divisor: float,
     ) -> torch.Tensor:
-        delta = target.unsqueeze(-2) - current.unsqueeze(-1)
-        clipped = delta.clamp(-1.0, 1.0)
-        # w * c = tau * c + (1 - 2 tau) * min(c, 0), since c has the sign of d.
-        weighted = clipped.clamp_max(0.0).mul_(1.0 - 2.0 * cum_prob).addcmul_(clipped, cum_prob)
-        half_huber = clipped.mul_(-0.5).add_(delta)  # d - c/2; huber = c * (d - c/2)
-        # A product then a (pairwise) sum: a plain dot product over millions of float32
-        # values loses about 6 digits; this keeps the value as exact as sb3-contrib's.
-        loss = half_huber.mul_(weighted).sum() / divisor
-        del delta, clipped, half_huber
-        grad_current = weighted.sum(dim=-1).mul_(-1.0 / divisor)
-        grad_target = None
-        if ctx.needs_input_grad[1]:
-            # Sum over the axes the target was broadcast along, back to its own shape.
-            grad_target = weighted.sum_to_size(target.unsqueeze(-2).shape).squeeze(-2)
-            grad_target = grad_target.mul_(1.0 / divisor)
+        loss, grad_current, grad_target = loss_and_grad(
+            current, target, cum_prob, divisor, with_target_grad=ctx.needs_input_grad[1]
+        )
         ctx.save_for_backward(grad_current, grad_target)
         return loss
 
@@ -59,6 +76,19 @@ class _QuantileHuberLoss(torch.autograd.Function):
             None,
             None,
         )
+
+
+def cum_prob_and_divisor(
+    current_quantiles: torch.Tensor, target_quantiles: torch.Tensor, sum_over_quantiles: bool
+) -> tuple[torch.Tensor, float]:
+    """sb3-contrib's quantile midpoints ``tau``, shaped to broadcast over the pairwise tensor,
+    and the number the summed loss is divided by (its ``mean``'s count)."""
+    n_quantiles = current_quantiles.shape[-1]
+    like = {"device": current_quantiles.device, "dtype": current_quantiles.dtype}
+    cum_prob = (torch.arange(n_quantiles, **like) + 0.5) / n_quantiles
+    cum_prob = cum_prob.view(*([1] * (current_quantiles.ndim - 1)), -1, 1)
+    pairs = current_quantiles.shape[:-1].numel() * n_quantiles * target_quantiles.shape[-1]
+    return cum_prob, float(pairs // n_quantiles if sum_over_quantiles else pairs)
 
 
 def quantile_huber_loss(
@@ -78,13 +108,11 @@ def quantile_huber_loss(
         raise ValueError(f"current_quantiles must have 2 or 3 dims, not {current_quantiles.ndim}")
     if current_quantiles.shape[0] != target_quantiles.shape[0]:
         raise ValueError("current_quantiles and target_quantiles differ in batch size")
-    n_quantiles = current_quantiles.shape[-1]
+    midpoints, divisor = cum_prob_and_divisor(
+        current_quantiles, target_quantiles, sum_over_quantiles
+    )
     if cum_prob is None:
-        like = {"device": current_quantiles.device, "dtype": current_quantiles.dtype}
-        cum_prob = (torch.arange(n_quantiles, **like) + 0.5) / n_quantiles
-        cum_prob = cum_prob.view(*([1] * (current_quantiles.ndim - 1)), -1, 1)
-    pairs = current_quantiles.shape[:-1].numel() * n_quantiles * target_quantiles.shape[-1]
-    divisor = float(pairs // n_quantiles if sum_over_quantiles else pairs)
+        cum_prob = midpoints
     # Contiguous inputs: the pairwise tensor takes its layout from them, and its reductions
     # over the last axis are several times slower on a permuted layout.
     return _QuantileHuberLoss.apply(

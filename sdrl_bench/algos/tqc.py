@@ -8,6 +8,8 @@ actor loss, the Polyak update), with the work arranged for a CPU:
   layer for all critics instead of a Python loop over them;
 - the critic loss (ensemble forward and quantile Huber loss) is ``torch.compile``-d, forward
   and backward (``critic_loss``; eagerly, it uses the fused quantile loss of ``quantile_loss``);
+  with oneDNN products (``matmul="onednn"``) the critic update is written out instead, with
+  no autograd graph (``CriticLoss.value_and_grads``, ``onednn_mlp``);
 - the actor update differentiates through the critics with their weights detached, so no
   critic weight gradient is computed only to be thrown away (SB3 computes and discards them);
 - the actor's and the critics' parameters each live in one flat buffer (``flat_params``), so
@@ -39,7 +41,7 @@ from sb3_contrib.tqc import tqc as sb3_tqc_module
 from sb3_contrib.tqc.policies import LOG_STD_MAX, LOG_STD_MIN
 from stable_baselines3.common.preprocessing import is_image_space
 
-from sdrl_bench.algos import critic_ensemble, flat_params
+from sdrl_bench.algos import critic_ensemble, flat_params, onednn_mlp
 from sdrl_bench.algos import matmul as matmul_lib
 from sdrl_bench.algos.colored_noise import ColoredActionNoise
 from sdrl_bench.algos.critic_ensemble import StackedCritic, polyak_update_
@@ -193,7 +195,17 @@ class TQC(sb3_contrib.TQC):
         """``actor.action_log_prob(obs)``: sb3's squashed Gaussian sample and its log-density,
         with the same single standard-normal draw (``Normal.rsample``'s)."""
         actor = self.actor
-        if self.matmul_backend == "onednn":
+        if self.matmul_backend == "onednn" and _relu_mlp(actor.latent_pi):
+            # The hidden layers as one oneDNN node, then both heads as one product.
+            linears = [m for m in actor.latent_pi if isinstance(m, th.nn.Linear)]
+            stacks = [t.unsqueeze(0) for m in linears for t in (m.weight, m.bias)]
+            latent = onednn_mlp.ensemble_mlp(obs.flatten(1).float(), stacks, relu_last=True)
+            heads = [
+                th.cat([actor.mu.weight, actor.log_std.weight]).unsqueeze(0),
+                th.cat([actor.mu.bias, actor.log_std.bias]).unsqueeze(0),
+            ]
+            mean, log_std = onednn_mlp.ensemble_mlp(latent[:, 0], heads)[:, 0].chunk(2, dim=1)
+        elif self.matmul_backend == "onednn":
             latent = obs.flatten(1).float()
             for layer in actor.latent_pi:  # Linear layers through oneDNN, the others as they are
                 if isinstance(layer, th.nn.Linear):
@@ -280,10 +292,10 @@ class TQC(sb3_contrib.TQC):
                 target_q = data.rewards + (1 - data.dones) * discounts * target_q
                 target_q = target_q.unsqueeze(1)
 
-            leaves = [t.detach().requires_grad_() for t in critic.tensors]
-            critic_loss = fast.critic_loss(leaves, data.observations, data.actions, target_q)
-            grads = th.autograd.grad(critic_loss, leaves)
-            fast.critic_adam.step(list(grads))
+            critic_loss, grads = fast.critic_loss.value_and_grads(
+                critic.tensors, data.observations, data.actions, target_q
+            )
+            fast.critic_adam.step(grads)
 
             # Through the updated critics, with their weights detached: only the gradient
             # with respect to the actions is computed.
@@ -298,7 +310,7 @@ class TQC(sb3_contrib.TQC):
                 )
             actor_grads = th.autograd.grad(actor_loss, actor_params)
             fast.actor_adam.step(list(actor_grads))
-            losses += [ent_coef.squeeze(), ent_coef_loss, critic_loss.detach(), actor_loss.detach()]
+            losses += [ent_coef.squeeze(), ent_coef_loss, critic_loss, actor_loss.detach()]
 
             polyak_update_(target, critic, self.tau)
 
@@ -310,6 +322,12 @@ class TQC(sb3_contrib.TQC):
         self.logger.record("train/critic_loss", means[2])
         if self.ent_coef_optimizer is not None:
             self.logger.record("train/ent_coef_loss", means[1])
+
+
+def _relu_mlp(net: th.nn.Sequential) -> bool:
+    """Whether ``net`` is ``Linear, ReLU`` repeated (SB3's ``create_mlp`` hidden layers)."""
+    kinds = [type(m) for m in net]
+    return len(kinds) > 0 and kinds == [th.nn.Linear, th.nn.ReLU] * (len(kinds) // 2)
 
 
 _LOG_SQRT_2PI = math.log(math.sqrt(2 * math.pi))
