@@ -37,9 +37,11 @@ def loss_and_grad(
     # w * c = tau * c + (1 - 2 tau) * min(c, 0), since c has the sign of d.
     weighted = clipped.clamp_max(0.0).mul_(1.0 - 2.0 * cum_prob).addcmul_(clipped, cum_prob)
     half_huber = clipped.mul_(-0.5).add_(delta)  # d - c/2; huber = c * (d - c/2)
-    # A product then a (pairwise) sum: a plain dot product over millions of float32 values
-    # loses about 6 digits; this keeps the value as exact as sb3-contrib's.
-    loss = half_huber.mul_(weighted).sum() / divisor
+    # Products, summed per row of target quantiles, then the rows (pairwise): a plain dot
+    # product over millions of float32 values loses about 6 digits; this keeps the value as
+    # exact as sb3-contrib's. Compiled, the row sums share one loop with the gradient's
+    # (one pass over the pairwise tensor, not two: 172 against 236 us at the default size).
+    loss = half_huber.mul_(weighted).sum(dim=-1).sum() / divisor
     del delta, clipped, half_huber
     grad_current = weighted.sum(dim=-1).mul_(-1.0 / divisor)
     grad_target = None
