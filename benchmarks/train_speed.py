@@ -3,9 +3,11 @@
 Part 1, gradient steps per second on a filled replay buffer of the ``grasp`` task (3000 random
 transitions), batch 256, at the ``default`` learner size ([256, 256], 2 critics x 25 quantiles)
 and the authors' (3 x 512, 5 critics x 25 quantiles), for each ``--threads`` count. In each
-(size, threads) cell every learner is measured in a fresh process pinned to that many cores
-(median of 3 timed blocks after warm-up), once per round, the order rotated between rounds;
-the median over rounds is reported.
+(size, threads) cell every learner runs in its own process pinned to that many cores, started
+once; then, for ``--rounds`` rounds (9), each learner in turn times one block of about
+``--round-seconds`` (1.5 s) while the others wait idle, the order rotated between rounds. So a
+change of the host's speed falls on all learners alike; the rates are medians over rounds and
+the ratios (to stock, to sbx) medians of the ratios within each round.
 sbx is measured when it is installed (``pip install -e ".[bench]"``), else its column says why
 not. Printed beside the rates: the FLOP count of one gradient step, this machine's measured
 matrix-product rate (a 256 x 512 by 512 x 512 product) and the bound they imply. Where our
@@ -22,8 +24,9 @@ step), and prints what the normalisation costs ours.
 
 Ratios are measured within one run; read them, not the absolute rates, on a shared machine.
 
-    python benchmarks/train_speed.py [--rounds 3] [--threads 1,2] [--sizes default,paper,...]
-                                     [--e2e-steps 3000] [--skip-e2e] [--layer-norm]
+    python benchmarks/train_speed.py [--rounds 9] [--round-seconds 1.5] [--threads 1,2]
+                                     [--sizes default,paper,...] [--e2e-steps 3000]
+                                     [--skip-e2e] [--layer-norm]
 """
 
 from __future__ import annotations
@@ -172,10 +175,11 @@ def _sbx_missing() -> str | None:
     return None
 
 
-def gradient_rate(learner: str, size_name: str, threads: int, repeats: int, seconds: float):
-    """One learner's gradient steps/s (median of ``repeats`` timed blocks after warm-up), in
-    its own process pinned to ``threads`` cores: learners measured side by side in one process
-    slowed each other (ours lost about 8 % next to sbx), so each gets a fresh process."""
+def _learner_worker(conn: Any, learner: str, size_name: str, threads: int) -> None:
+    """One learner in its own process pinned to ``threads`` cores: build it on a filled
+    buffer, warm it up, report the warm-up time, then time blocks of gradient steps on
+    request (``n`` in, steps/s out; None ends it). Learners measured side by side in one
+    process slowed each other (ours lost about 8 % next to sbx), so each gets a process."""
     cores = sorted(os.sched_getaffinity(0))[:threads]
     os.sched_setaffinity(0, cores)
     # The same thread count for XLA as for torch (its default pool would spin on both cores).
@@ -205,20 +209,21 @@ def gradient_rate(learner: str, size_name: str, threads: int, repeats: int, seco
     warmup = time.perf_counter() - start
     start = time.perf_counter()
     train(3)
-    n = max(3, int(seconds * 3 / (time.perf_counter() - start)))
-    rates = []
-    for _ in range(repeats):
+    conn.send((warmup, (time.perf_counter() - start) / 3))
+    while (n := conn.recv()) is not None:
         start = time.perf_counter()
         train(n)
-        rates.append(n / (time.perf_counter() - start))
-    return statistics.median(rates), warmup
+        conn.send(n / (time.perf_counter() - start))
 
 
 def gradient_cell(
     size_name: str, threads: int, rounds: int, seconds: float, layer_norm: bool = False
 ) -> dict[str, Any]:
-    """One (size, threads) cell: every learner in a fresh process per round, the order rotated
-    between rounds; the median over rounds."""
+    """One (size, threads) cell. Every learner gets its own process, started once; then, for
+    ``rounds`` rounds, each times one block of about ``seconds`` while the others wait idle,
+    the order rotated between rounds. A change of the host's speed (other guests) thus falls
+    on all learners alike, and each ratio is taken within a round: the median over rounds of
+    the rates, and of the ratios to stock and to sbx."""
     learners = ["stock", "ours"] + (["stock_ln", "ours_ln"] if layer_norm else [])
     from sdrl_bench.algos import matmul
 
@@ -228,17 +233,40 @@ def gradient_cell(
     missing = _sbx_missing()
     if missing is None:
         learners.append("sbx")
-    rates: dict[str, list[float]] = {name: [] for name in learners}
+    context = multiprocessing.get_context("spawn")
+    workers: dict[str, Any] = {}
     warm: dict[str, float] = {}
-    for i in range(rounds):
-        for name in learners[i % len(learners) :] + learners[: i % len(learners)]:
-            rate, warm[name] = _in_fresh_process(
-                gradient_rate, name, size_name, threads, 3, seconds
+    block: dict[str, int] = {}
+    try:
+        for name in learners:  # one at a time, so each warm-up is timed alone
+            conn, child = context.Pipe()
+            process = context.Process(
+                target=_learner_worker, args=(child, name, size_name, threads), daemon=True
             )
-            rates[name].append(rate)
+            process.start()
+            workers[name] = (conn, process)
+            warm[name], step_s = conn.recv()
+            block[name] = max(3, int(seconds / step_s))
+        rates: dict[str, list[float]] = {name: [] for name in learners}
+        for i in range(rounds):
+            for name in learners[i % len(learners) :] + learners[: i % len(learners)]:
+                conn = workers[name][0]
+                conn.send(block[name])
+                rates[name].append(conn.recv())
+    finally:
+        for conn, process in workers.values():
+            conn.send(None)
+            process.join(timeout=30)
     size = SIZES[size_name]
+
+    def paired(a: str, b: str) -> float:
+        return statistics.median(x / y for x, y in zip(rates[a], rates[b], strict=True))
+
+    ours = [name for name in ("ours", "ours_onednn", "ours_ln") if name in rates]
     return {
         "rates": {k: statistics.median(v) for k, v in rates.items()},
+        "vs_stock": {name: paired(name, "stock") for name in ours},
+        "vs_sbx": {name: paired(name, "sbx") for name in ours if "sbx" in rates},
         "warmup_s": warm,
         "sbx_missing": missing,
         "flops": flops_per_step(size, OBS_DIM, ACT_DIM),
@@ -294,8 +322,8 @@ def _in_fresh_process(func, *args):  # type: ignore[no-untyped-def]
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=3)
-    parser.add_argument("--round-seconds", type=float, default=2.0, help="per timed block")
+    parser.add_argument("--rounds", type=int, default=9)
+    parser.add_argument("--round-seconds", type=float, default=1.5, help="per timed block")
     parser.add_argument("--threads", default="1,2", help="comma-separated thread counts")
     parser.add_argument("--sizes", default=",".join(SIZES), help=f"of {', '.join(SIZES)}")
     parser.add_argument("--e2e-steps", type=int, default=3000)
@@ -306,8 +334,8 @@ def main() -> None:
     if max(threads) > len(os.sched_getaffinity(0)):
         parser.error(f"--threads {max(threads)} exceeds the {len(os.sched_getaffinity(0))} cores")
     print(
-        f"gradient steps/s, batch {BATCH}, median of {args.rounds} rounds "
-        "(one fresh process per learner and round)"
+        f"gradient steps/s, batch {BATCH}, median of {args.rounds} rounds of interleaved "
+        f"{args.round_seconds:g}-s blocks (one process per learner; ratios paired per round)"
     )
     for size in args.sizes.split(","):
         if size not in SIZES:
@@ -318,11 +346,11 @@ def main() -> None:
             bound = cell["gflops"] * 1e9 / cell["flops"]
             line = (
                 f"  {size:7s} threads {t}: stock {r['stock']:6.1f}  ours {r['ours']:6.1f} "
-                f"({r['ours'] / r['stock']:.2f}x stock)"
+                f"({cell['vs_stock']['ours']:.2f}x stock)"
             )
             if "sbx" in r:
                 flag = "*" if size in SBX_DIFFERS else ""
-                line += f"  sbx{flag} {r['sbx']:6.1f} (ours/sbx {r['ours'] / r['sbx']:.2f})"
+                line += f"  sbx{flag} {r['sbx']:6.1f} (ours/sbx {cell['vs_sbx']['ours']:.2f})"
             else:
                 line += f"  sbx: skipped, {cell['sbx_missing']}"
             line += (
@@ -334,7 +362,13 @@ def main() -> None:
                 onednn, onednn_bound = r["ours_onednn"], cell["gflops_onednn"] * 1e9 / cell["flops"]
                 print(
                     f"      ours with oneDNN products (matmul='onednn'): {onednn:6.1f}"
-                    f" ({onednn / r['stock']:.2f}x stock, {onednn / r['ours']:.2f}x ours);"
+                    f" ({cell['vs_stock']['ours_onednn']:.2f}x stock"
+                    + (
+                        f", ours/sbx {cell['vs_sbx']['ours_onednn']:.2f}"
+                        if "ours_onednn" in cell["vs_sbx"]
+                        else ""
+                    )
+                    + f", {onednn / r['ours']:.2f}x ours);"
                     f" oneDNN matmul {cell['gflops_onednn']:.0f} GFLOP/s,"
                     f" bound {onednn_bound:.0f} steps/s",
                     flush=True,

@@ -85,7 +85,7 @@ class CriticLoss:
         self.compiled = compiled
         self._loss_only = critic.products == "onednn"
         self._compiled_fn: LossFn | None = None
-        self._written_out = critic.products == "onednn" and not critic.normalised
+        self.written_out = critic.products == "onednn" and not critic.normalised
         """oneDNN critics without LayerNorms: ``value_and_grads`` needs no autograd."""
         self._compiled_loss_and_grad: LossFn | None = None
 
@@ -103,7 +103,7 @@ class CriticLoss:
         gradient with respect to the quantiles in one pass (``quantile_loss.loss_and_grad``,
         compiled as one inference graph), and the ensemble's backward
         (``onednn_mlp.backward``). Otherwise autograd differentiates ``__call__``."""
-        if not self._written_out:
+        if not self.written_out:
             leaves = [t.detach().requires_grad_() for t in tensors]
             loss = self(leaves, obs, actions, target_quantiles)
             return loss.detach(), list(torch.autograd.grad(loss, leaves))

@@ -8,8 +8,9 @@ actor loss, the Polyak update), with the work arranged for a CPU:
   layer for all critics instead of a Python loop over them;
 - the critic loss (ensemble forward and quantile Huber loss) is ``torch.compile``-d, forward
   and backward (``critic_loss``; eagerly, it uses the fused quantile loss of ``quantile_loss``);
-  with oneDNN products (``matmul="onednn"``) the critic update is written out instead, with
-  no autograd graph (``CriticLoss.value_and_grads``, ``onednn_mlp``);
+  with oneDNN products (``matmul="onednn"``) the critic and actor updates are written out
+  instead, with no autograd graph (``CriticLoss.value_and_grads``, ``actor_step``,
+  ``onednn_mlp``);
 - the actor update differentiates through the critics with their weights detached, so no
   critic weight gradient is computed only to be thrown away (SB3 computes and discards them);
 - the actor's and the critics' parameters each live in one flat buffer (``flat_params``), so
@@ -29,7 +30,6 @@ logged once and kept in ``fast_path_reason``.
 from __future__ import annotations
 
 import logging
-import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -43,6 +43,14 @@ from stable_baselines3.common.preprocessing import is_image_space
 
 from sdrl_bench.algos import critic_ensemble, flat_params, onednn_mlp
 from sdrl_bench.algos import matmul as matmul_lib
+from sdrl_bench.algos.actor_step import (
+    LOG_SQRT_2PI,
+    TANH_EPS,
+    WrittenOutActor,
+    head_stacks,
+    hidden_stacks,
+    relu_mlp,
+)
 from sdrl_bench.algos.colored_noise import ColoredActionNoise
 from sdrl_bench.algos.critic_ensemble import StackedCritic, polyak_update_
 from sdrl_bench.algos.critic_loss import CriticLoss, actor_objective
@@ -195,16 +203,13 @@ class TQC(sb3_contrib.TQC):
         """``actor.action_log_prob(obs)``: sb3's squashed Gaussian sample and its log-density,
         with the same single standard-normal draw (``Normal.rsample``'s)."""
         actor = self.actor
-        if self.matmul_backend == "onednn" and _relu_mlp(actor.latent_pi):
+        if self.matmul_backend == "onednn" and relu_mlp(actor.latent_pi):
             # The hidden layers as one oneDNN node, then both heads as one product.
-            linears = [m for m in actor.latent_pi if isinstance(m, th.nn.Linear)]
-            stacks = [t.unsqueeze(0) for m in linears for t in (m.weight, m.bias)]
-            latent = onednn_mlp.ensemble_mlp(obs.flatten(1).float(), stacks, relu_last=True)
-            heads = [
-                th.cat([actor.mu.weight, actor.log_std.weight]).unsqueeze(0),
-                th.cat([actor.mu.bias, actor.log_std.bias]).unsqueeze(0),
-            ]
-            mean, log_std = onednn_mlp.ensemble_mlp(latent[:, 0], heads)[:, 0].chunk(2, dim=1)
+            latent = onednn_mlp.ensemble_mlp(
+                obs.flatten(1).float(), hidden_stacks(actor, detach=False), relu_last=True
+            )
+            heads = onednn_mlp.ensemble_mlp(latent[:, 0], head_stacks(actor, detach=False))
+            mean, log_std = heads[:, 0].chunk(2, dim=1)
         elif self.matmul_backend == "onednn":
             latent = obs.flatten(1).float()
             for layer in actor.latent_pi:  # Linear layers through oneDNN, the others as they are
@@ -223,8 +228,8 @@ class TQC(sb3_contrib.TQC):
         gaussian = mean + th.empty_like(mean).normal_() * std
         action = th.tanh(gaussian)
         # Normal(mean, std).log_prob(gaussian), summed over action dims, minus the tanh term.
-        log_prob = -((gaussian - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI
-        log_prob = log_prob.sum(dim=1) - th.log(1 - action**2 + _TANH_EPS).sum(dim=1)
+        log_prob = -((gaussian - mean) ** 2) / (2 * std**2) - std.log() - LOG_SQRT_2PI
+        log_prob = log_prob.sum(dim=1) - th.log(1 - action**2 + TANH_EPS).sum(dim=1)
         return action, log_prob
 
     def _with_behaviour_cloning(
@@ -267,7 +272,14 @@ class TQC(sb3_contrib.TQC):
         for _ in range(gradient_steps):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
             discounts = data.discounts if data.discounts is not None else self.gamma
-            actions_pi, log_prob = self._actor_sample(data.observations)
+            n_demo = getattr(self.replay_buffer, "last_demonstration_rows", 0)
+            # The actor update without autograd, unless behaviour cloning joins its loss.
+            written = fast.written_actor if not (self.bc_alpha and n_demo) else None
+            if written is not None:
+                sample = written.sample(data.observations)
+                actions_pi, log_prob = sample.action, sample.log_prob
+            else:
+                actions_pi, log_prob = self._actor_sample(data.observations)
             log_prob = log_prob.reshape(-1, 1)
 
             if self.ent_coef_optimizer is not None and self.log_ent_coef is not None:
@@ -300,17 +312,23 @@ class TQC(sb3_contrib.TQC):
             # Through the updated critics, with their weights detached: only the gradient
             # with respect to the actions is computed.
             frozen = [t.detach() for t in critic.tensors]
-            actor_loss = actor_objective(
-                critic, frozen, data.observations, actions_pi, log_prob, ent_coef
-            )
-            n_demo = getattr(self.replay_buffer, "last_demonstration_rows", 0)
-            if self.bc_alpha and n_demo:
-                actor_loss = self._with_behaviour_cloning(
-                    actor_loss, critic, frozen, data, actions_pi, n_demo
+            if written is not None:
+                actor_loss, by_param = written.loss_and_grads(
+                    sample, critic, frozen, data.observations, ent_coef
                 )
-            actor_grads = th.autograd.grad(actor_loss, actor_params)
-            fast.actor_adam.step(list(actor_grads))
-            losses += [ent_coef.squeeze(), ent_coef_loss, critic_loss, actor_loss.detach()]
+                actor_grads = [by_param[p] for p in actor_params]
+            else:
+                actor_loss = actor_objective(
+                    critic, frozen, data.observations, actions_pi, log_prob, ent_coef
+                )
+                if self.bc_alpha and n_demo:
+                    actor_loss = self._with_behaviour_cloning(
+                        actor_loss, critic, frozen, data, actions_pi, n_demo
+                    )
+                actor_grads = list(th.autograd.grad(actor_loss, actor_params))
+                actor_loss = actor_loss.detach()
+            fast.actor_adam.step(actor_grads)
+            losses += [ent_coef.squeeze(), ent_coef_loss, critic_loss, actor_loss]
 
             polyak_update_(target, critic, self.tau)
 
@@ -322,17 +340,6 @@ class TQC(sb3_contrib.TQC):
         self.logger.record("train/critic_loss", means[2])
         if self.ent_coef_optimizer is not None:
             self.logger.record("train/ent_coef_loss", means[1])
-
-
-def _relu_mlp(net: th.nn.Sequential) -> bool:
-    """Whether ``net`` is ``Linear, ReLU`` repeated (SB3's ``create_mlp`` hidden layers)."""
-    kinds = [type(m) for m in net]
-    return len(kinds) > 0 and kinds == [th.nn.Linear, th.nn.ReLU] * (len(kinds) // 2)
-
-
-_LOG_SQRT_2PI = math.log(math.sqrt(2 * math.pi))
-_TANH_EPS = 1e-6
-"""sb3's ``SquashedDiagGaussianDistribution`` epsilon."""
 
 
 class _FastState:
@@ -358,6 +365,11 @@ class _FastState:
             ]
         )
         self.actor_adam = FlatAdam(actor.optimizer, self.actor, list(actor.parameters()))
+        self.written_actor: WrittenOutActor | None = None
+        """The actor update without autograd, where the critic update has none either
+        (oneDNN critics without LayerNorms) and the actor's hidden layers are ReLU MLPs."""
+        if self.critic_loss.written_out and relu_mlp(actor.latent_pi):
+            self.written_actor = WrittenOutActor(actor)
 
     def is_bound(self) -> bool:
         return (
