@@ -288,7 +288,9 @@ def _pinned_gflops(threads: int, products: str) -> float:
 
 
 def e2e_cell(algo: str, learner: str, steps: int) -> float:
-    """``sdrl-bench run`` env steps/s (training + checkpointing) on one pinned core."""
+    """``sdrl-bench run`` env steps/s (training + checkpointing) on one pinned core, with
+    ``learner`` ``stock`` (sb3-contrib's TQC in our TQC's place), ``ours`` (the baseline as
+    configured) or ``ours_onednn`` (``matmul: onednn``)."""
     os.sched_setaffinity(0, sorted(os.sched_getaffinity(0))[:1])
     import torch
 
@@ -307,6 +309,7 @@ def e2e_cell(algo: str, learner: str, steps: int) -> float:
         "protocol.eval_episodes": 1,
         "protocol.final_eval_episodes": 1,
         "protocol.torch_threads": 1,
+        **({"baseline.hyperparameters.matmul": "onednn"} if learner == "ours_onednn" else {}),
     }
     with tempfile.TemporaryDirectory() as tmp:
         req = RunRequest(algo, "grasp", 0, "smoke", steps, overrides)
@@ -337,7 +340,7 @@ def main() -> None:
         f"gradient steps/s, batch {BATCH}, median of {args.rounds} rounds of interleaved "
         f"{args.round_seconds:g}-s blocks (one process per learner; ratios paired per round)"
     )
-    for size in args.sizes.split(","):
+    for size in [s for s in args.sizes.split(",") if s]:  # --sizes "": end to end only
         if size not in SIZES:
             parser.error(f"unknown size {size!r}; valid: {', '.join(SIZES)}")
         for t in threads:
@@ -387,13 +390,19 @@ def main() -> None:
     if args.skip_e2e:
         return
     print(f"end to end: sdrl-bench run, {args.e2e_steps} env steps, default size, one core")
+    from sdrl_bench.algos import matmul
+
+    onednn = matmul.resolve("auto") == "onednn"
     for algo in ("tqc", "tqc_lag"):
         stock = _in_fresh_process(e2e_cell, algo, "stock", args.e2e_steps)
         ours = _in_fresh_process(e2e_cell, algo, "ours", args.e2e_steps)
-        print(
-            f"  {algo:8s}: stock {stock:6.1f}  ours {ours:6.1f} env steps/s ({ours / stock:.2f}x)",
-            flush=True,
+        line = (
+            f"  {algo:8s}: stock {stock:6.1f}  ours {ours:6.1f} env steps/s ({ours / stock:.2f}x)"
         )
+        if onednn:
+            fast = _in_fresh_process(e2e_cell, algo, "ours_onednn", args.e2e_steps)
+            line += f"  ours with matmul: onednn {fast:6.1f} ({fast / stock:.2f}x)"
+        print(line, flush=True)
 
 
 if __name__ == "__main__":

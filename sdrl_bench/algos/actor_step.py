@@ -128,14 +128,15 @@ class WrittenOutActor:
         its gradient with respect to each actor parameter."""
         action = sample.action
         x = critic.inputs(obs, action)
-        current, members = onednn_mlp.forward(x, critic_tensors)
+        eps = critic.layer_norm_eps
+        current, members = onednn_mlp.forward(x, critic_tensors, norm_eps=eps)
         batch = action.shape[0]
         q = current.mean(dim=2).mean(dim=1, keepdim=True)
         loss = (ent_coef * sample.log_prob.reshape(-1, 1) - q).mean()
 
         grad_q = torch.full_like(current, -1.0 / current[0].numel() / batch)
         grad_x, _ = onednn_mlp.backward(
-            grad_q, members, critic_tensors, need_x=True, need_stacks=False
+            grad_q, members, critic_tensors, need_x=True, need_stacks=False, norm_eps=eps
         )
         assert grad_x is not None
         # The gradient, each term as autograd forms it from sb3's formulas (the same

@@ -17,7 +17,7 @@ import torch.nn.functional as functional
 from sb3_contrib.tqc.policies import Critic
 from torch import nn
 
-from sdrl_bench.algos import matmul, onednn_mlp
+from sdrl_bench.algos import onednn_mlp
 from sdrl_bench.algos.flat_params import FlatParams
 
 
@@ -95,7 +95,7 @@ class StackedCritic:
         self.n_critics = critic.n_critics
         self.products = products
         """``"blas"``: batched torch products; ``"onednn"``: per-critic oneDNN layers
-        (``onednn_mlp``; with LayerNorms ``matmul.linear`` layer by layer)."""
+        (``onednn_mlp``)."""
         layers = _layers(critic)
         slots: list[tuple[nn.Module, str]] = []
         self.norm_eps: list[float | None] = []
@@ -130,6 +130,11 @@ class StackedCritic:
     def is_bound(self) -> bool:
         return self.params.is_bound()
 
+    @property
+    def layer_norm_eps(self) -> list[float | None] | None:
+        """``norm_eps`` if the critics carry LayerNorms, else None (``onednn_mlp``'s form)."""
+        return self.norm_eps if self.normalised else None
+
     @staticmethod
     def inputs(obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """The critics' input rows, ``[obs, action]`` (B, obs + action)."""
@@ -148,9 +153,7 @@ class StackedCritic:
         stacks = self.tensors if tensors is None else tensors
         x = self.inputs(obs, action)
         if self.products == "onednn":
-            if not self.normalised:
-                return onednn_mlp.ensemble_mlp(x, stacks)
-            return self._forward_per_critic(x, stacks)
+            return onednn_mlp.ensemble_mlp(x, stacks, norm_eps=self.layer_norm_eps)
         if self.normalised:
             return self._forward_batch_major(x, stacks)
         c, hidden, n_in = stacks[0].shape
@@ -164,30 +167,6 @@ class StackedCritic:
             if at < len(stacks) - 2:
                 h = h.relu_()  # in place: a product's backward needs its inputs, not its output
         return h.permute(2, 0, 1)
-
-    def _forward_per_critic(self, x: torch.Tensor, stacks: list[torch.Tensor]) -> torch.Tensor:
-        """``forward`` with each critic's layers through oneDNN (``matmul.linear``), batch-major:
-        oneDNN has no batched product, and at two to five critics the loop costs little.
-        Each stack is unbound once: the backward then stacks the critics' gradients in one
-        copy, where indexing each critic's slice separately had every slice's backward
-        zero-fill and add a whole stack."""
-        per_critic = [stack.unbind(0) for stack in stacks]
-        outputs = []
-        for c in range(self.n_critics):
-            h, at, last = x, 0, len(self.norm_eps) - 1
-            for index, eps in enumerate(self.norm_eps):
-                h = matmul.linear(h, per_critic[at][c], per_critic[at + 1][c])
-                at += 2
-                if index == last:
-                    break
-                if eps is not None:
-                    h = functional.layer_norm(
-                        h, (h.shape[-1],), per_critic[at][c], per_critic[at + 1][c], eps=eps
-                    )
-                    at += 2
-                h = h.relu_()  # in place: neither the product's nor the norm's backward needs it
-            outputs.append(h)
-        return torch.stack(outputs, dim=1)
 
     def _forward_batch_major(self, x: torch.Tensor, stacks: list[torch.Tensor]) -> torch.Tensor:
         """``forward`` for critics with LayerNorms, in the batch-major layout ``(C, B, features)``:

@@ -60,33 +60,26 @@ def actor_objective(
     return (ent_coef * log_prob - q).mean()
 
 
-def _quantile_loss(current: torch.Tensor, target_quantiles: torch.Tensor) -> torch.Tensor:
-    """sb3-contrib's loss of given ``current`` quantiles (what is compiled when the products
-    run through oneDNN, outside the compiled graph)."""
-    return sb3_quantile_huber_loss(current, target_quantiles, sum_over_quantiles=False)
-
-
 class CriticLoss:
     """``critic_loss`` for one stacked critic, compiled unless ``compiled`` is False or
     compilation fails (then eager, with the fused quantile loss).
 
-    With the critic's products through oneDNN (``critic.products == "onednn"``) the ensemble
-    runs eagerly and only the quantile loss is compiled: oneDNN's products inside the graph
-    (as ``torch.library`` custom ops) made the step slower (51-56 against 62-64 gradient
-    steps/s at the default size on a Zen 5), while the compiled loss alone took the authors'
-    size from 5.9-6.0 to 7.2-9.1 (the default size: within the noise, 54-57 against 50-60).
-    Without LayerNorms, ``value_and_grads`` then needs no autograd at all: measured in one
-    process against the autograd version (16 alternating blocks, Zen 5), 1.05-1.08 times the
-    gradient steps/s on one thread and 1.10 on two at the default size.
+    With the critic's products through oneDNN (``critic.products == "onednn"``),
+    ``value_and_grads`` writes the update out: the ensemble's forward and backward eagerly
+    through oneDNN (``onednn_mlp``), and only the quantile loss with its gradient compiled.
+    oneDNN's products inside a compiled graph (as ``torch.library`` custom ops) had made the
+    step slower (51-56 against 62-64 gradient steps/s at the default size on a Zen 5); the
+    written-out update against autograd through the same products, measured in one process
+    (16 alternating blocks, Zen 5): 1.05-1.08 times the gradient steps/s on one thread and
+    1.10 on two at the default size.
     """
 
     def __init__(self, critic: StackedCritic, compiled: bool) -> None:
         self.ensemble = critic
         self.compiled = compiled
-        self._loss_only = critic.products == "onednn"
         self._compiled_fn: LossFn | None = None
-        self.written_out = critic.products == "onednn" and not critic.normalised
-        """oneDNN critics without LayerNorms: ``value_and_grads`` needs no autograd."""
+        self.written_out = critic.products == "onednn"
+        """oneDNN critics: ``value_and_grads`` needs no autograd."""
         self._compiled_loss_and_grad: LossFn | None = None
 
     def value_and_grads(
@@ -98,8 +91,8 @@ class CriticLoss:
     ) -> tuple[torch.Tensor, list[torch.Tensor]]:
         """The loss (detached) and its gradients with respect to ``tensors`` (the stacks).
 
-        With oneDNN critics without LayerNorms the whole computation is written out, with no
-        autograd graph: the ensemble forward (``onednn_mlp.forward``), the loss and its
+        With oneDNN critics the whole computation is written out, with no autograd graph: the
+        ensemble forward (``onednn_mlp.forward``, LayerNorms included), the loss and its
         gradient with respect to the quantiles in one pass (``quantile_loss.loss_and_grad``,
         compiled as one inference graph), and the ensemble's backward
         (``onednn_mlp.backward``). Otherwise autograd differentiates ``__call__``."""
@@ -109,9 +102,10 @@ class CriticLoss:
             return loss.detach(), list(torch.autograd.grad(loss, leaves))
         with torch.no_grad():
             x = self.ensemble.inputs(obs, actions)
-            current, members = onednn_mlp.forward(x, tensors)
+            eps = self.ensemble.layer_norm_eps
+            current, members = onednn_mlp.forward(x, tensors, norm_eps=eps)
             loss, grad_current = self._loss_and_grad(current, target_quantiles.contiguous())
-            _, grads = onednn_mlp.backward(grad_current, members, tensors)
+            _, grads = onednn_mlp.backward(grad_current, members, tensors, norm_eps=eps)
         assert grads is not None
         return loss, grads
 
@@ -148,12 +142,8 @@ class CriticLoss:
     ) -> torch.Tensor:
         if self.compiled:
             if self._compiled_fn is None:
-                body = _quantile_loss if self._loss_only else critic_loss
-                self._compiled_fn = torch.compile(body, dynamic=False)
+                self._compiled_fn = torch.compile(critic_loss, dynamic=False)
             try:
-                if self._loss_only:
-                    current = self.ensemble.forward(obs, actions, tensors)
-                    return self._compiled_fn(current, target_quantiles)
                 return self._compiled_fn(self.ensemble, tensors, obs, actions, target_quantiles)
             except Exception as err:  # inductor reports a missing toolchain in many ways
                 log.warning("TQC: torch.compile of the critic loss failed (%s); running eager", err)

@@ -367,7 +367,7 @@ class _FastState:
         self.actor_adam = FlatAdam(actor.optimizer, self.actor, list(actor.parameters()))
         self.written_actor: WrittenOutActor | None = None
         """The actor update without autograd, where the critic update has none either
-        (oneDNN critics without LayerNorms) and the actor's hidden layers are ReLU MLPs."""
+        (oneDNN critics) and the actor's hidden layers are ReLU MLPs."""
         if self.critic_loss.written_out and relu_mlp(actor.latent_pi):
             self.written_actor = WrittenOutActor(actor)
 
