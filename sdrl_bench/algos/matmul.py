@@ -23,7 +23,10 @@ with: on the same kind of machine a rerun repeats it. Measured with
 a noisy shared host): oneDNN took the default size from 42.0 to 51.5 on one thread (2.04x
 stock sb3-contrib against 1.66x) but not on two (56.5 against 62.4: its small products gain
 little from the second thread, and the BLAS path's loss is compiled whole), and the authors'
-size from 5.3 to 6.3 on one thread (2.29x stock) and from 8.7 to 9.7 on two. A baseline
+size from 5.3 to 6.3 on one thread (2.29x stock) and from 8.7 to 9.7 on two. With the step
+written out (``onednn_mlp``, ``actor_step``) and the learners timed interleaved, the same CPU
+later gave 2.80x stock on one thread and 2.24x on two at the default size, 3.20x and 2.87x
+at the authors' (README, Speed). A baseline
 turns it on with ``hyperparameters.matmul: onednn``; the results file records the choice in
 effect (``provenance.learner``).
 
