@@ -66,6 +66,24 @@ class Sample:
     """Where the clamp of the raw log-std passed its input (its gradient flows)."""
 
 
+def squashed_gaussian(
+    mean: torch.Tensor, raw_log_std: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """sb3's squashed Gaussian from the heads' outputs, one standard-normal draw:
+    ``(action, log_prob (B,), eps, std, g - mean)``, differentiable if its inputs are (sb3's
+    formulas, without building and validating a ``torch.distributions`` object twice a step)."""
+    log_std = torch.clamp(raw_log_std, LOG_STD_MIN, LOG_STD_MAX)
+    std = log_std.exp()  # sb3 multiplies by ones_like(mean) first: the same values
+    eps = torch.empty_like(mean).normal_()
+    gaussian = mean + eps * std
+    action = torch.tanh(gaussian)
+    # Normal(mean, std).log_prob(gaussian), summed over action dims, minus the tanh term.
+    centred = gaussian - mean
+    log_prob = -(centred**2) / (2 * std**2) - std.log() - LOG_SQRT_2PI
+    log_prob = log_prob.sum(dim=1) - torch.log(1 - action**2 + TANH_EPS).sum(dim=1)
+    return action, log_prob, eps, std, centred
+
+
 def hidden_stacks(actor: Actor, detach: bool = True) -> list[torch.Tensor]:
     """The actor's hidden layers as a one-member ``onednn_mlp`` ensemble's stacks."""
     linears = [m for m in actor.latent_pi if isinstance(m, torch.nn.Linear)]
@@ -104,14 +122,7 @@ class WrittenOutActor:
         )
         out, heads = onednn_mlp.forward(latent[:, 0], head_stacks(self.actor))
         mean, raw_log_std = out[:, 0].chunk(2, dim=1)
-        log_std = raw_log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
-        std = log_std.exp()
-        eps = torch.empty_like(mean).normal_()
-        gaussian = mean + eps * std
-        action = gaussian.tanh()
-        centred = gaussian - mean
-        log_prob = -(centred**2) / (2 * std**2) - std.log() - LOG_SQRT_2PI
-        log_prob = log_prob.sum(dim=1) - torch.log(1 - action**2 + TANH_EPS).sum(dim=1)
+        action, log_prob, eps, std, centred = squashed_gaussian(mean, raw_log_std)
         passed = (raw_log_std >= LOG_STD_MIN) & (raw_log_std <= LOG_STD_MAX)
         return Sample(action, log_prob, hidden, heads, eps, std, centred, passed)
 

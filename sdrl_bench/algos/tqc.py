@@ -38,18 +38,16 @@ import sb3_contrib
 import torch as th
 from gymnasium import spaces
 from sb3_contrib.tqc import tqc as sb3_tqc_module
-from sb3_contrib.tqc.policies import LOG_STD_MAX, LOG_STD_MIN
 from stable_baselines3.common.preprocessing import is_image_space
 
 from sdrl_bench.algos import critic_ensemble, flat_params, onednn_mlp
 from sdrl_bench.algos import matmul as matmul_lib
 from sdrl_bench.algos.actor_step import (
-    LOG_SQRT_2PI,
-    TANH_EPS,
     WrittenOutActor,
     head_stacks,
     hidden_stacks,
     relu_mlp,
+    squashed_gaussian,
 )
 from sdrl_bench.algos.colored_noise import ColoredActionNoise
 from sdrl_bench.algos.critic_ensemble import StackedCritic, polyak_update_
@@ -223,13 +221,7 @@ class TQC(sb3_contrib.TQC):
             latent = actor.latent_pi(obs.flatten(1).float())
             mean = actor.mu(latent)
             log_std = actor.log_std(latent)
-        log_std = th.clamp(log_std, LOG_STD_MIN, LOG_STD_MAX)
-        std = log_std.exp()  # sb3 multiplies by ones_like(mean) first: the same values
-        gaussian = mean + th.empty_like(mean).normal_() * std
-        action = th.tanh(gaussian)
-        # Normal(mean, std).log_prob(gaussian), summed over action dims, minus the tanh term.
-        log_prob = -((gaussian - mean) ** 2) / (2 * std**2) - std.log() - LOG_SQRT_2PI
-        log_prob = log_prob.sum(dim=1) - th.log(1 - action**2 + TANH_EPS).sum(dim=1)
+        action, log_prob, *_ = squashed_gaussian(mean, log_std)
         return action, log_prob
 
     def _with_behaviour_cloning(
