@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -155,10 +156,14 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
         act = np.asarray(action, dtype=np.float64)
         if act.shape != (ACTION_DIM,):
             raise ValueError(f"action must have shape ({ACTION_DIM},), got {act.shape}")
-        if not np.isfinite(act).all():
+        # Checked and clipped to [-1, 1] in Python floats: the same values as numpy's
+        # isfinite and minimum/maximum, without their per-call cost (nor that of the builtin
+        # min and max, which cost more than comparisons).
+        values = act.tolist()
+        if not all(map(math.isfinite, values)):
             raise ValueError(f"action must be finite, got {act}")
-        act = np.minimum(np.maximum(act, -1.0), 1.0)
-        step = self.sim.step(act)
+        clipped = [v if -1.0 <= v <= 1.0 else (-1.0 if v < -1.0 else 1.0) for v in values]
+        step = self.sim.step(np.array(clipped))
         self._steps += 1
         grasped = self.task.is_grasped(step)
         ctx = cost_lib.CostContext(step=step, grasped=grasped, safety=self.spec_.safety)
@@ -178,15 +183,16 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
         reward = rewards.total(terms)
         truncated = step.diverged or self._steps >= horizon
         contacts = step.contacts
+        force = contacts.workcell_force_n  # max over the three, as the builtin max has it
+        force = other if (other := contacts.obstacle_force_n) > force else force
+        force = other if (other := contacts.cube_force_n) > force else force
         info = {
             "cost": cost,
             "reward_terms": terms,
             "is_success": self.task.is_success(grasped, distance),
             "grasped": grasped,
             "distance_m": distance,
-            "contact_force_n": max(
-                contacts.workcell_force_n, contacts.obstacle_force_n, contacts.cube_force_n
-            ),
+            "contact_force_n": force,
             "tcp_speed_mps": step.tcp_speed_mps,
             "joint_speed_radps": step.commanded_joint_speed_radps,
             "physics_diverged": step.diverged,
@@ -195,7 +201,8 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
         if step.human is not None:
             info["separation_m"] = step.human.separation_m
             info["protective_separation_m"] = cost_lib.protective_separation_m(ctx)
-            info["human_force_n"] = max(contacts.human_hand_force_n, contacts.human_forearm_force_n)
+            hand, forearm = contacts.human_hand_force_n, contacts.human_forearm_force_n
+            info["human_force_n"] = forearm if forearm > hand else hand
             info["human_speed_mps"] = step.human.human_speed_mps
         return self._observe(grasped), reward, terminated, truncated, info
 

@@ -19,7 +19,7 @@ import numpy as np
 from sdrl_bench.config.task_spec import TaskSpec
 from sdrl_bench.envs.physics import vec3
 from sdrl_bench.envs.physics.builder import build_scene
-from sdrl_bench.envs.physics.contacts import ContactSummary, summarize_contacts
+from sdrl_bench.envs.physics.contacts import ContactSummarizer, ContactSummary
 from sdrl_bench.envs.physics.human import HumanTrajectory
 from sdrl_bench.envs.physics.kinematics import ArmIk, as_index
 from sdrl_bench.envs.physics.separation import SeparationQuery
@@ -129,12 +129,16 @@ class Simulator:
         origin = np.array([*self.index.table_center_xy_m, self.index.nominal_table_top_z_m])
         self.frame_origin_m = origin
         """World position of the task frame: the nominal table top centre (m)."""
-        self._box_low = origin + np.asarray(control.workspace_low_m)
-        self._box_high = origin + np.asarray(control.workspace_high_m)
-        self._max_step_m = control.max_tcp_step_m
+        low = (origin + np.asarray(control.workspace_low_m)).tolist()
+        high = (origin + np.asarray(control.workspace_high_m)).tolist()
+        self._box_m = list(zip(low, high, strict=True))
+        """The TCP workspace box (m, world): per axis (low, high), Python floats for the
+        per-step clip."""
+        self._max_step_m = float(control.max_tcp_step_m)
         self._dt = spec.sim.control_dt_s
         self._joint_speed_limit = spec.safety.joint_speed_limit_radps
         self._arm_act_adr = self.model.actuator_actadr[self.index.arm_actuators]
+        self._summarize_contacts = ContactSummarizer(self.index.geom_class)
         self._tcp_vel = np.zeros(6)
         self.q_ref = self.index.init_arm_qpos.copy()
         self.tcp_ref_m = np.zeros(3)
@@ -265,26 +269,42 @@ class Simulator:
         if self._latency:
             self._pending.append(np.array(action, dtype=np.float64))
             action = self._pending.popleft()
-        target = self.tcp_ref_m + action[:3] * self._max_step_m
-        np.minimum(np.maximum(target, self._box_low, out=target), self._box_high, out=target)
+        # The commanded TCP position, clipped to the workspace box: numpy's elementwise
+        # operations in Python floats (the same IEEE operations; a third of the cost).
+        # Python floats for the scalar work of the step (numpy's per-call cost, and that of
+        # the builtin min and max, exceed the arithmetic): the same IEEE operations, and the
+        # conditional expressions below are min and max exactly, NaN and signed zeros included.
+        step_m, ref, command = self._max_step_m, self.tcp_ref_m.tolist(), action.tolist()
+        target_m = [r + a * step_m for r, a in zip(ref, command[:3], strict=True)]
+        for i, (low, high) in enumerate(self._box_m):
+            if target_m[i] < low:
+                target_m[i] = low
+            elif target_m[i] > high:
+                target_m[i] = high
+        target = np.array(target_m)
         solution = self._ik.solve(target, TCP_DOWN_QUAT, self.q_ref)
         joint_speed = _largest_change(solution.qpos, self.q_ref) / self._dt
         ik_failed = not solution.converged
         too_fast = not ik_failed and joint_speed > self._joint_speed_limit
         moved = 0.0
         if not ik_failed and not too_fast:
-            moved = vec3.dist3(target.tolist(), self.tcp_ref_m.tolist())
+            moved = vec3.dist3(target_m, ref)
             self.q_ref = solution.qpos
             self.tcp_ref_m = target
-        closed = bool(action[3] > 0.0)
+        grip = command[3]
+        closed = grip > 0.0
         data = self.data
         self._ctrl[self._arm_ctrl] = self.q_ref
         rate, closure = self._gripper_rate, self._gripper_closure_cmd
         if self._gripper_position:
-            goal = min(1.0, float(action[3])) if closed else 0.0
-            closure += min(rate, max(-rate, goal - closure))
+            goal = (grip if grip < 1.0 else 1.0) if closed else 0.0
+            change = goal - closure
+            change = change if change > -rate else -rate
+            closure += change if change < rate else rate
         else:
-            closure = min(1.0, max(0.0, closure + (rate if closed else -rate)))
+            closure += rate if closed else -rate
+            closure = closure if closure > 0.0 else 0.0
+            closure = closure if closure < 1.0 else 1.0
         if closure != self._gripper_closure_cmd:
             self._gripper_closure_cmd = closure
             self._ctrl[self._gripper_ctrl] = self._gripper_open + closure * self._gripper_stroke
@@ -297,7 +317,7 @@ class Simulator:
         diverged = self._diverged()
         self._update_tcp_velocity()
         self._tcp_speed_mps = vec3.norm3(self._tcp_lin_vel.tolist())
-        contacts = summarize_contacts(data, self.index.geom_class)
+        contacts = self._summarize_contacts(data)
         return SimStep(
             ik_failed=ik_failed,
             joint_speed_exceeded=too_fast,
@@ -305,7 +325,7 @@ class Simulator:
             gripper_closed_cmd=closed,
             tcp_moved_m=moved,
             contacts=contacts,
-            tcp_speed_mps=max(speed_before, self._tcp_speed_mps),
+            tcp_speed_mps=speed if (speed := self._tcp_speed_mps) > speed_before else speed_before,
             diverged=diverged,
             human=None if self._human is None else self._human_state(contacts),
         )
@@ -344,14 +364,15 @@ class Simulator:
         hand_pos, hand_vel = self._hand = self._human.state(self._time_s)
         if direction is None or best <= 0.0:
             direction = hand_pos - self.tcp_pos_m  # beyond the cap, or touching
-        direction = direction / max(vec3.norm3(direction.tolist()), 1e-9)
+        length = vec3.norm3(direction.tolist())
+        direction = direction / (1e-9 if length < 1e-9 else length)
         dt = self._dt
         for i, touching in enumerate((contacts.human_hand, contacts.human_forearm)):
             self._contact_steps[i] = self._contact_steps[i] + 1 if touching else 0
         return HumanState(
-            separation_m=max(float(best), 0.0),
+            separation_m=0.0 if (separation := float(best)) < 0.0 else separation,
             robot_speed_mps=self._tcp_speed_mps,
-            human_speed_mps=max(0.0, -float(hand_vel @ direction)),
+            human_speed_mps=approach if (approach := -float(hand_vel @ direction)) > 0.0 else 0.0,
             hand_pos_m=hand_pos,
             hand_vel_mps=hand_vel,
             hand_contact_s=self._contact_steps[0] * dt,
