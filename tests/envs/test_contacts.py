@@ -1,6 +1,8 @@
-"""The contact pair table classifies every pair of geom classes once."""
+"""The contact pair table classifies every pair of geom classes once; the summarizer applies it."""
 
 from __future__ import annotations
+
+import numpy as np
 
 from sdrl_bench.envs.physics.contacts import (
     CUBE_BIT,
@@ -9,6 +11,7 @@ from sdrl_bench.envs.physics.contacts import (
     PAIR_BITS,
     RIGHT_PAD_CUBE_BIT,
     WORKCELL_BIT,
+    ContactSummarizer,
 )
 from sdrl_bench.envs.physics.geom_classes import ROBOT_CLASSES, GeomClass
 
@@ -40,3 +43,28 @@ def test_every_collision_geom_of_the_scene_is_classified(env_cache):
         collides = model.geom_contype[gid] or model.geom_conaffinity[gid]
         if collides:
             assert classes[gid] != GeomClass.NONE, model.geom(gid).name
+
+
+def test_the_summarizer_reads_each_contacts_bits_from_its_geoms_classes(env_cache):
+    """The per-geom-pair table gives every contact the bits of its two geoms' classes, over an
+    episode of random actions with the arm, cube, table and proxy touching."""
+    env = env_cache("grasp_human")
+    sim = env.unwrapped.sim
+    classes = sim.index.geom_class
+    summarize = ContactSummarizer(classes)
+    rng = np.random.default_rng(3)
+    env.reset(seed=3)
+    checked = 0
+    for _ in range(120):
+        env.step(rng.uniform(-1, 1, 4).astype(np.float32))
+        data = sim.data
+        geoms = data.contact.geom
+        bits = summarize._pair_bits.take(geoms @ summarize._stride)
+        expected = PAIR_BITS[classes[geoms[:, 0]], classes[geoms[:, 1]]]
+        np.testing.assert_array_equal(bits, expected)
+        checked += data.ncon
+        summary = summarize(data)
+        seen = int(np.bitwise_or.reduce(expected)) if data.ncon else 0
+        assert summary.workcell == bool(seen & WORKCELL_BIT)
+        assert summary.cube == bool(seen & CUBE_BIT)
+    assert checked > 100
