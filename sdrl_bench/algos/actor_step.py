@@ -58,6 +58,9 @@ class Sample:
     """(B,)"""
     latent: onednn_mlp.Activations
     heads: onednn_mlp.Activations
+    hidden_stacks: list[torch.Tensor]
+    head_stacks: list[torch.Tensor]
+    """The weights the sample was drawn with (the backward runs through the same ones)."""
     eps: torch.Tensor
     std: torch.Tensor
     centred: torch.Tensor
@@ -84,10 +87,18 @@ def squashed_gaussian(
     return action, log_prob, eps, std, centred
 
 
+def hidden_linears(actor: Actor) -> list[torch.nn.Linear]:
+    """The actor's hidden ``Linear`` layers, in order."""
+    return [m for m in actor.latent_pi if isinstance(m, torch.nn.Linear)]
+
+
 def hidden_stacks(actor: Actor, detach: bool = True) -> list[torch.Tensor]:
     """The actor's hidden layers as a one-member ``onednn_mlp`` ensemble's stacks."""
-    linears = [m for m in actor.latent_pi if isinstance(m, torch.nn.Linear)]
-    return [_maybe_detached(t, detach).unsqueeze(0) for m in linears for t in (m.weight, m.bias)]
+    return [
+        _maybe_detached(t, detach).unsqueeze(0)
+        for m in hidden_linears(actor)
+        for t in (m.weight, m.bias)
+    ]
 
 
 def head_stacks(actor: Actor, detach: bool = True) -> list[torch.Tensor]:
@@ -112,19 +123,18 @@ class WrittenOutActor:
 
     def __init__(self, actor: Actor) -> None:
         self.actor = actor
-        self.linears = [m for m in actor.latent_pi if isinstance(m, torch.nn.Linear)]
+        self.linears = hidden_linears(actor)
 
     @torch.no_grad()
     def sample(self, obs: torch.Tensor) -> Sample:
         """sb3's ``action_log_prob(obs)`` (the same single standard-normal draw)."""
-        latent, hidden = onednn_mlp.forward(
-            obs.flatten(1).float(), hidden_stacks(self.actor), relu_last=True
-        )
-        out, heads = onednn_mlp.forward(latent[:, 0], head_stacks(self.actor))
+        hidden_w, head_w = hidden_stacks(self.actor), head_stacks(self.actor)
+        latent, hidden = onednn_mlp.forward(obs.flatten(1).float(), hidden_w, relu_last=True)
+        out, heads = onednn_mlp.forward(latent[:, 0], head_w)
         mean, raw_log_std = out[:, 0].chunk(2, dim=1)
         action, log_prob, eps, std, centred = squashed_gaussian(mean, raw_log_std)
         passed = (raw_log_std >= LOG_STD_MIN) & (raw_log_std <= LOG_STD_MAX)
-        return Sample(action, log_prob, hidden, heads, eps, std, centred, passed)
+        return Sample(action, log_prob, hidden, heads, hidden_w, head_w, eps, std, centred, passed)
 
     @torch.no_grad()
     def loss_and_grads(
@@ -158,9 +168,8 @@ class WrittenOutActor:
         std, centred = sample.std, sample.centred
         denom = 2 * std**2
         grad_centred = -(k / denom) * (2 * centred)
-        grad_g = (
-            torch.ops.aten.tanh_backward(grad_a, action) + grad_centred
-        )  # its kernel's rounding
+        # tanh through its own backward kernel: ``grad_a * (1 - a * a)`` rounds differently.
+        grad_g = torch.ops.aten.tanh_backward(grad_a, action) + grad_centred
         grad_mean = grad_g + -grad_centred
         numer = -(centred**2)
         from_denom = (-k * ((numer / denom) / denom)) * 2 * (2 * std)
@@ -168,13 +177,13 @@ class WrittenOutActor:
         grad_log_std = (grad_std * std) * sample.log_std_passed
         grad_heads = torch.cat([grad_mean, grad_log_std], dim=1).unsqueeze(1)
         grad_latent, head_grads = onednn_mlp.backward(
-            grad_heads, sample.heads, head_stacks(self.actor), need_x=True
+            grad_heads, sample.heads, sample.head_stacks, need_x=True
         )
         assert grad_latent is not None and head_grads is not None
         _, hidden_grads = onednn_mlp.backward(
             grad_latent.unsqueeze(1),
             sample.latent,
-            hidden_stacks(self.actor),
+            sample.hidden_stacks,
             relu_last=True,
             need_x=False,
         )

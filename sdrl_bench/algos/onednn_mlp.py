@@ -40,14 +40,14 @@ Activations = list[list[Layer]]
 
 def _layers(
     stacks: list[torch.Tensor], norm_eps: list[float | None] | None
-) -> list[tuple[list[torch.Tensor], float | None]]:
+) -> list[tuple[list[torch.Tensor], float | None, int]]:
     """Per layer, its stacks unbound per member (weight, bias, then the LayerNorm's weight and
-    bias if it has one) and the norm's epsilon or None."""
+    bias if it has one), the norm's epsilon or None, and the index of its first stack."""
     eps_list = norm_eps if norm_eps is not None else [None] * (len(stacks) // 2)
     layers, at = [], 0
     for eps in eps_list:
         width = 2 if eps is None else 4
-        layers.append(([s.unbind(0) for s in stacks[at : at + width]], eps))
+        layers.append(([s.unbind(0) for s in stacks[at : at + width]], eps, at))
         at += width
     if at != len(stacks):
         raise ValueError(f"{len(stacks)} stacks do not match the layers of norm_eps {norm_eps}")
@@ -67,7 +67,7 @@ def forward(
     members: Activations = []
     for c in range(stacks[0].shape[0]):
         h, records = x, []
-        for i, (per_member, eps) in enumerate(layers):
+        for i, (per_member, eps, _) in enumerate(layers):
             relu = i < len(layers) - 1 or relu_last
             weight, bias = per_member[0][c], per_member[1][c]
             if eps is None:
@@ -101,16 +101,14 @@ def backward(
     ``native_layer_norm_backward``, as autograd's."""
     layers = _layers(stacks, norm_eps)
     per_stack: list[list[torch.Tensor]] = [[] for _ in stacks]
-    firsts = [sum(2 if e is None else 4 for _, e in layers[:i]) for i in range(len(layers))]
     grad_x, input_grads = None, []
     for c, records in enumerate(members):
         g = grad[:, c]
         for i in reversed(range(len(layers))):
-            per_member, eps = layers[i]
+            per_member, eps, at = layers[i]
             h, z, mean, rstd, out = records[i]
             if i < len(layers) - 1 or relu_last:  # the ReLU's mask, from its output
                 g = torch.ops.aten.threshold_backward(g, out, 0)
-            at = firsts[i]
             if eps is not None:
                 g, g_norm_w, g_norm_b = torch.ops.aten.native_layer_norm_backward(
                     g, z, [g.shape[-1]], mean, rstd, per_member[2][c], per_member[3][c],

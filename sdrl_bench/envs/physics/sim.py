@@ -269,11 +269,11 @@ class Simulator:
         if self._latency:
             self._pending.append(np.array(action, dtype=np.float64))
             action = self._pending.popleft()
-        # The commanded TCP position, clipped to the workspace box: numpy's elementwise
-        # operations in Python floats (the same IEEE operations; a third of the cost).
         # Python floats for the scalar work of the step (numpy's per-call cost, and that of
-        # the builtin min and max, exceed the arithmetic): the same IEEE operations, and the
-        # conditional expressions below are min and max exactly, NaN and signed zeros included.
+        # the builtin min and max, exceed the arithmetic): the same IEEE operations. The
+        # conditional expressions below are the builtin min and max exactly (NaN and signed
+        # zeros included); the workspace clip gives numpy's maximum/minimum values for finite
+        # targets (a target equal to a bound of zero could differ in the zero's sign).
         step_m, ref, command = self._max_step_m, self.tcp_ref_m.tolist(), action.tolist()
         target_m = [r + a * step_m for r, a in zip(ref, command[:3], strict=True)]
         for i, (low, high) in enumerate(self._box_m):
