@@ -33,6 +33,7 @@ import numpy as np
 from sdrl_bench.config.task_spec import TaskSpec
 
 from .geom_classes import ROBOT_CLASSES, GeomClass, classify_geoms
+from .kinematics import arm_chain_model
 
 log = logging.getLogger(__name__)
 
@@ -50,6 +51,8 @@ ARM_ACTUATOR_PREFIX = "robot0_torq_j"
 # grasp closes 4 mm above it); driving straight down, the fingers touch the table once this
 # point is 0.8-1.5 cm above the table top.
 TCP_SITE = "gripper0_right_grip_site"
+ROBOT_ROOT_BODY = "robot0_base"
+"""The world child that holds the arm, its mount and the gripper."""
 CUBE_BODY = "cube_main"
 OBSTACLE_BODY = "bar_main"
 HUMAN_BODY = "human_proxy"
@@ -105,6 +108,10 @@ class SceneIndex:
     pad_geoms: tuple[int, int]
     """Geom ids of the left and right finger pads."""
     init_arm_qpos: np.ndarray
+    ik_model: mujoco.MjModel
+    """The robot alone, for the IK's scratch kinematics (``kinematics.arm_chain_model``)."""
+    ik_site: int
+    """The TCP site's id in ``ik_model``."""
     human_mocap: int = -1
     """Mocap index of the human proxy; -1 when the task has none."""
     human_geoms: tuple[int, ...] = ()
@@ -266,6 +273,9 @@ def build_scene(spec: TaskSpec) -> tuple[mujoco.MjModel, SceneIndex]:
         workcell_prefixes=WORKCELL_BODY_PREFIXES,
     )
     table_top = float(model.body_pos[table_body][2] + model.geom_size[table_geom][2])
+    ik_model = arm_chain_model(
+        mj_spec, model, root_body=ROBOT_ROOT_BODY, arm_joints=ARM_JOINTS, site=TCP_SITE
+    )
     index = SceneIndex(
         arm_qpos_adr=arm_qpos_adr,
         arm_dof_adr=arm_dof_adr,
@@ -293,6 +303,8 @@ def build_scene(spec: TaskSpec) -> tuple[mujoco.MjModel, SceneIndex]:
             mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, pad_geoms[GeomClass.PAD_RIGHT]),
         ),
         init_arm_qpos=UR5E_HOME_QPOS.copy(),
+        ik_model=ik_model,
+        ik_site=mujoco.mj_name2id(ik_model, mujoco.mjtObj.mjOBJ_SITE, TCP_SITE),
         human_mocap=int(model.body_mocapid[body(HUMAN_BODY)]) if has_human else -1,
         human_geoms=(geom(HUMAN_HAND_GEOM), geom(HUMAN_FOREARM_GEOM)) if has_human else (),
         robot_geoms=tuple(int(g) for g in np.flatnonzero(np.isin(geom_class, ROBOT_CLASSES))),

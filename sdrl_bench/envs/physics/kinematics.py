@@ -1,10 +1,18 @@
-"""Position-and-orientation inverse kinematics for the arm, on a scratch copy of the model state.
+"""Position-and-orientation inverse kinematics for the arm, on a scratch model of its own.
 
 The safety layer asks one question per control step: which joint reference puts the TCP at the
 commanded position with the gripper still pointing down? The solve runs damped least-squares
 Newton steps on a private ``MjData`` (only ``mj_kinematics`` and ``mj_comPos``, no collision or
 dynamics), warm-started from the previous reference, so it needs one to three iterations for
 the small per-step displacements of this task.
+
+The scratch model is the robot alone (``arm_chain_model``): its bodies with their compiled
+inertials, the arm's joints and the TCP site, without the scene's other bodies and without a
+single geom. On it ``mj_kinematics`` costs half as much as on the workcell (no 62 geom and
+8 other site poses to place), and its Jacobian has the arm's six columns alone, so MuJoCo
+writes it straight into the solve's matrix. The numbers are the workcell's bit for bit: a
+body's pose depends on its ancestors only, and the robot root's centre of mass (which the
+Jacobian reads) on the robot's own bodies, which all stay, with the same values.
 """
 
 from __future__ import annotations
@@ -31,9 +39,7 @@ class ArmIk:
 
     def __init__(
         self,
-        model: mujoco.MjModel,
-        qpos_adr: np.ndarray,
-        dof_adr: np.ndarray,
+        chain: mujoco.MjModel,
         site_id: int,
         *,
         max_iterations: int,
@@ -41,18 +47,24 @@ class ArmIk:
         damping: float,
         rotation_tolerance_rad: float = 0.01,
     ) -> None:
-        self._model = model
-        self._data = mujoco.MjData(model)
-        self._qpos_adr = np.asarray(qpos_adr)
-        self._dof_adr = np.asarray(dof_adr)
+        """``chain``: a model whose joints are the arm's hinges alone, in the order of the
+        solution vector (``arm_chain_model``); ``site_id``: the TCP site in it."""
+        hinge = mujoco.mjtJoint.mjJNT_HINGE
+        if chain.nq != chain.njnt or chain.nv != chain.njnt or any(chain.jnt_type != hinge):
+            raise ValueError(
+                f"the IK model must hold the arm's hinge joints alone (nq={chain.nq}, "
+                f"nv={chain.nv}, njnt={chain.njnt}): build it with arm_chain_model"
+            )
+        self._model = chain
+        self._data = mujoco.MjData(chain)
         self._site = site_id
         self._max_iterations = max_iterations
         self._tolerance_m = tolerance_m
         self._rot_tolerance = rotation_tolerance_rad
         self._damping_sq = damping**2
-        self._jacp = np.zeros((3, model.nv))
-        self._jacr = np.zeros((3, model.nv))
-        self._jac = np.zeros((6, len(dof_adr)))
+        n = chain.nv
+        self._jac = np.zeros((6, n))
+        """Position rows over rotation rows: ``mj_jacSite`` writes each half in place."""
         self._err = np.zeros(6)
         self._system = np.zeros((6, 6))
         self._system_diagonal = self._system.reshape(-1)[:: self._system.shape[0] + 1]
@@ -62,11 +74,7 @@ class ArmIk:
         """Conjugate orientation of the site in the scratch data's kinematics."""
         self._kinematics_key = b""
         """Bytes of the arm configuration whose kinematics the scratch data holds."""
-        self._qpos = as_index(self._qpos_adr)
-        self._dofs = as_index(self._dof_adr)
-        lo = model.jnt_range[model.dof_jntid[self._dof_adr], 0]
-        hi = model.jnt_range[model.dof_jntid[self._dof_adr], 1]
-        self._limits = list(zip(lo.tolist(), hi.tolist(), strict=True))
+        self._limits = list(zip(*chain.jnt_range.T.tolist(), strict=True))
         """(lower, upper) joint limits (rad) as Python floats, for the per-solve range check."""
         self._bind_views()
 
@@ -76,21 +84,9 @@ class ArmIk:
         data, site = self._data, self._site
         self._site_xpos = data.site_xpos[site]
         self._site_xmat = data.site_xmat[site]
-        self._qpos_view = data.qpos[self._qpos] if isinstance(self._qpos, slice) else None
-        self._jac_pos, self._jac_rot = self._jac[:3], self._jac[3:]
+        self._qpos_view = data.qpos
+        self._jac_pos, self._jac_rot = self._jac[:3], self._jac[3:]  # C-contiguous rows
         self._jac_t = self._jac.T
-        dofs = self._dofs
-        contiguous = isinstance(dofs, slice)
-        self._jacp_arm = self._jacp[:, dofs] if contiguous else None
-        self._jacr_arm = self._jacr[:, dofs] if contiguous else None
-
-    def forward(self, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """TCP position (m) and orientation matrix at the arm configuration ``qpos``."""
-        data = self._data
-        data.qpos[self._qpos_adr] = qpos
-        mujoco.mj_kinematics(self._model, data)
-        self._kinematics_key = b""  # not a solve's configuration: the next solve recomputes
-        return data.site_xpos[self._site].copy(), data.site_xmat[self._site].reshape(3, 3).copy()
 
     def solve(
         self, target_pos: np.ndarray, target_quat: np.ndarray, q_init: np.ndarray
@@ -116,10 +112,7 @@ class ArmIk:
         iteration = 0
         while True:
             if not have_kinematics:
-                if self._qpos_view is not None:
-                    self._qpos_view[:] = q
-                else:
-                    data.qpos[self._qpos] = q
+                self._qpos_view[:] = q
                 mujoco.mj_kinematics(model, data)
                 self._kinematics_key = q.tobytes()
                 self._site_conj = site_conj = vec3.neg_quat(vec3.mat2quat(site_xmat.tolist()))
@@ -135,13 +128,7 @@ class ArmIk:
                 break
             self._err[:] = err_pos + err_rot
             mujoco.mj_comPos(model, data)
-            mujoco.mj_jacSite(model, data, self._jacp, self._jacr, self._site)
-            if self._jacp_arm is not None:
-                self._jac_pos[:] = self._jacp_arm
-                self._jac_rot[:] = self._jacr_arm
-            else:
-                self._jac_pos[:] = self._jacp[:, self._dofs]
-                self._jac_rot[:] = self._jacr[:, self._dofs]
+            mujoco.mj_jacSite(model, data, self._jac_pos, self._jac_rot, self._site)
             # dq = J^T (J J^T + lambda^2 I)^-1 e
             np.matmul(jac, self._jac_t, out=system)
             self._system_diagonal += self._damping_sq
@@ -159,6 +146,60 @@ class ArmIk:
             if value < lower or value > upper:
                 return False
         return True
+
+
+def arm_chain_model(
+    mj_spec: mujoco.MjSpec,
+    model: mujoco.MjModel,
+    *,
+    root_body: str,
+    arm_joints: tuple[str, ...],
+    site: str,
+) -> mujoco.MjModel:
+    """The IK's scratch model: the subtree of ``root_body`` (a child of the world) alone, with
+    the inertials ``model`` (compiled from ``mj_spec``) has for its bodies, ``arm_joints``
+    and ``site``; every geom, camera, light, other site and other joint is gone (the fingers
+    stay at their reference pose, where the workcell's IK data, which never moves them, holds
+    them too), and so is the rest of the scene. Edits ``mj_spec``: compile the scene first.
+    ``tests/envs/test_kinematics.py`` checks that the chain's site pose and Jacobian are the
+    workcell's bit for bit."""
+    for kind in ("actuators", "sensors", "equalities", "tendons", "excludes", "pairs", "keys"):
+        for element in list(getattr(mj_spec, kind)):
+            mj_spec.delete(element)
+    for body in list(mj_spec.worldbody.bodies):
+        if body.name != root_body:
+            mj_spec.delete(body)
+    for kind in ("geoms", "cameras", "lights"):
+        for element in list(getattr(mj_spec, kind)):
+            mj_spec.delete(element)
+    for element in list(mj_spec.sites):
+        if element.name != site:
+            mj_spec.delete(element)
+    for element in list(mj_spec.joints):
+        if element.name not in arm_joints:
+            mj_spec.delete(element)
+    for kind in ("meshes", "materials", "textures", "hfields", "skins"):
+        for element in list(getattr(mj_spec, kind)):
+            mj_spec.delete(element)
+    for body in mj_spec.bodies:
+        if body.name == "world":
+            continue
+        i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body.name)
+        body.explicitinertial = True  # the compiled values, not ones from (deleted) geoms
+        body.mass = float(model.body_mass[i])
+        body.ipos = model.body_ipos[i].tolist()
+        body.iquat = model.body_iquat[i].tolist()
+        body.inertia = model.body_inertia[i].tolist()
+    mj_spec.memory = CHAIN_ARENA_BYTES
+    chain = mj_spec.compile()
+    names = [chain.joint(j).name for j in range(chain.njnt)]
+    if names != list(arm_joints):
+        raise RuntimeError(f"the arm chain's joints are {names}, expected {list(arm_joints)}")
+    return chain
+
+
+CHAIN_ARENA_BYTES = 1 << 16
+"""The chain model's arena: no contacts nor constraints, only the small per-call stack."""
 
 
 def as_index(addresses: np.ndarray) -> slice | np.ndarray:

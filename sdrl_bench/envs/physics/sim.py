@@ -118,10 +118,8 @@ class Simulator:
         self.n_substeps = spec.sim.n_substeps
         control = spec.control
         self._ik = ArmIk(
-            self.model,
-            self.index.arm_qpos_adr,
-            self.index.arm_dof_adr,
-            self.index.tcp_site,
+            self.index.ik_model,
+            self.index.ik_site,
             max_iterations=control.ik_max_iterations,
             tolerance_m=control.ik_tolerance_m,
             damping=control.ik_damping,
