@@ -258,7 +258,7 @@ def test_still_between_is_true_exactly_where_the_hand_does_not_move():
 
 
 def test_the_pruned_separation_query_equals_the_all_pairs_loop(env):
-    """``SeparationQuery`` skips pairs by their bounding spheres; its distance and direction
+    """``SeparationQuery`` skips pairs by their distance bounds; its distance and direction
     are the every-pair loop's bit for bit, on the scripted grasp's states (the proxy reaches
     near the arm on these seeds) and with the hand placed onto the TCP (penetrating)."""
     import mujoco
@@ -284,3 +284,35 @@ def test_the_pruned_separation_query_equals_the_all_pairs_loop(env):
     mujoco.mj_forward(sim.model, data)
     fast, slow = query(sim.model, data), query.all_pairs(sim.model, data)
     assert fast[0] == slow[0] < 0.0 and np.array_equal(fast[1], slow[1])
+
+
+def test_the_separation_bounds_hold_for_any_proxy_pose_near_any_arm_pose(env):
+    """The distance bounds never exceed a pair's distance (beyond the query's slack),
+    and the pruned query equals the every-pair loop, for the proxy anywhere within 0.4 m of
+    the TCP in any orientation, around random arm configurations."""
+    import mujoco
+
+    from sdrl_bench.envs.physics.separation import SLACK_M
+
+    sim = env.unwrapped.sim
+    model, query = sim.model, sim.separation_query
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(7)
+    fromto = np.zeros(6)
+    for _ in range(150):
+        data.qpos[sim.index.arm_qpos_adr] = sim.index.init_arm_qpos + rng.normal(0, 0.5, 6)
+        mujoco.mj_kinematics(model, data)
+        quat = rng.normal(size=4)
+        data.mocap_quat[sim.index.human_mocap] = quat / np.linalg.norm(quat)
+        tcp = data.site_xpos[sim.index.tcp_site]
+        data.mocap_pos[sim.index.human_mocap] = tcp + rng.uniform(-0.4, 0.4, 3)
+        mujoco.mj_kinematics(model, data)
+        bounds = query.lower_bounds(data)
+        for bound, (robot_geom, human_geom) in zip(bounds, query._pairs, strict=True):
+            distance = mujoco.mj_geomDistance(model, data, robot_geom, human_geom, 10.0, fromto)
+            assert bound <= distance + SLACK_M / 10, (bound, distance)
+        fast, slow = query(model, data), query.all_pairs(model, data)
+        assert fast[0] == slow[0]
+        assert (fast[1] is None) == (slow[1] is None)
+        if fast[1] is not None:
+            assert np.array_equal(fast[1], slow[1])
