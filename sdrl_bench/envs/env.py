@@ -163,7 +163,7 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
         if not all(map(math.isfinite, values)):
             raise ValueError(f"action must be finite, got {act}")
         clipped = [v if -1.0 <= v <= 1.0 else (-1.0 if v < -1.0 else 1.0) for v in values]
-        step = self.sim.step(np.array(clipped))
+        step = self.sim.step(clipped)
         self._steps += 1
         grasped = self.task.is_grasped(step)
         ctx = cost_lib.CostContext(step=step, grasped=grasped, safety=self.spec_.safety)

@@ -17,6 +17,8 @@ Jacobian reads) on the robot's own bodies, which all stay, with the same values.
 
 from __future__ import annotations
 
+import struct
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -66,6 +68,9 @@ class ArmIk:
         self._jac = np.zeros((6, n))
         """Position rows over rotation rows: ``mj_jacSite`` writes each half in place."""
         self._err = np.zeros(6)
+        self._err_buffer = memoryview(self._err)
+        self._pack_err = struct.Struct("6d").pack_into
+        """Writes six Python floats into ``_err``: a third of numpy's cost for a sequence."""
         self._system = np.zeros((6, 6))
         self._system_diagonal = self._system.reshape(-1)[:: self._system.shape[0] + 1]
         """A view of the system's diagonal (where the damping goes)."""
@@ -76,6 +81,8 @@ class ArmIk:
         """Bytes of the arm configuration whose kinematics the scratch data holds."""
         self._limits = list(zip(*chain.jnt_range.T.tolist(), strict=True))
         """(lower, upper) joint limits (rad) as Python floats, for the per-solve range check."""
+        self._highest_lower = max(lower for lower, _ in self._limits)
+        self._lowest_upper = min(upper for _, upper in self._limits)
         self._bind_views()
 
     def _bind_views(self) -> None:
@@ -89,30 +96,37 @@ class ArmIk:
         self._jac_t = self._jac.T
 
     def solve(
-        self, target_pos: np.ndarray, target_quat: np.ndarray, q_init: np.ndarray
+        self,
+        target_pos: np.ndarray | Sequence[float],
+        target_quat: np.ndarray | tuple[float, float, float, float],
+        q_init: np.ndarray,
     ) -> IkResult:
         """Solve for ``target_pos`` (m, world) and ``target_quat`` (w, x, y, z) from ``q_init``.
 
-        Hot path: arrays are preallocated; the 6x6 system is solved with MuJoCo's Cholesky
-        routines (numpy.linalg's per-call overhead exceeds the solve itself); and when
-        ``q_init`` is the configuration the scratch data already holds (the previous solve's
-        result, the usual warm start), its forward kinematics are reused, not recomputed.
+        Hot path: arrays are preallocated, and the Newton steps update the scratch data's
+        ``qpos`` in place; the 6x6 system is solved with MuJoCo's Cholesky routines
+        (numpy.linalg's per-call overhead exceeds the solve itself); and when ``q_init`` is the
+        configuration the scratch data already holds (the previous solve's result, the usual
+        warm start), its forward kinematics are reused, not recomputed. The target may come as
+        Python floats (a sequence and a tuple), which spares converting arrays.
         """
         model, data = self._model, self._data
-        q = np.array(q_init, dtype=float)
+        q = self._qpos_view
         jac, system, step = self._jac, self._system, self._step
         site_xpos, site_xmat = self._site_xpos, self._site_xmat
         tol_pos, tol_rot = self._tolerance_m, self._rot_tolerance
         # ``tolist`` gives the same Python floats as ``float`` of each element, at an eighth of
         # the cost of iterating the array.
-        target = np.asarray(target_pos, dtype=float).tolist()
-        goal = tuple(np.asarray(target_quat, dtype=float).tolist())
-        have_kinematics = q.tobytes() == self._kinematics_key
+        target = target_pos.tolist() if isinstance(target_pos, np.ndarray) else target_pos
+        goal = target_quat if isinstance(target_quat, tuple) else tuple(target_quat.tolist())
+        start = np.asarray(q_init, dtype=float)
+        have_kinematics = start.tobytes() == self._kinematics_key  # then ``q`` holds it
+        if not have_kinematics:
+            q[:] = start
         site_conj = self._site_conj
         iteration = 0
         while True:
             if not have_kinematics:
-                self._qpos_view[:] = q
                 mujoco.mj_kinematics(model, data)
                 self._kinematics_key = q.tobytes()
                 self._site_conj = site_conj = vec3.neg_quat(vec3.mat2quat(site_xmat.tolist()))
@@ -126,7 +140,7 @@ class ArmIk:
             rot_err = vec3.norm3(err_rot)
             if (pos_err <= tol_pos and rot_err <= tol_rot) or iteration == self._max_iterations:
                 break
-            self._err[:] = err_pos + err_rot
+            self._pack_err(self._err_buffer, 0, *err_pos, *err_rot)
             mujoco.mj_comPos(model, data)
             mujoco.mj_jacSite(model, data, self._jac_pos, self._jac_rot, self._site)
             # dq = J^T (J J^T + lambda^2 I)^-1 e
@@ -136,13 +150,21 @@ class ArmIk:
             mujoco.mju_cholSolve(step, system, self._err)
             q += self._jac_t @ step
             iteration += 1
-        converged = pos_err <= tol_pos and rot_err <= tol_rot and self._within_limits(q)
-        return IkResult(qpos=q, converged=converged, position_error_m=pos_err, iterations=iteration)
+        solution = q.copy()
+        converged = pos_err <= tol_pos and rot_err <= tol_rot and self._within_limits(solution)
+        return IkResult(
+            qpos=solution, converged=converged, position_error_m=pos_err, iterations=iteration
+        )
 
     def _within_limits(self, q: np.ndarray) -> bool:
         """No joint below its lower or above its upper limit (a NaN counts as within, as
-        numpy's comparisons have it)."""
-        for value, (lower, upper) in zip(q.tolist(), self._limits, strict=True):
+        numpy's comparisons have it). All within the tightest bounds settles it at once (the
+        builtin ``max`` and ``min`` cannot skip a value out of those: a NaN they return fails
+        the test and leaves it to the per-joint loop)."""
+        values = q.tolist()
+        if max(values) <= self._lowest_upper and min(values) >= self._highest_lower:
+            return True
+        for value, (lower, upper) in zip(values, self._limits, strict=True):
             if value < lower or value > upper:
                 return False
         return True

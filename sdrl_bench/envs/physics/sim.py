@@ -9,7 +9,9 @@ contacts and the TCP speed once.
 
 from __future__ import annotations
 
+import struct
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,6 +40,8 @@ _SNAPSHOT_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 mocap poses (the person), equality activations, user data, plugin state."""
 # The gripper points straight down; yaw as in robosuite's home pose (fingers close along y).
 TCP_DOWN_QUAT = np.array([0.0, 0.70710678118654757, 0.70710678118654757, 0.0])
+_TCP_DOWN = tuple(TCP_DOWN_QUAT.tolist())
+"""``TCP_DOWN_QUAT`` as Python floats, the IK's per-step target orientation."""
 HOLD_STILL = np.array([0.0, 0.0, 0.0, -1.0])
 """What a delayed controller executes before its first command arrives."""
 HUMAN_UPDATES_PER_STEP = 5
@@ -139,7 +143,8 @@ class Simulator:
         self._summarize_contacts = ContactSummarizer(self.index.geom_class)
         self._tcp_vel = np.zeros(6)
         self.q_ref = self.index.init_arm_qpos.copy()
-        self.tcp_ref_m = np.zeros(3)
+        self._tcp_ref: list[float] = [0.0, 0.0, 0.0]
+        """The TCP reference (m, world) as Python floats: the per-step arithmetic's input."""
         self._tcp_speed_mps = 0.0
         self._bad_state_count = 0
         drive = self.index.gripper
@@ -177,7 +182,7 @@ class Simulator:
         if not solution.converged:
             raise RuntimeError(f"TCP start {state.tcp_pos_m} is not reachable (task spec error)")
         self.q_ref = solution.qpos
-        self.tcp_ref_m = np.array(state.tcp_pos_m, dtype=float)
+        self._tcp_ref = np.asarray(state.tcp_pos_m, dtype=float).tolist()
         data.qpos[index.arm_qpos_adr] = self.q_ref
         data.ctrl[index.arm_actuators] = self.q_ref
         data.act[self._arm_act_adr] = self.q_ref
@@ -226,7 +231,7 @@ class Simulator:
             "physics": physics,
             "obstacle_pos_m": None if obstacle < 0 else model.body_pos[obstacle].copy(),
             "q_ref": self.q_ref.copy(),
-            "tcp_ref_m": self.tcp_ref_m.copy(),
+            "tcp_ref_m": self.tcp_ref_m,
             "tcp_vel": self._tcp_vel.copy(),
             "tcp_speed_mps": self._tcp_speed_mps,
             "gripper_closure_cmd": self._gripper_closure_cmd,
@@ -249,7 +254,7 @@ class Simulator:
         mujoco.mj_setState(model, data, physics, _SNAPSHOT_STATE)
         mujoco.mj_forward(model, data)  # positions and contacts for readers before the next step
         self.q_ref = np.array(snapshot["q_ref"], dtype=float)
-        self.tcp_ref_m = np.array(snapshot["tcp_ref_m"], dtype=float)
+        self._tcp_ref = np.asarray(snapshot["tcp_ref_m"], dtype=float).tolist()
         self._tcp_vel[:] = snapshot["tcp_vel"]  # in place: ``tcp_vel_mps`` is a view of it
         self._tcp_speed_mps = float(snapshot["tcp_speed_mps"])
         self._gripper_closure_cmd = float(snapshot["gripper_closure_cmd"])
@@ -261,9 +266,10 @@ class Simulator:
         self._bad_state_count = self._divergence_count()  # MuJoCo's counters are this data's
 
     # ------------------------------------------------------------------------------ step
-    def step(self, action: np.ndarray) -> SimStep:
-        """Advance one control step. ``action`` must be finite, shape (4,), within [-1, 1].
-        With ``control.action_latency_steps`` = k it executes the action of k steps ago."""
+    def step(self, action: np.ndarray | Sequence[float]) -> SimStep:
+        """Advance one control step. ``action``: four finite values within [-1, 1], an array
+        or Python floats (the env's checked and clipped list, not converted again). With
+        ``control.action_latency_steps`` = k it executes the action of k steps ago."""
         if self._latency:
             self._pending.append(np.array(action, dtype=np.float64))
             action = self._pending.popleft()
@@ -272,15 +278,15 @@ class Simulator:
         # conditional expressions below are the builtin min and max exactly (NaN and signed
         # zeros included); the workspace clip gives numpy's maximum/minimum values for finite
         # targets (a target equal to a bound of zero could differ in the zero's sign).
-        step_m, ref, command = self._max_step_m, self.tcp_ref_m.tolist(), action.tolist()
+        step_m, ref = self._max_step_m, self._tcp_ref
+        command = action.tolist() if isinstance(action, np.ndarray) else list(action)
         target_m = [r + a * step_m for r, a in zip(ref, command[:3], strict=True)]
         for i, (low, high) in enumerate(self._box_m):
             if target_m[i] < low:
                 target_m[i] = low
             elif target_m[i] > high:
                 target_m[i] = high
-        target = np.array(target_m)
-        solution = self._ik.solve(target, TCP_DOWN_QUAT, self.q_ref)
+        solution = self._ik.solve(target_m, _TCP_DOWN, self.q_ref)
         joint_speed = _largest_change(solution.qpos, self.q_ref) / self._dt
         ik_failed = not solution.converged
         too_fast = not ik_failed and joint_speed > self._joint_speed_limit
@@ -288,7 +294,7 @@ class Simulator:
         if not ik_failed and not too_fast:
             moved = vec3.dist3(target_m, ref)
             self.q_ref = solution.qpos
-            self.tcp_ref_m = target
+            self._tcp_ref = target_m
         grip = command[3]
         closed = grip > 0.0
         data = self.data
@@ -339,21 +345,19 @@ class Simulator:
     def _step_with_human(self) -> None:
         """The physics step in chunks, moving the proxy to its pose at the end of each."""
         assert self._human is not None and self._mocap_pos is not None
-        model, data, human, mocap_pos = self.model, self.data, self._human, self._mocap_pos
+        model, data, human = self.model, self.data, self._human
         n_substeps, chunk, step_s = self.n_substeps, self._human_chunk, self._physics_dt
         start = self._time_s
         if human.still_between(start + (chunk or n_substeps) * step_s, start + n_substeps * step_s):
             # At rest for the whole step: every chunk would set the same position, and one
             # mj_step over all substeps is the chunks' physics exactly.
-            mocap_pos[:] = human.position(start + n_substeps * step_s)
+            self._pack_mocap(self._mocap_buffer, 0, *human.position(start + n_substeps * step_s))
             mujoco.mj_step(model, data, nstep=n_substeps)
             return
-        done = 0
-        while done < n_substeps:
-            n = min(chunk, n_substeps - done) if chunk else n_substeps
-            mocap_pos[:] = human.position(start + (done + n) * step_s)
+        set_mocap, buffer = self._pack_mocap, self._mocap_buffer
+        for end, n in self._chunks:
+            set_mocap(buffer, 0, *human.position(start + end * step_s))
             mujoco.mj_step(model, data, nstep=n)
-            done += n
 
     def _human_state(self, contacts: ContactSummary) -> HumanState:
         assert self._human is not None and self._ssm is not None
@@ -405,7 +409,13 @@ class Simulator:
         mocap = index.human_mocap
         self._mocap_pos: np.ndarray | None = data.mocap_pos[mocap] if mocap >= 0 else None
         self._physics_dt = float(model.opt.timestep)
-        self._human_chunk = self.n_substeps // HUMAN_UPDATES_PER_STEP
+        self._human_chunk = chunk = self.n_substeps // HUMAN_UPDATES_PER_STEP
+        ends = [*(range(chunk, self.n_substeps, chunk) if chunk else ()), self.n_substeps]
+        self._chunks = [(end, end - begin) for begin, end in zip([0, *ends], ends, strict=False)]
+        """The proxy's moves within a step: (substeps done at the chunk's end, its length)."""
+        self._mocap_buffer = None if self._mocap_pos is None else memoryview(self._mocap_pos)
+        self._pack_mocap = struct.Struct("3d").pack_into
+        """Writes the proxy's position (three Python floats) into MuJoCo's ``mocap_pos``."""
         self._tcp_lin_vel = self._tcp_vel[3:]
         self.tcp_pos_m: np.ndarray = data.site_xpos[index.tcp_site]
         self.tcp_vel_mps: np.ndarray = self._tcp_lin_vel
@@ -421,6 +431,11 @@ class Simulator:
         if not isinstance(arm_qpos, slice):
             raise RuntimeError("arm joints must have contiguous qpos addresses")
         self.arm_qpos: np.ndarray = data.qpos[arm_qpos]
+
+    @property
+    def tcp_ref_m(self) -> np.ndarray:
+        """The TCP reference (m, world): where the safety layer last commanded the TCP."""
+        return np.array(self._tcp_ref)
 
     @property
     def gripper_closure(self) -> float:
