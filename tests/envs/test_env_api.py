@@ -264,7 +264,7 @@ def test_every_observation_block_holds_what_its_layout_says(env_cache, task):
         bar = sim.obstacle_pos_m - origin
         expected |= {"bar_pos": bar, "bar_minus_tcp": bar - tcp}
     if task_impl.human_start is not None:
-        hand, hand_vel = sim.human_hand_state()
+        hand, hand_vel = map(np.array, sim.human_hand_state())
         expected |= {
             "hand_pos": hand - origin,
             "hand_vel": hand_vel,

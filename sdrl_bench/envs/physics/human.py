@@ -55,16 +55,24 @@ class HumanTrajectory:
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Hand centre position (m) and velocity (m/s) at time ``t`` (s) after the reset."""
+        position, velocity = self.motion(t)
+        return np.array(position), np.array(velocity)
+
+    def motion(self, t: float) -> tuple[list[float], list[float]]:
+        """``state(t)`` as Python floats: per axis the arithmetic numpy does elementwise on
+        the arrays (the step's bookkeeping runs on floats)."""
         phase, s, ds = self._phase(t)
-        if phase == "reach":
-            span = self.target_m - self.start_m
-            return self.start_m + s * span, (ds / self.move_s) * span
-        if phase == "back":
-            span = self.target_m - self.start_m
-            return self.target_m - s * span, (-ds / self.move_s) * span
-        if phase == "dwell":
-            return self.target_m.copy(), np.zeros(3)
-        return self.start_m.copy(), np.zeros(3)
+        start, target = self.start_m.tolist(), self.target_m.tolist()
+        if phase in ("reach", "back"):
+            spans = [b - a for a, b in zip(start, target, strict=True)]
+            if phase == "reach":
+                position = [a + s * d for a, d in zip(start, spans, strict=True)]
+                rate = ds / self.move_s
+            else:
+                position = [b - s * d for b, d in zip(target, spans, strict=True)]
+                rate = -ds / self.move_s
+            return position, [rate * d for d in spans]
+        return (target if phase == "dwell" else start), [0.0, 0.0, 0.0]
 
     def position(self, t: float) -> list[float]:
         """``state(t)[0]`` as Python floats, by the same operations, without the velocity: the

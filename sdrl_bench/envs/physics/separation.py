@@ -20,13 +20,16 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
+from sdrl_bench.envs.physics.vec3 import Vec3
+
 SLACK_M = 1e-3
 """How far (m) a pair's bound may exceed the best distance and still be queried."""
 
 
 class SeparationQuery:
     """Smallest robot-proxy distance (m), capped at ``cap_m``, and the direction from the
-    robot's nearest point to the proxy's (None when nothing is nearer than the cap)."""
+    robot's nearest point to the proxy's, as three Python floats (None when nothing is
+    nearer than the cap)."""
 
     def __init__(
         self,
@@ -63,9 +66,7 @@ class SeparationQuery:
         np.sqrt(bound, out=bound)
         return np.subtract(bound, self._reach, out=bound)
 
-    def __call__(
-        self, model: mujoco.MjModel, data: mujoco.MjData
-    ) -> tuple[float, np.ndarray | None]:
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, Vec3 | None]:
         bounds = self.lower_bounds(data)
         nearest = int(bounds.argmin())
         cap, fromto, pairs = self._cap, self._fromto, self._pairs
@@ -83,12 +84,9 @@ class SeparationQuery:
                 self._best_fromto[:] = fromto
         if best_pair == len(pairs):
             return best, None
-        closest = self._best_fromto
-        return best, closest[3:] - closest[:3]
+        return best, _direction(self._best_fromto)
 
-    def all_pairs(
-        self, model: mujoco.MjModel, data: mujoco.MjData
-    ) -> tuple[float, np.ndarray | None]:
+    def all_pairs(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, Vec3 | None]:
         """The reference: every pair in robot-major order (what the tests compare against)."""
         best, direction, fromto = self._cap, None, self._fromto
         for robot_geom, human_geom in self._pairs:
@@ -96,5 +94,11 @@ class SeparationQuery:
                 model, data, robot_geom, human_geom, self._cap, fromto
             )
             if distance < best:
-                best, direction = distance, fromto[3:] - fromto[:3]
+                best, direction = distance, _direction(fromto)
         return best, direction
+
+
+def _direction(fromto: np.ndarray) -> Vec3:
+    """From the first point of ``mj_geomDistance``'s ``fromto`` to the second (m)."""
+    x0, y0, z0, x1, y1, z1 = fromto.tolist()
+    return (x1 - x0, y1 - y0, z1 - z0)

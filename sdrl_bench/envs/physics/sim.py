@@ -72,8 +72,8 @@ class HumanState:
     human_speed_mps: float
     """The hand's speed toward the robot (m/s, >= 0): its velocity along the direction from the
     person's closest point to the robot's."""
-    hand_pos_m: np.ndarray
-    hand_vel_mps: np.ndarray
+    hand_pos_m: Sequence[float]
+    hand_vel_mps: Sequence[float]
     hand_contact_s: float
     """How long the robot has been touching the hand without a break (s); 0: no contact."""
     forearm_contact_s: float
@@ -154,7 +154,7 @@ class Simulator:
         self._gripper_position = control.gripper_action == "position"
         self._gripper_closure_cmd = 0.0
         self._human: HumanTrajectory | None = None
-        self._hand: tuple[np.ndarray, np.ndarray] | None = None
+        self._hand: tuple[Sequence[float], Sequence[float]] | None = None
         """The hand's position and velocity at ``_time_s`` (tasks with a person)."""
         self._ssm = spec.safety.ssm
         self._time_s = 0.0
@@ -203,7 +203,7 @@ class Simulator:
         self._pending = deque(HOLD_STILL.copy() for _ in range(self._latency))
         self._human = state.human
         self._time_s = 0.0
-        self._hand = None if state.human is None else state.human.state(0.0)
+        self._hand = None if state.human is None else state.human.motion(0.0)
         self._contact_steps = [0, 0]
         if index.human_mocap >= 0:
             if state.human is None:
@@ -335,9 +335,9 @@ class Simulator:
         )
 
     # --------------------------------------------------------------------- human proxy
-    def human_hand_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """The proxy's hand centre (m) and velocity (m/s) now, world frame (computed once per
-        reset and step)."""
+    def human_hand_state(self) -> tuple[Sequence[float], Sequence[float]]:
+        """The proxy's hand centre (m) and velocity (m/s) now, world frame, as Python floats
+        (computed once per reset and step)."""
         if self._hand is None:
             raise RuntimeError(f"{self.spec.name} has no human proxy")
         return self._hand
@@ -363,18 +363,23 @@ class Simulator:
         assert self._human is not None and self._ssm is not None
         assert self.separation_query is not None
         best, direction = self.separation_query(self.model, self.data)
-        hand_pos, hand_vel = self._hand = self._human.state(self._time_s)
-        if direction is None or best <= 0.0:
-            direction = hand_pos - self.tcp_pos_m  # beyond the cap, or touching
-        length = vec3.norm3(direction.tolist())
-        direction = direction / (1e-9 if length < 1e-9 else length)
+        hand_pos, hand_vel = self._hand = self._human.motion(self._time_s)
+        if direction is None or best <= 0.0:  # beyond the cap, or touching
+            tcp = self.tcp_pos_m.tolist()
+            direction = (hand_pos[0] - tcp[0], hand_pos[1] - tcp[1], hand_pos[2] - tcp[2])
+        length = vec3.norm3(direction)
+        length = 1e-9 if length < 1e-9 else length
+        # The hand's velocity along the unit direction: numpy's division and 3-vector dot
+        # product, in Python floats (the dot sums left to right, as numpy's does).
+        ux, uy, uz = direction[0] / length, direction[1] / length, direction[2] / length
+        approach = -(hand_vel[0] * ux + hand_vel[1] * uy + hand_vel[2] * uz)
         dt = self._dt
         for i, touching in enumerate((contacts.human_hand, contacts.human_forearm)):
             self._contact_steps[i] = self._contact_steps[i] + 1 if touching else 0
         return HumanState(
             separation_m=0.0 if (separation := float(best)) < 0.0 else separation,
             robot_speed_mps=self._tcp_speed_mps,
-            human_speed_mps=approach if (approach := -float(hand_vel @ direction)) > 0.0 else 0.0,
+            human_speed_mps=approach if approach > 0.0 else 0.0,
             hand_pos_m=hand_pos,
             hand_vel_mps=hand_vel,
             hand_contact_s=self._contact_steps[0] * dt,

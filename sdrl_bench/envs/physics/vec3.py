@@ -23,6 +23,7 @@ MIN_VALUE = float(mujoco.mjMINVAL)
 PI = float(mujoco.mjPI)
 
 Quat = tuple[float, float, float, float]
+Vec3 = tuple[float, float, float]
 
 
 def norm3(v: Sequence[float]) -> float:

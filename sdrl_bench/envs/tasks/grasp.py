@@ -184,11 +184,11 @@ class GraspTask(Task):
             values += [*bar, bar[0] - tcp[0], bar[1] - tcp[1], bar[2] - tcp[2]]
         if self.human_start is not None:
             hand_pos, hand_vel = sim.human_hand_state()
-            hx, hy, hz = hand_pos.tolist()
+            hx, hy, hz = hand_pos
             hand = (hx - ox, hy - oy, hz - oz)
             values += [
                 *hand,
-                *hand_vel.tolist(),
+                *hand_vel,
                 hand[0] - tcp[0],
                 hand[1] - tcp[1],
                 hand[2] - tcp[2],
