@@ -36,6 +36,10 @@ class IkResult:
     iterations: int
 
 
+_DIAGONAL = tuple(range(0, 36, 7))
+"""Flat indices of a 6x6 matrix's diagonal."""
+
+
 class ArmIk:
     """Damped least-squares IK for the TCP site, holding a fixed target orientation."""
 
@@ -72,8 +76,9 @@ class ArmIk:
         self._pack_err = struct.Struct("6d").pack_into
         """Writes six Python floats into ``_err``: a third of numpy's cost for a sequence."""
         self._system = np.zeros((6, 6))
-        self._system_diagonal = self._system.reshape(-1)[:: self._system.shape[0] + 1]
-        """A view of the system's diagonal (where the damping goes)."""
+        self._system_flat = memoryview(self._system.reshape(-1))
+        """The system's elements in order (the diagonal, where the damping goes, is
+        ``_DIAGONAL``)."""
         self._step = np.zeros(6)
         self._site_conj: vec3.Quat = (1.0, 0.0, 0.0, 0.0)
         """Conjugate orientation of the site in the scratch data's kinematics."""
@@ -124,6 +129,7 @@ class ArmIk:
         if not have_kinematics:
             q[:] = start
         site_conj = self._site_conj
+        flat, damping_sq = self._system_flat, self._damping_sq
         iteration = 0
         while True:
             if not have_kinematics:
@@ -143,12 +149,16 @@ class ArmIk:
             self._pack_err(self._err_buffer, 0, *err_pos, *err_rot)
             mujoco.mj_comPos(model, data)
             mujoco.mj_jacSite(model, data, self._jac_pos, self._jac_rot, self._site)
-            # dq = J^T (J J^T + lambda^2 I)^-1 e
-            np.matmul(jac, self._jac_t, out=system)
-            self._system_diagonal += self._damping_sq
+            # dq = J^T (J J^T + lambda^2 I)^-1 e. ``np.dot`` runs the same BLAS product as
+            # ``@`` (the same bits) with less dispatch; the damping goes onto the diagonal
+            # one element at a time through a memoryview (the ufunc on a strided view costs
+            # more than its six additions).
+            np.dot(jac, self._jac_t, out=system)
+            for i in _DIAGONAL:
+                flat[i] += damping_sq
             mujoco.mju_cholFactor(system, 0.0)
             mujoco.mju_cholSolve(step, system, self._err)
-            q += self._jac_t @ step
+            q += np.dot(self._jac_t, step)
             iteration += 1
         solution = q.copy()
         converged = pos_err <= tol_pos and rot_err <= tol_rot and self._within_limits(solution)
