@@ -83,8 +83,8 @@ class ContactSummarizer:
 
     ``PAIR_BITS`` expanded once to every (geom, geom) pair of the model, so a step finds each
     contact's bits with one product and one ``take`` (the class lookup and the 2-D fancy index
-    cost about 26k instructions per step; these about 5k). The same bits, so the same
-    summary."""
+    cost about 26k instructions per step; these about 5k), and their union in a Python loop.
+    The same bits, so the same summary."""
 
     def __init__(self, geom_class: np.ndarray) -> None:
         classes = np.asarray(geom_class)
@@ -96,7 +96,9 @@ class ContactSummarizer:
             return NO_CONTACT
         contact = data.contact
         bits = self._pair_bits.take(contact.geom @ self._stride)
-        seen = int(np.bitwise_or.reduce(bits))
+        seen = 0
+        for pair_bits in bits.tolist():  # a third of ``np.bitwise_or.reduce``'s cost here
+            seen |= pair_bits
         if seen == 0:
             return NO_CONTACT
         address = contact.efc_address
