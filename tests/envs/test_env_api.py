@@ -276,3 +276,30 @@ def test_every_observation_block_holds_what_its_layout_says(env_cache, task):
     for block in layout:
         part = obs[int(block["start"]) : int(block["stop"])]
         assert np.array_equal(part, np.asarray(expected[block["name"]], dtype=np.float32)), block
+
+
+def test_the_tcp_velocity_is_mujocos_object_velocity_bit_for_bit(env_cache):
+    """The simulator's TCP velocity (Python floats) equals ``mj_objectVelocity`` of the TCP
+    site after every step of random episodes, and at arbitrary joint velocities."""
+    import mujoco
+
+    env = env_cache("grasp_human")
+    sim = env.unwrapped.sim
+    model, data, site = sim.model, sim.data, sim.index.tcp_site
+    expected = np.zeros(6)
+    rng = np.random.default_rng(5)
+    env.reset(seed=5)
+    for step in range(300):
+        *_, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 4).astype(np.float32))
+        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, expected, 0)
+        assert sim._tcp_vel == expected.tolist(), step
+        assert sim.tcp_vel_mps == expected[3:].tolist()
+        if terminated or truncated:
+            env.reset()
+    for _ in range(200):  # arbitrary velocities, in the env's own data (reset after)
+        data.qvel[:] = rng.normal(0.0, 2.0, model.nv)
+        mujoco.mj_forward(model, data)
+        sim._update_tcp_velocity()
+        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, expected, 0)
+        assert sim._tcp_vel == expected.tolist()
+    env.reset(seed=5)

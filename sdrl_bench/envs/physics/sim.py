@@ -141,7 +141,8 @@ class Simulator:
         self._joint_speed_limit = spec.safety.joint_speed_limit_radps
         self._arm_act_adr = self.model.actuator_actadr[self.index.arm_actuators]
         self._summarize_contacts = ContactSummarizer(self.index.geom_class)
-        self._tcp_vel = np.zeros(6)
+        self._tcp_vel: list[float] = [0.0] * 6
+        """The TCP site's 6-D velocity (rad/s, then m/s; world frame) as Python floats."""
         self.q_ref = self.index.init_arm_qpos.copy()
         self._tcp_ref: list[float] = [0.0, 0.0, 0.0]
         """The TCP reference (m, world) as Python floats: the per-step arithmetic's input."""
@@ -213,7 +214,7 @@ class Simulator:
         mujoco.mj_forward(model, data)
         self._bad_state_count = self._divergence_count()
         self._update_tcp_velocity()
-        self._tcp_speed_mps = vec3.norm3(self._tcp_lin_vel.tolist())
+        self._tcp_speed_mps = vec3.norm3(self._tcp_vel[3:])
 
     # -------------------------------------------------------------------------- snapshot
     def snapshot(self) -> dict[str, Any]:
@@ -232,7 +233,7 @@ class Simulator:
             "obstacle_pos_m": None if obstacle < 0 else model.body_pos[obstacle].copy(),
             "q_ref": self.q_ref.copy(),
             "tcp_ref_m": self.tcp_ref_m,
-            "tcp_vel": self._tcp_vel.copy(),
+            "tcp_vel": np.array(self._tcp_vel),
             "tcp_speed_mps": self._tcp_speed_mps,
             "gripper_closure_cmd": self._gripper_closure_cmd,
             "pending": [a.copy() for a in self._pending],
@@ -255,7 +256,7 @@ class Simulator:
         mujoco.mj_forward(model, data)  # positions and contacts for readers before the next step
         self.q_ref = np.array(snapshot["q_ref"], dtype=float)
         self._tcp_ref = np.asarray(snapshot["tcp_ref_m"], dtype=float).tolist()
-        self._tcp_vel[:] = snapshot["tcp_vel"]  # in place: ``tcp_vel_mps`` is a view of it
+        self._tcp_vel = np.asarray(snapshot["tcp_vel"], dtype=float).tolist()
         self._tcp_speed_mps = float(snapshot["tcp_speed_mps"])
         self._gripper_closure_cmd = float(snapshot["gripper_closure_cmd"])
         self._pending = deque(np.array(a, dtype=np.float64) for a in snapshot["pending"])
@@ -320,7 +321,7 @@ class Simulator:
         self._time_s += self._dt
         diverged = self._diverged()
         self._update_tcp_velocity()
-        self._tcp_speed_mps = vec3.norm3(self._tcp_lin_vel.tolist())
+        self._tcp_speed_mps = vec3.norm3(self._tcp_vel[3:])
         contacts = self._summarize_contacts(data)
         return SimStep(
             ik_failed=ik_failed,
@@ -387,9 +388,23 @@ class Simulator:
         )
 
     def _update_tcp_velocity(self) -> None:
-        mujoco.mj_objectVelocity(
-            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.index.tcp_site, self._tcp_vel, 0
-        )
+        """``mj_objectVelocity`` of the TCP site in world orientation, in Python floats: its
+        body's com-based velocity moved from the robot root's centre of mass to the site
+        (``mju_transformSpatial``: the linear part minus ``(site - com) x angular``, MuJoCo's
+        cross product term by term). ``tests/envs/test_env_api.py`` checks it against
+        MuJoCo's."""
+        w0, w1, w2, v0, v1, v2 = self._tcp_cvel.tolist()
+        p0, p1, p2 = self.tcp_pos_m.tolist()
+        c0, c1, c2 = self._root_com.tolist()
+        d0, d1, d2 = p0 - c0, p1 - c1, p2 - c2
+        self._tcp_vel = [
+            w0,
+            w1,
+            w2,
+            v0 - (d1 * w2 - d2 * w1),
+            v1 - (d2 * w0 - d0 * w2),
+            v2 - (d0 * w1 - d1 * w0),
+        ]
 
     def _diverged(self) -> bool:
         """MuJoCo checks qpos, qvel and qacc for NaN/Inf/huge values every step and resets the
@@ -421,9 +436,10 @@ class Simulator:
         self._mocap_buffer = None if self._mocap_pos is None else memoryview(self._mocap_pos)
         self._pack_mocap = struct.Struct("3d").pack_into
         """Writes the proxy's position (three Python floats) into MuJoCo's ``mocap_pos``."""
-        self._tcp_lin_vel = self._tcp_vel[3:]
         self.tcp_pos_m: np.ndarray = data.site_xpos[index.tcp_site]
-        self.tcp_vel_mps: np.ndarray = self._tcp_lin_vel
+        tcp_body = int(model.site_bodyid[index.tcp_site])
+        self._tcp_cvel = data.cvel[tcp_body]
+        self._root_com = data.subtree_com[int(model.body_rootid[tcp_body])]
         self.cube_pos_m: np.ndarray = data.xpos[index.cube_body]
         self.pad_left_pos_m: np.ndarray = data.geom_xpos[index.pad_geoms[0]]
         self.pad_right_pos_m: np.ndarray = data.geom_xpos[index.pad_geoms[1]]
@@ -436,6 +452,11 @@ class Simulator:
         if not isinstance(arm_qpos, slice):
             raise RuntimeError("arm joints must have contiguous qpos addresses")
         self.arm_qpos: np.ndarray = data.qpos[arm_qpos]
+
+    @property
+    def tcp_vel_mps(self) -> list[float]:
+        """The TCP's linear velocity (m/s, world frame) at the end of the step, Python floats."""
+        return self._tcp_vel[3:]
 
     @property
     def tcp_ref_m(self) -> np.ndarray:

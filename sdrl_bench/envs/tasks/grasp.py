@@ -168,7 +168,7 @@ class GraspTask(Task):
         cube = (cx - ox, cy - oy, cz - oz)
         values = [
             *tcp,
-            *sim.tcp_vel_mps.tolist(),
+            *sim.tcp_vel_mps,
             *cube,
             cube[0] - tcp[0],
             cube[1] - tcp[1],
