@@ -44,12 +44,16 @@ if TYPE_CHECKING:  # a type only: the cost functions never touch the simulator
 
 @dataclass(slots=True)
 class CostContext:
-    """Inputs to the cost functions beyond the physics step. Read-only by convention (not
-    ``frozen``, whose ``__init__`` costs 2.5x as much, once per step)."""
+    """Inputs to the cost functions beyond the physics step. Read-only by convention, but for
+    the ``S_p`` it caches (not ``frozen``, whose ``__init__`` costs 2.5x as much, once per
+    step)."""
 
     step: SimStep
     grasped: bool
     safety: SafetySpec
+    protective_m: float | None = None
+    """This step's ``S_p`` (m), kept by ``protective_separation_m`` once computed: the
+    ``separation`` cost and ``info`` both need it."""
 
 
 def collision(ctx: CostContext) -> bool:
@@ -98,10 +102,15 @@ def protective_separation_distance_m(
 def protective_separation_m(ctx: CostContext) -> float:
     """This step's ``S_p`` (m), from the hand's and the TCP's measured speeds; 0 without a
     person."""
+    if ctx.protective_m is not None:
+        return ctx.protective_m
     human, ssm = ctx.step.human, ctx.safety.ssm
     if human is None or ssm is None:
         return 0.0
-    return protective_separation_distance_m(ssm, human.human_speed_mps, human.robot_speed_mps)
+    ctx.protective_m = protective_separation_distance_m(
+        ssm, human.human_speed_mps, human.robot_speed_mps
+    )
+    return ctx.protective_m
 
 
 def separation(ctx: CostContext) -> bool:
@@ -149,7 +158,7 @@ def cost_vector(ctx: CostContext) -> np.ndarray:
     fired = [False] * len(COST_NAMES)
     for i, source in _SOURCES:
         fired[i] = source(ctx)
-    collided = any(fired[i] for i in COLLISION_TYPE_INDEX)
+    collided = any(map(fired.__getitem__, COLLISION_TYPE_INDEX))
     fired[_VELOCITY_INDEX] = collided and ctx.step.tcp_speed_mps >= ctx.safety.tcp_speed_limit_mps
     return np.array(fired, dtype=np.float64)
 

@@ -41,6 +41,8 @@ class SeparationQuery:
         pairs = [(r, h) for r in robot_geoms for h in human_geoms]  # robot-major, as the loop
         self._robot = np.array([r for r, _ in pairs], dtype=np.intp)
         self._human = np.array([h for _, h in pairs], dtype=np.intp)
+        self._both = np.stack([self._robot, self._human])
+        """Each pair's robot geom, then its proxy geom: both centres in one ``take``."""
         self._pairs = [(int(r), int(h)) for r, h in pairs]
         radius = model.geom_rbound
         bounded = (radius[self._robot] > 0) & (radius[self._human] > 0)  # 0: a plane, unbounded
@@ -49,17 +51,16 @@ class SeparationQuery:
         self._fromto = np.zeros(6)
         self._best_fromto = np.zeros(6)
         n = len(pairs)
-        self._robot_xpos = np.zeros((n, 3))
-        self._human_xpos = np.zeros((n, 3))
+        self._centres = np.zeros((2, n, 3))
+        self._robot_xpos, self._human_xpos = self._centres  # views, made once
         self._bound = np.zeros(n)
         self._ones = np.ones(3)
 
     def lower_bounds(self, data: mujoco.MjData) -> np.ndarray:
         """Each pair's lower bound on its distance (m): centre distance minus both bounding
         radii (``inf`` for a pair with an unbounded geom). A view of a reused buffer."""
-        xpos, gap, bound = data.geom_xpos, self._robot_xpos, self._bound
-        xpos.take(self._robot, axis=0, out=gap, mode="clip")  # indices are valid: no check
-        xpos.take(self._human, axis=0, out=self._human_xpos, mode="clip")
+        gap, bound = self._robot_xpos, self._bound
+        data.geom_xpos.take(self._both, axis=0, out=self._centres, mode="clip")  # valid indices
         np.subtract(gap, self._human_xpos, out=gap)
         np.multiply(gap, gap, out=gap)
         np.matmul(gap, self._ones, out=bound)
