@@ -348,14 +348,13 @@ class Simulator:
         assert self._human is not None and self._mocap_pos is not None
         model, data, human = self.model, self.data, self._human
         n_substeps, chunk, step_s = self.n_substeps, self._human_chunk, self._physics_dt
-        start = self._time_s
+        start, set_mocap, buffer = self._time_s, self._pack_mocap, self._mocap_buffer
         if human.still_between(start + (chunk or n_substeps) * step_s, start + n_substeps * step_s):
             # At rest for the whole step: every chunk would set the same position, and one
             # mj_step over all substeps is the chunks' physics exactly.
-            self._pack_mocap(self._mocap_buffer, 0, *human.position(start + n_substeps * step_s))
+            set_mocap(buffer, 0, *human.position(start + n_substeps * step_s))
             mujoco.mj_step(model, data, nstep=n_substeps)
             return
-        set_mocap, buffer = self._pack_mocap, self._mocap_buffer
         for end, n in self._chunks:
             set_mocap(buffer, 0, *human.position(start + end * step_s))
             mujoco.mj_step(model, data, nstep=n)
