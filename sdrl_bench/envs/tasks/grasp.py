@@ -21,6 +21,8 @@ blocks of a given task.
 
 from __future__ import annotations
 
+import struct
+
 import gymnasium as gym
 import numpy as np
 
@@ -91,6 +93,11 @@ class GraspTask(Task):
         if self.human_start is not None:
             size += HUMAN_BLOCK
         self._space = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
+        self._obs64 = np.zeros(size)
+        self._obs_buffer = memoryview(self._obs64)
+        self._pack_obs = struct.Struct(f"{size}d").pack_into
+        """Writes the observation's Python floats into ``_obs64``, which numpy casts to
+        float32: half the cost of ``np.array(values, dtype=np.float32)``, the same values."""
         self._half_edge_sq = (spec.scene.cube_edge_m / 2) ** 2
         self._origin: list[float] = sim.frame_origin_m.tolist()
 
@@ -159,7 +166,7 @@ class GraspTask(Task):
     def observation(self, grasped: bool) -> np.ndarray:
         """The layout of the module docstring. Assembled in Python floats and cast once: the
         same float64 differences and float32 rounding as numpy's, without a numpy call for
-        each of the dozen small pieces (this runs every control step)."""
+        each of the dozen small pieces (this runs every control step). A fresh array."""
         sim = self.sim
         ox, oy, oz = self._origin
         tx, ty, tz = sim.tcp_pos_m.tolist()
@@ -193,7 +200,8 @@ class GraspTask(Task):
                 hand[1] - tcp[1],
                 hand[2] - tcp[2],
             ]
-        return np.array(values, dtype=np.float32)
+        self._pack_obs(self._obs_buffer, 0, *values)
+        return self._obs64.astype(np.float32)
 
     def is_grasped(self, step: SimStep) -> bool:
         """Held: close commanded, both pads touch the cube, and they squeeze it from opposite
