@@ -7,13 +7,16 @@ even when timing cannot resolve it. They are not time (Python's bookkeeping reti
 instructions per cycle than MuJoCo's physics), so read this next to ``env_speed.py``, not as
 its replacement.
 
-Three child processes run under ``valgrind --tool=callgrind`` (needs valgrind; the benchmark
-says so and stops when it is missing):
-1. ``setup``: build the env, record nothing, step once (imports, compilation);
-2. ``env``: the same, then ``--steps`` env steps with fixed random actions;
-3. ``raw``: the same setup, then ``mj_step(nstep=n_substeps)`` from each physics state the env
-   visited (recorded beforehand by a plain run, replayed on a second ``MjData``).
-Per step: (env - setup) / steps and (raw - setup) / steps; ratio raw / env.
+One child process runs under ``valgrind --tool=callgrind`` (needs valgrind; the benchmark
+says so and stops when it is missing). It builds the env and records the physics state before
+each of ``--steps`` env steps with fixed random actions (resets included), then, marked off by
+``os.getppid`` calls at which callgrind dumps its counters (``--dump-before=getppid``):
+1. ``env``: the same steps again from the same reset (the env is deterministic, so it visits
+   the recorded states);
+2. ``raw``: ``mj_step(nstep=n_substeps)`` from each recorded state, on a second ``MjData``.
+Per step: each phase's count / steps; ratio raw / env. Both phases run in one process after
+the same warm-up, so nothing but their own work differs (counts subtracted across processes
+moved by tens of k instructions per step with the interpreter's start-up).
 
     python benchmarks/env_instructions.py [--task grasp_human] [--steps 300]
 """
@@ -30,11 +33,11 @@ from pathlib import Path
 
 import numpy as np
 
-STATE_FILE = "states.npy"
 
+def child(task: str, steps: int) -> None:
+    """The measured program: record, then the ``env`` and ``raw`` phases between markers."""
+    import os
 
-def child(mode: str, task: str, steps: int, workdir: Path) -> None:
-    """The measured program: ``mode`` is record, setup, env or raw."""
     import mujoco
 
     import sdrl_bench
@@ -43,73 +46,64 @@ def child(mode: str, task: str, steps: int, workdir: Path) -> None:
     env = sdrl_bench.make(task)
     model, data = env.unwrapped.model, env.unwrapped.data
     actions = np.random.default_rng(0).uniform(-1, 1, size=(steps, 4)).astype(np.float32)
-
-    def roll(record: list[np.ndarray] | None) -> None:
-        env.reset(seed=0)
-        for action in actions:
-            if record is not None:
-                state = np.empty(mujoco.mj_stateSize(model, state_kind))
-                mujoco.mj_getState(model, data, state, state_kind)
-                record.append(state)
-            _, _, terminated, truncated, _ = env.step(action)
-            if terminated or truncated:
-                env.reset()
-
-    if mode == "record":
-        states: list[np.ndarray] = []
-        roll(states)
-        np.save(workdir / STATE_FILE, np.array(states))
-        return
-    recorded = np.load(workdir / STATE_FILE)
-    replay = mujoco.MjData(model)
+    recorded = []
     env.reset(seed=0)
-    env.step(actions[0])  # every code path once, in all three modes
-    if mode == "env":
-        roll(None)
-    elif mode == "raw":
-        n_substeps = env.unwrapped.n_substeps
-        for state in recorded:
-            mujoco.mj_setState(model, replay, state, state_kind)
-            mujoco.mj_step(model, replay, nstep=n_substeps)
+    for action in actions:
+        state = np.empty(mujoco.mj_stateSize(model, state_kind))
+        mujoco.mj_getState(model, data, state, state_kind)
+        recorded.append(state)
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    replay = mujoco.MjData(model)
+    n_substeps = env.unwrapped.n_substeps
+    env.reset(seed=0)
+    os.getppid()  # marker: the env phase starts
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    os.getppid()  # marker: the raw phase starts
+    for state in recorded:
+        mujoco.mj_setState(model, replay, state, state_kind)
+        mujoco.mj_step(model, replay, nstep=n_substeps)
+    os.getppid()  # marker: done
 
 
-def _child_command(mode: str, task: str, steps: int, workdir: Path) -> list[str]:
-    return [
-        sys.executable,
-        __file__,
-        *("--child", mode, "--task", task, "--steps", str(steps), "--workdir", str(workdir)),
+def _phase_counts(task: str, steps: int, workdir: Path) -> tuple[int, int]:
+    """Instructions of the env phase and of the raw phase (callgrind's dumps 2 and 3)."""
+    out = workdir / "callgrind.out"
+    command = [
+        *("valgrind", "--tool=callgrind", "--dump-before=getppid"),
+        f"--callgrind-out-file={out}",
+        *(sys.executable, __file__, "--child", "--task", task, "--steps", str(steps)),
     ]
+    subprocess.run(command, capture_output=True, text=True, check=True)
 
+    def total(dump: int) -> int:
+        text = Path(f"{out}.{dump}").read_text()
+        found = re.search(r"^(?:summary|totals): (\d+)", text, flags=re.MULTILINE)
+        if found is None:
+            raise RuntimeError(f"callgrind dump {dump} has no instruction total")
+        return int(found.group(1))
 
-def _instructions(mode: str, task: str, steps: int, workdir: Path) -> int:
-    callgrind = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={workdir / mode}.out"]
-    command = [*callgrind, *_child_command(mode, task, steps, workdir)]
-    done = subprocess.run(command, capture_output=True, text=True, check=True)
-    found = re.search(r"Collected : (\d+)", done.stderr)
-    if found is None:
-        raise RuntimeError(f"callgrind printed no instruction count for {mode}:\n{done.stderr}")
-    return int(found.group(1))
+    return total(2), total(3)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--task", default="grasp_human")
     parser.add_argument("--steps", type=int, default=300)
-    modes = ("record", "setup", "env", "raw")
-    parser.add_argument("--child", choices=modes, help=argparse.SUPPRESS)
-    parser.add_argument("--workdir", help=argparse.SUPPRESS)
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        child(args.child, args.task, args.steps, Path(args.workdir))
+        child(args.task, args.steps)
         return
     if shutil.which("valgrind") is None:
         sys.exit("env_instructions: needs valgrind (Debian: apt install valgrind); not found")
     with tempfile.TemporaryDirectory() as tmp:
-        workdir = Path(tmp)
-        subprocess.run(_child_command("record", args.task, args.steps, workdir), check=True)
-        counts = {m: _instructions(m, args.task, args.steps, workdir) for m in modes[1:]}
-    env_step = (counts["env"] - counts["setup"]) / args.steps
-    raw_step = (counts["raw"] - counts["setup"]) / args.steps
+        env_count, raw_count = _phase_counts(args.task, args.steps, Path(tmp))
+    env_step, raw_step = env_count / args.steps, raw_count / args.steps
     print(
         f"{args.task}: env {env_step / 1e3:.1f} k instructions/step, raw physics "
         f"{raw_step / 1e3:.1f} k, overhead {(env_step - raw_step) / 1e3:.1f} k, "
