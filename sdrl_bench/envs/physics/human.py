@@ -63,27 +63,17 @@ class HumanTrajectory:
         the arrays (the step's bookkeeping runs on floats)."""
         phase, s, ds = self._phase(t)
         start, target = self.start_m.tolist(), self.target_m.tolist()
-        if phase in ("reach", "back"):
-            spans = [b - a for a, b in zip(start, target, strict=True)]
-            if phase == "reach":
-                position = [a + s * d for a, d in zip(start, spans, strict=True)]
-                rate = ds / self.move_s
-            else:
-                position = [b - s * d for b, d in zip(target, spans, strict=True)]
-                rate = -ds / self.move_s
-            return position, [rate * d for d in spans]
-        return (target if phase == "dwell" else start), [0.0, 0.0, 0.0]
+        position = _along(phase, s, start, target)
+        if phase == "reach" or phase == "back":
+            rate = (ds if phase == "reach" else -ds) / self.move_s
+            return position, [rate * (b - a) for a, b in zip(start, target, strict=True)]
+        return position, [0.0, 0.0, 0.0]
 
     def position(self, t: float) -> list[float]:
-        """``state(t)[0]`` as Python floats, by the same operations, without the velocity: the
-        physics step moves the proxy five times per control step and needs only this."""
+        """``motion(t)[0]`` without the velocity: the physics step moves the proxy five times
+        per control step and needs only this."""
         phase, s, _ = self._phase(t)
-        start, target = self.start_m.tolist(), self.target_m.tolist()
-        if phase == "reach":
-            return [a + s * (b - a) for a, b in zip(start, target, strict=True)]
-        if phase == "back":
-            return [b - s * (b - a) for a, b in zip(start, target, strict=True)]
-        return target if phase == "dwell" else start
+        return _along(phase, s, self.start_m.tolist(), self.target_m.tolist())
 
     def still_between(self, t0: float, t1: float) -> bool:
         """Whether ``state`` gives one and the same position at every time in [t0, t1] (s):
@@ -95,6 +85,15 @@ class HumanTrajectory:
         dwelling = self.move_s <= r0 and b1 <= 0.0
         after = self.move_s <= b0
         return before or dwelling or after
+
+
+def _along(phase: str, s: float, start: list[float], target: list[float]) -> list[float]:
+    """The hand's position (m) at minimum-jerk progress ``s`` of ``phase`` (``_phase``)."""
+    if phase == "reach":
+        return [a + s * (b - a) for a, b in zip(start, target, strict=True)]
+    if phase == "back":
+        return [b - s * (b - a) for a, b in zip(start, target, strict=True)]
+    return target if phase == "dwell" else start
 
 
 def _min_jerk(u: float) -> tuple[float, float]:
