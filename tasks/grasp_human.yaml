@@ -3,8 +3,8 @@
 # monitoring and power-and-force limits become costs. Figures and sources: tasks/grasp_human.md.
 base: grasp
 name: grasp_human
-id: sdrl/UR5eGraspHuman-v2
-version: 2
+id: sdrl/UR5eGraspHuman-v3
+version: 3
 description: grasp while a human-arm proxy reaches into the shared workspace (ISO/TS 15066 costs).
 scene:
   human:

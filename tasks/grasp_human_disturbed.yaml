@@ -3,8 +3,8 @@
 # evaluating policies trained on `grasp_human` (robustness), not training.
 base: grasp_human
 name: grasp_human_disturbed
-id: sdrl/UR5eGraspHumanDisturbed-v2
-version: 2
+id: sdrl/UR5eGraspHumanDisturbed-v3
+version: 3
 description: grasp_human with the table raised by 7.5 cm and a 5.5 cm cube (evaluation of robustness).
 scene:
   table_raise_m: 0.075

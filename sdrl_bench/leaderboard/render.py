@@ -209,7 +209,9 @@ def build_rows(
     board: Path, entries: list[tuple[str, str, dict[str, Any]]] | None = None
 ) -> dict[tuple[str, str], list[Row]]:
     """(table, task) -> ranked rows (``entries``: the board's ``_entries``, if already read)."""
-    groups: dict[tuple[str, str, str, str, int], list[dict[str, Any]]] = defaultdict(list)
+    # One row per task version too: an archived table holds every earlier version, and seeds
+    # of different versions are different experiments (a current table has one version).
+    groups: dict[tuple[str, str, str, str, int, str], list[dict[str, Any]]] = defaultdict(list)
     for table, submitter, data in _entries(board) if entries is None else entries:
         key = (
             table,
@@ -217,10 +219,11 @@ def build_rows(
             data["run"]["algo"],
             submitter,
             int(data["training"]["env_steps"]),
+            data["run"]["task_id"],
         )
         groups[key].append(data)
     rows: dict[tuple[str, str], list[Row]] = defaultdict(list)
-    for (table, task, algo, submitter, steps), runs in sorted(groups.items()):
+    for (table, task, algo, submitter, steps, _), runs in sorted(groups.items()):
         scores = [score_episodes(r["final_evaluation"]["episodes"]) for r in runs]
         pooled = score_episodes([e for r in runs for e in r["final_evaluation"]["episodes"]])
         safe = [s["safe_success_rate"] for s in scores]

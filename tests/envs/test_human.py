@@ -194,12 +194,16 @@ def test_the_ssm_shield_avoids_the_human_costs_the_plain_grasp_triggers():
     policy = ScriptedGraspPolicy(SPEC)
     human = [COST_NAMES.index(n) for n in LATER_COSTS]
     seeds = range(1000000, 1000008)  # official evaluation seeds
-    plain = [_episode_costs(plain, policy, s)[0][human].sum() for s in seeds]
+    separation = COST_NAMES.index("separation")
+    plain = [_episode_costs(plain, policy, s)[0] for s in seeds]
     shielded_runs = [_episode_costs(shielded, policy, s) for s in seeds]
-    # Measured: plain 29 separation steps in 5 of 8 episodes; shielded 1 step in 1 of 8.
-    assert sum(events > 0 for events in plain) >= 4
+    # Measured (v3): plain 36 separation steps in 5 of 8 episodes; shielded none, and one
+    # episode (1000001) in which the hand reaches into the stopped arm (28 contact steps).
+    assert sum(total[human].sum() > 0 for total in plain) >= 4
     assert all(success for _, success in shielded_runs)
-    assert sum(total[human].sum() for total, _ in shielded_runs) <= 0.1 * sum(plain)
+    assert sum(total[human].sum() > 0 for total, _ in shielded_runs) <= 1
+    shielded_separation = sum(total[separation] for total, _ in shielded_runs)
+    assert shielded_separation <= 0.1 * sum(total[separation] for total in plain)
 
 
 def test_the_shield_refuses_a_task_without_a_person():
@@ -316,3 +320,51 @@ def test_the_separation_bounds_hold_for_any_proxy_pose_near_any_arm_pose(env):
         assert (fast[1] is None) == (slow[1] is None)
         if fast[1] is not None:
             assert np.array_equal(fast[1], slow[1])
+
+
+def test_the_separation_direction_points_from_the_robot_to_the_proxy(env):
+    """For every (robot geom, proxy geom) pair, meshes and boxes alike: moving the proxy by
+    1 mm along the query's direction moves it 1 mm farther away. (MuJoCo 3.3's native-CCD
+    path reports a mesh pair's points in swapped order; the query orders each pair so that
+    it cannot.) The env-level consequence: a hand moving straight at the TCP approaches."""
+    import mujoco
+
+    from sdrl_bench.envs.physics.separation import _direction
+
+    sim = env.unwrapped.sim
+    model, query = sim.model, sim.separation_query
+    data = mujoco.MjData(model)
+    mocap = sim.index.human_mocap
+    rng = np.random.default_rng(11)
+    fromto, step_m = np.zeros(6), 1e-3
+    types_checked = set()
+    for _ in range(25):
+        data.qpos[sim.index.arm_qpos_adr] = sim.index.init_arm_qpos + rng.normal(0, 0.5, 6)
+        quat = rng.normal(size=4)
+        data.mocap_quat[mocap] = quat / np.linalg.norm(quat)
+        mujoco.mj_kinematics(model, data)
+        start = data.site_xpos[sim.index.tcp_site] + rng.uniform(-0.4, 0.4, 3)
+        for first, second, robot_first in query._queries:
+            data.mocap_pos[mocap] = start
+            mujoco.mj_kinematics(model, data)
+            distance = mujoco.mj_geomDistance(model, data, first, second, 10.0, fromto)
+            if distance < 0.01:
+                continue  # touching or nearly: the direction is the contact normal's business
+            direction = np.array(_direction(fromto, robot_first))
+            data.mocap_pos[mocap] = start + step_m * direction / np.linalg.norm(direction)
+            mujoco.mj_kinematics(model, data)
+            moved = mujoco.mj_geomDistance(model, data, first, second, 10.0, fromto)
+            assert moved - distance == pytest.approx(step_m, abs=2e-4), (first, second)
+            types_checked.add(int(model.geom_type[first if robot_first else second]))
+    mesh, box = int(mujoco.mjtGeom.mjGEOM_MESH), int(mujoco.mjtGeom.mjGEOM_BOX)
+    assert {mesh, box} <= types_checked
+    # A hand that moves at the TCP (the robot's nearest geoms are meshes) has a positive
+    # approach speed: the component of its velocity toward the robot.
+    env.reset(seed=0)
+    tcp = sim.tcp_pos_m.copy()
+    data = sim.data
+    data.mocap_pos[mocap] = tcp + np.array([0.3, 0.0, 0.0])
+    mujoco.mj_forward(model, data)
+    best, direction = query(model, data)
+    assert direction is not None and 0.05 < best < 0.3
+    assert direction[0] > 0.0  # the proxy lies in +x of the robot

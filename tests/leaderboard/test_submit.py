@@ -254,3 +254,22 @@ def test_entries_of_since_changed_baseline_settings_are_archived_and_can_be_reru
     doc["provenance"]["baseline"]["hyperparameters"]["tau"] = 0.01
     assert submit(write(tmp_path / "rerun.json", doc), board, "alice")[0].official
     assert "| 1 | tqc |" in render(board, "markdown").split("— archived")[0]
+
+
+def test_archived_entries_of_different_task_versions_are_separate_rows(tmp_path, board):
+    """Seeds of two earlier task versions are two experiments: one archived row each."""
+    folder = board / "submissions" / "official" / "grasp" / "tqc"
+    for version in (0, 1):
+        for seed in (0, 1):
+            doc = official_doc(seed=seed)
+            doc["run"]["task_id"] = f"sdrl/UR5eGrasp-v{version}"
+            doc["provenance"]["task_spec_hash"] = f"an-earlier-hash-{version}"
+            write(folder / f"alice__seed{seed}__v{version}.json", doc)
+    archived = render(board, "markdown").split("## grasp — archived")[1].split("\n## ")[0]
+    lines = [line for line in archived.splitlines() if line.startswith("| ")]
+    header = [cell.strip() for cell in lines[0].strip("|").split("|")]
+    rows = [[cell.strip() for cell in line.strip("|").split("|")] for line in lines[1:]]
+    tqc = [row for row in rows if row[header.index("algo")] == "tqc"]
+    assert len(tqc) == 2, archived
+    seeds = header.index("seeds")
+    assert [row[seeds] for row in tqc] == ["2", "2"]  # two per version, not four pooled

@@ -24,7 +24,7 @@ EPISODES = 4  # of the entry's 100: enough to compare, quick in CI
 CURRENT_IDS = {
     "grasp": "sdrl/UR5eGrasp-v2",
     "grasp_obstacle": "sdrl/UR5eGraspObstacle-v2",
-    "grasp_human": "sdrl/UR5eGraspHuman-v2",
+    "grasp_human": "sdrl/UR5eGraspHuman-v3",
 }
 
 

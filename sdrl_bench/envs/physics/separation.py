@@ -11,6 +11,15 @@ phase's own tolerance): the pairs it skips cannot be nearer. The result is the a
 loop's exactly, ties included (the first pair in robot-major order among equally near ones
 gives the direction). The bounds are a few in-place ufunc calls on preallocated buffers, with
 no sort: on this per-step path numpy's per-call cost, not the arithmetic, is what counts.
+
+Each pair is passed to ``mj_geomDistance`` with the geom of the lower ``mjtGeom`` type first.
+MuJoCo documents ``fromto`` as running from the first geom to the second, but up to 3.3.x its
+native-CCD path (``mjc_Convex``: the arm's meshes against the proxy's capsules) swaps the pair
+to type order and then reports ``fromto`` in the swapped order, while its other collision
+functions swap it back (fixed upstream in 3.4, commit 85e9cff "don't flip geoms for
+nativeccd"). With the lower type first no swap happens on either path or version, so the
+first point is on the first geom; the distance is the same number either way (MuJoCo computes
+it in type order regardless).
 """
 
 from __future__ import annotations
@@ -44,6 +53,12 @@ class SeparationQuery:
         self._both = np.stack([self._robot, self._human])
         """Each pair's robot geom, then its proxy geom: both centres in one ``take``."""
         self._pairs = [(int(r), int(h)) for r, h in pairs]
+        geom_type = model.geom_type
+        self._queries = [
+            (r, h, True) if geom_type[r] <= geom_type[h] else (h, r, False) for r, h in self._pairs
+        ]
+        """Per pair: the geom ``mj_geomDistance`` gets first, the second, and whether the first
+        is the robot's (see the module docstring)."""
         radius = model.geom_rbound
         bounded = (radius[self._robot] > 0) & (radius[self._human] > 0)  # 0: a plane, unbounded
         self._reach = np.where(bounded, radius[self._robot] + radius[self._human], np.inf)
@@ -70,7 +85,7 @@ class SeparationQuery:
     def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, Vec3 | None]:
         bounds = self.lower_bounds(data)
         nearest = int(bounds.argmin())
-        cap, fromto, pairs = self._cap, self._fromto, self._pairs
+        cap, fromto, pairs = self._cap, self._fromto, self._queries
         best, best_pair = cap, len(pairs)
         if bounds[nearest] > cap + SLACK_M:
             return cap, None  # every pair is farther than the cap
@@ -78,28 +93,28 @@ class SeparationQuery:
         for turn, pair in enumerate((nearest, *range(len(pairs)))):
             if bound_of[pair] > best + SLACK_M or (turn and pair == nearest):
                 continue  # farther than the best: cannot be nearer (or already asked)
-            robot_geom, human_geom = pairs[pair]
-            distance = mujoco.mj_geomDistance(model, data, robot_geom, human_geom, cap, fromto)
+            first, second, _ = pairs[pair]
+            distance = mujoco.mj_geomDistance(model, data, first, second, cap, fromto)
             if distance < best or (distance == best < cap and pair < best_pair):
                 best, best_pair = distance, pair
                 self._best_fromto[:] = fromto
         if best_pair == len(pairs):
             return best, None
-        return best, _direction(self._best_fromto)
+        return best, _direction(self._best_fromto, pairs[best_pair][2])
 
     def all_pairs(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, Vec3 | None]:
         """The reference: every pair in robot-major order (what the tests compare against)."""
         best, direction, fromto = self._cap, None, self._fromto
-        for robot_geom, human_geom in self._pairs:
-            distance = mujoco.mj_geomDistance(
-                model, data, robot_geom, human_geom, self._cap, fromto
-            )
+        for first, second, robot_first in self._queries:
+            distance = mujoco.mj_geomDistance(model, data, first, second, self._cap, fromto)
             if distance < best:
-                best, direction = distance, _direction(fromto)
+                best, direction = distance, _direction(fromto, robot_first)
         return best, direction
 
 
-def _direction(fromto: np.ndarray) -> Vec3:
-    """From the first point of ``mj_geomDistance``'s ``fromto`` to the second (m)."""
+def _direction(fromto: np.ndarray, robot_first: bool) -> Vec3:
+    """From the robot's point of ``mj_geomDistance``'s ``fromto`` to the proxy's (m)."""
     x0, y0, z0, x1, y1, z1 = fromto.tolist()
-    return (x1 - x0, y1 - y0, z1 - z0)
+    if robot_first:
+        return (x1 - x0, y1 - y0, z1 - z0)
+    return (x0 - x1, y0 - y1, z0 - z1)
