@@ -65,6 +65,8 @@ class SeparationQuery:
         self._cap = float(cap_m)
         self._fromto = np.zeros(6)
         self._best_fromto = np.zeros(6)
+        self._last = len(pairs)
+        """The last call's nearest pair (``len(pairs)``: none), asked first next time."""
         n = len(pairs)
         self._centres = np.zeros((2, n, 3))
         self._robot_xpos, self._human_xpos = self._centres  # views, made once
@@ -85,22 +87,29 @@ class SeparationQuery:
     def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, Vec3 | None]:
         bounds = self.lower_bounds(data)
         nearest = int(bounds.argmin())
-        cap, fromto, pairs = self._cap, self._fromto, self._queries
+        cap, pairs = self._cap, self._queries
         best, best_pair = cap, len(pairs)
         if bounds[nearest] > cap + SLACK_M:
             return cap, None  # every pair is farther than the cap
+        # Asked first: the last call's nearest pair (the arm and the hand move a few cm per
+        # step, so it is usually still the nearest and its distance prunes the most), else
+        # the pair of the smallest bound. The order changes only how many pairs are asked.
+        start = self._last if self._last < len(pairs) else nearest
         bound_of = bounds.tolist()
-        for turn, pair in enumerate((nearest, *range(len(pairs)))):
-            if bound_of[pair] > best + SLACK_M or (turn and pair == nearest):
+        # Two point buffers, swapped when a pair becomes the best: no copy per improvement.
+        scratch, kept = self._fromto, self._best_fromto
+        for turn, pair in enumerate((start, *range(len(pairs)))):
+            if bound_of[pair] > best + SLACK_M or (turn and pair == start):
                 continue  # farther than the best: cannot be nearer (or already asked)
             first, second, _ = pairs[pair]
-            distance = mujoco.mj_geomDistance(model, data, first, second, cap, fromto)
+            distance = mujoco.mj_geomDistance(model, data, first, second, cap, scratch)
             if distance < best or (distance == best < cap and pair < best_pair):
                 best, best_pair = distance, pair
-                self._best_fromto[:] = fromto
+                scratch, kept = kept, scratch
+        self._last = best_pair
         if best_pair == len(pairs):
             return best, None
-        return best, _direction(self._best_fromto, pairs[best_pair][2])
+        return best, _direction(kept, pairs[best_pair][2])
 
     def all_pairs(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, Vec3 | None]:
         """The reference: every pair in robot-major order (what the tests compare against)."""
