@@ -191,6 +191,9 @@ class Resume(_Open):
     """Whether the run went on as the uninterrupted one (the episode in progress continued)."""
     reason: str | None = None
     """Why not, when ``exact`` is false."""
+    git: dict[str, Any] | None = None
+    """The commit the resumed process ran (``provenance.git`` is the one the run started
+    with); absent in files written before it was recorded."""
 
 
 class Training(_Open):

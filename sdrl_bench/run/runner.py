@@ -44,6 +44,7 @@ from sdrl_bench.run.layout import (
     checkpoints_dir,
     latest_checkpoint,
 )
+from sdrl_bench.run.provenance import git_state
 from sdrl_bench.run.results_file import evaluation_block, results_document, training_block
 
 Reporter = Callable[[int, dict[str, Any]], None]
@@ -121,6 +122,7 @@ def _new_run_json(req: RunRequest, resolved: dict[str, Any]) -> dict[str, Any]:
         "task_spec": resolved["task"].model_dump(mode="json"),
         "task_spec_hash": resolved["task"].spec_hash,
         "created": datetime.now(UTC).isoformat(),
+        "git": git_state(),
     }
 
 
@@ -158,6 +160,10 @@ class Run:
         """sha256 of ``results.onnx`` when the final evaluation ran through it."""
         self._resumed_mid_segment = False
         """Whether the checkpoint resumed from was written between two evaluations."""
+        self._git = git_state()
+        """The commit this process runs, read when it starts the run or resumes it: the code
+        it imported. Read again when the results are written, it could name a later commit
+        (one made while a long run trained)."""
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -384,6 +390,7 @@ class Run:
             "from_steps": int(state["num_timesteps"]),
             "exact": reason is None,
             "reason": reason,
+            "git": self._git,
         }
         self.meta["resumes"] = [*self.meta.get("resumes", []), resume]
         atomic_write_json(self.dir / "run.json", self.meta)
@@ -401,6 +408,7 @@ class Run:
             seed=self.seed,
             protocol_name=self.protocol.name,
             provenance_extra={
+                "git": meta.get("git", self._git),  # the code the run started with
                 "task_spec": meta["task_spec"],
                 "task_overrides": self.task_overrides,
                 "baseline": meta["baseline"],

@@ -228,7 +228,11 @@ def test_a_run_stopped_between_evaluations_resumes_as_the_uninterrupted_run(tmp_
     at = stopped.value.env_steps
     assert 0 < at < 300 and at % 150 != 0, at  # between evaluations
     resumed = read_json(Run.resume(tmp_path / "cut").execute())
-    assert resumed["training"]["resumes"] == [{"from_steps": at, "exact": True, "reason": None}]
+    resumes = resumed["training"]["resumes"]
+    assert [{k: v for k, v in r.items() if k != "git"} for r in resumes] == [
+        {"from_steps": at, "exact": True, "reason": None}
+    ]
+    assert resumes[0]["git"] == resumed["provenance"]["git"]  # the same code, resumed
     assert _strip_volatile(resumed) == _strip_volatile(whole)
 
 
@@ -274,3 +278,16 @@ def test_an_extended_run_continues_its_curve_and_is_reproducible(tmp_path, capsy
     assert read_json(short.parent / "run.json")["extended"][0]["from_steps"] == 300
     with pytest.raises(ValueError, match="must exceed"):
         Run.extend(short.parent, 600)
+
+
+def test_provenance_names_the_commit_the_run_started_with(tmp_path, monkeypatch):
+    """A long run may outlive a commit: its results name the code it imported (read when it
+    started), not the commit checked out when it wrote them."""
+    from sdrl_bench.run import provenance, runner
+
+    started = {"commit": "a" * 40, "dirty": False}
+    monkeypatch.setattr(runner, "git_state", lambda: dict(started))
+    monkeypatch.setattr(provenance, "git_state", lambda: {"commit": "b" * 40, "dirty": True})
+    results = read_json(run(request("random", steps=150), tmp_path / "run"))
+    assert results["provenance"]["git"] == started
+    assert read_json(tmp_path / "run" / "run.json")["git"] == started
