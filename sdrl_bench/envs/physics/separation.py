@@ -4,10 +4,11 @@
 ``mujoco.mj_geomDistance`` per pair is exact but costs a narrow-phase query each (13 robot
 geoms x 2 proxy geoms = 26 per control step on ``grasp_human``). Each geom lies inside its
 bounding sphere (``model.geom_rbound`` about ``data.geom_xpos``), so the distance of a pair is
-at least the distance of the centres minus both radii. The query asks the pair with the
-smallest such lower bound first, then every other pair in robot-major order whose bound does
-not exceed the best distance found so far by more than ``SLACK_M`` (room for the narrow
-phase's own tolerance): the pairs it skips cannot be nearer. The result is the all-pairs
+at least the distance of the centres minus both radii. The query asks the last call's
+nearest pair first (or, with none, the pair of the smallest such lower bound), then every other
+pair in robot-major order whose bound does not exceed the best distance found so far by more
+than ``SLACK_M`` (room for the narrow phase's own tolerance): the pairs it skips cannot be
+nearer. The result is the all-pairs
 loop's exactly, ties included (the first pair in robot-major order among equally near ones
 gives the direction). The bounds are a few in-place ufunc calls on preallocated buffers, with
 no sort: on this per-step path numpy's per-call cost, not the arithmetic, is what counts.
