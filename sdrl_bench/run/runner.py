@@ -129,7 +129,13 @@ def _new_run_json(req: RunRequest, resolved: dict[str, Any]) -> dict[str, Any]:
 class Run:
     """One training run in its folder. Use ``Run.start`` or ``Run.resume``, then ``execute``."""
 
-    def __init__(self, run_dir: Path, run_json: dict[str, Any], reporter: Reporter | None) -> None:
+    def __init__(
+        self,
+        run_dir: Path,
+        run_json: dict[str, Any],
+        reporter: Reporter | None,
+        git: dict[str, Any] | None = None,
+    ) -> None:
         self.dir = run_dir
         self.meta = run_json
         self.reporter = reporter
@@ -160,10 +166,10 @@ class Run:
         """sha256 of ``results.onnx`` when the final evaluation ran through it."""
         self._resumed_mid_segment = False
         """Whether the checkpoint resumed from was written between two evaluations."""
-        self._git = git_state()
-        """The commit this process runs, read when it starts the run or resumes it: the code
-        it imported. Read again when the results are written, it could name a later commit
-        (one made while a long run trained)."""
+        self._git = git_state() if git is None else git
+        """The commit this process runs, read when it starts the run (``git``: already read
+        for ``run.json``) or resumes it: the code it imported. Read again when the results are
+        written, it could name a later commit (one made while a long run trained)."""
 
     # ----------------------------------------------------------------- construction
     @classmethod
@@ -178,7 +184,7 @@ class Run:
         out.mkdir(parents=True, exist_ok=True)
         run_json = _new_run_json(req, resolved)
         atomic_write_json(out / "run.json", run_json)
-        return cls(out, run_json, reporter)
+        return cls(out, run_json, reporter, git=run_json["git"])
 
     @classmethod
     def resume(cls, run_dir: Path, reporter: Reporter | None = None) -> Run:
