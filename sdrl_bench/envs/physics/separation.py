@@ -8,10 +8,10 @@ at least the distance of the centres minus both radii. The query asks the last c
 nearest pair first (or, with none, the pair of the smallest such lower bound), then every other
 pair in robot-major order whose bound does not exceed the best distance found so far by more
 than ``SLACK_M`` (room for the narrow phase's own tolerance): the pairs it skips cannot be
-nearer. The result is the all-pairs
-loop's exactly, ties included (the first pair in robot-major order among equally near ones
-gives the direction). The bounds are a few in-place ufunc calls on preallocated buffers, with
-no sort: on this per-step path numpy's per-call cost, not the arithmetic, is what counts.
+nearer. The result is the all-pairs loop's exactly, ties included (the first pair in
+robot-major order among equally near ones gives the direction). The bounds are a few in-place
+ufunc calls on preallocated buffers, with no sort: on this per-step path numpy's per-call
+cost, not the arithmetic, is what counts.
 
 Each pair is passed to ``mj_geomDistance`` with the geom of the lower ``mjtGeom`` type first.
 MuJoCo documents ``fromto`` as running from the first geom to the second, but up to 3.3.x its
