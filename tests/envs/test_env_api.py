@@ -237,6 +237,14 @@ def test_physics_steps_skip_the_bvh_drawing_flags(env_cache, task):
     assert model.vis.global_.bvactive == 0
 
 
+@pytest.mark.parametrize("task", [*NOMINAL_TASKS, "grasp_human"])
+def test_physics_steps_compute_no_sensors(env_cache, task):
+    """robosuite's gripper brings a wrist force-torque pair that nothing reads; MuJoCo would
+    compute it (a constraint-force Newton-Euler pass) in every physics step. The models drop it,
+    and the trajectories are the same bit for bit (the official entries re-verify on it)."""
+    model = env_cache(task).unwrapped.model
+    assert model.nsensor == 0
+
 @pytest.mark.parametrize("task", ["grasp_obstacle", "grasp_human"])
 def test_every_observation_block_holds_what_its_layout_says(env_cache, task):
     """Each block of ``observation_layout`` (name, slice, unit) against the simulator's own

@@ -17,6 +17,9 @@ reward or cost logic. The edits, made on the ``MjSpec`` before compiling:
   has dozens, and a process with a few envs can then still ``fork`` (``subprocess`` with a
   ``preexec_fn``, as imageio-ffmpeg uses) under Linux's overcommit heuristic. The arena size
   never changes the dynamics, only how much may be allocated;
+* robosuite's sensors (the gripper's wrist force-torque pair) are removed: nothing reads them,
+  and MuJoCo computed them in every physics step (a recursive Newton-Euler pass for the
+  constraint forces, 3-5 % of a step's time). The dynamics are the same bit for bit;
 * the human proxy (tasks with ``scene.human``) is a mocap body with two capsules, forearm and
   hand, in a collision class of its own: it touches the robot (whose geoms get the class in
   their ``conaffinity``) and nothing else, so it never moves the cube.
@@ -185,6 +188,8 @@ def _edit_spec(mj_spec: mujoco.MjSpec, spec: TaskSpec) -> None:
     mj_spec.nconmax = -1
     mj_spec.njmax = -1
     mj_spec.memory = ARENA_BYTES
+    for sensor in list(mj_spec.sensors):
+        mj_spec.delete(sensor)
     for geom in mj_spec.geoms:
         if geom.name in ("cube_g0", "table_collision"):
             geom.solref = list(spec.scene.contact_solref)
