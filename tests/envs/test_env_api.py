@@ -245,6 +245,7 @@ def test_physics_steps_compute_no_sensors(env_cache, task):
     model = env_cache(task).unwrapped.model
     assert model.nsensor == 0
 
+
 @pytest.mark.parametrize("task", ["grasp_obstacle", "grasp_human"])
 def test_every_observation_block_holds_what_its_layout_says(env_cache, task):
     """Each block of ``observation_layout`` (name, slice, unit) against the simulator's own
