@@ -65,5 +65,11 @@ def hardware() -> dict[str, Any]:
     }
 
 
-def provenance() -> dict[str, Any]:
-    return {"packages": package_versions(), "git": git_state(), "hardware": hardware()}
+def provenance(git: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Package versions, git state and hardware of this process; ``git``: a state already read
+    (a run's starting commit), so that git is not asked again."""
+    return {
+        "packages": package_versions(),
+        "git": git_state() if git is None else git,
+        "hardware": hardware(),
+    }

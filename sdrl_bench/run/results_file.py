@@ -42,7 +42,11 @@ def results_document(
             "config": protocol_name,
             **run,
         },
-        "provenance": {**provenance(), "task_spec_hash": spec.spec_hash, **provenance_extra},
+        "provenance": {
+            **provenance(git=provenance_extra.get("git")),
+            "task_spec_hash": spec.spec_hash,
+            **provenance_extra,
+        },
         "training": training,
         "curve": curve,
         "final_evaluation": final,
