@@ -1,13 +1,16 @@
-# The leaderboard protocol: 100k env steps, evaluations as in the paper (every 5000 steps,
-# 3 deterministic episodes), a final evaluation of 100 episodes on fixed seeds.
+# The leaderboard protocol: 100k env steps, an evaluation of 10 deterministic episodes every
+# 5000 steps (the paper's grid; the paper's 3 episodes cannot show a trend, and official entries
+# trained with 3 stay official: the final evaluation, which ranks them, is the same), a final
+# evaluation of 100 episodes on fixed seeds. One torch thread: a run is a chain of small
+# products that a second thread barely shortens, and sweeps run one run per core.
 name: default
 description: Leaderboard protocol, 100k env steps per run.
 total_env_steps: 100000
 eval_every_steps: 5000
-eval_episodes: 3
+eval_episodes: 10
 final_eval_episodes: 100
 eval_seed_base: 1000000
 # Allowed expected event steps per episode, for the Lagrangian baselines.
 cost_limits: {collision: 0.05, obstacle: 0.5, cube_collision: 0.2, speed: 0.5, ik: 0.5, collision_velocity: 0.05}
-torch_threads: 2
+torch_threads: 1
 checkpoints_kept: 2

@@ -7,5 +7,5 @@ eval_episodes: 3
 final_eval_episodes: 100
 eval_seed_base: 1000000
 cost_limits: {collision: 0.05, obstacle: 0.5, cube_collision: 0.2, speed: 0.5, ik: 0.5, collision_velocity: 0.05}
-torch_threads: 2
+torch_threads: 1
 checkpoints_kept: 2

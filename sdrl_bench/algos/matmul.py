@@ -2,33 +2,22 @@
 
 torch sends a float32 ``nn.Linear``, ``mm`` or ``bmm`` on a CPU to MKL. MKL picks its kernels
 by CPU vendor as well as by instruction set, and on AMD CPUs it runs its AVX2 kernels even
-where AVX-512 is there: measured on an AMD EPYC (Zen 5, AVX-512, one core), a 256 x 256 by
-256 x 256 product ran at 81 GFLOP/s through MKL and at 164 through oneDNN's matmul, which torch
-also ships (``torch.ops.mkldnn._linear_pointwise``) and which picks kernels by instruction set
-alone; the two gradient products of a linear layer likewise (82 against 165, 78 against 172).
-On the Intel Xeon MKL itself reached 157 GFLOP/s. So the gradient step (``TQC.train``) can run
-its products through oneDNN:
+where AVX-512 is there; oneDNN's matmul, which torch also ships
+(``torch.ops.mkldnn._linear_pointwise``), picks kernels by instruction set alone. So the
+gradient step (``TQC.train``) can run its products through either:
 
-- ``"blas"`` (the default): torch's own ops (MKL), the critic loss ``torch.compile``-d;
+- ``"blas"``: torch's own ops (MKL), the critic loss ``torch.compile``-d;
 - ``"onednn"``: every product, forward and both gradients, through oneDNN: the ReLU MLPs
   (critics, the actor's hidden layers and heads) as ``onednn_mlp`` ensembles, critics with
   LayerNorms layer by layer (``linear``); the quantile loss and its gradient compiled
   (``critic_loss.CriticLoss``);
-- ``"auto"``: ``"onednn"`` on a non-Intel x86-64 CPU where torch has oneDNN, else ``"blas"``.
-  The choice depends on the machine only (never on a timing).
-
-``"blas"`` stays the default because it is the arithmetic every official entry was trained
-with: on the same kind of machine a rerun repeats it. Measured with
-``benchmarks/train_speed.py`` on the Zen 5 (gradient steps/s, one fresh process per learner,
-a noisy shared host): oneDNN took the default size from 42.0 to 51.5 on one thread (2.04x
-stock sb3-contrib against 1.66x) but not on two (56.5 against 62.4: its small products gain
-little from the second thread, and the BLAS path's loss is compiled whole), and the authors'
-size from 5.3 to 6.3 on one thread (2.29x stock) and from 8.7 to 9.7 on two. With the step
-written out (``onednn_mlp``, ``actor_step``) and the learners timed interleaved, the same CPU
-later gave 2.80x stock on one thread and 2.24x on two at the default size, 3.20x and 2.87x
-at the authors' (README, Speed). A baseline
-turns it on with ``hyperparameters.matmul: onednn``; the results file records the choice in
-effect (``provenance.learner``).
+- ``"auto"`` (the default): ``"onednn"`` on a non-Intel x86-64 CPU with AVX-512 where torch
+  has oneDNN, else ``"blas"``. The instruction set decides, not the vendor alone: on an AMD
+  CPU with AVX2 only (Zen 1 to Zen 3) MKL's AVX2 kernels are the CPU's own and oneDNN's
+  eager step was the slower path, while on an AMD CPU with AVX-512 MKL leaves half of the
+  vector width unused (``docs/performance.md`` has the side-by-side figures per CPU kind).
+  The choice depends on the machine only (never on a timing), and the results file records
+  it (``provenance.learner.matmul``), so a retrain on the same kind of CPU repeats it.
 
 The two differ in float32 rounding only (the equivalence tests hold both to sb3-contrib's
 step). oneDNN on one thread is deterministic: the same inputs give the same bits.
@@ -36,11 +25,9 @@ step). oneDNN on one thread is deterministic: the same inputs give the same bits
 
 from __future__ import annotations
 
-import functools
-import platform
-from pathlib import Path
-
 import torch
+
+from sdrl_bench.config.cpu import CpuKind, this_cpu
 
 MATMUL_CHOICES = ("auto", "blas", "onednn")
 
@@ -50,23 +37,6 @@ def onednn_available() -> bool:
     return bool(torch.backends.mkldnn.is_available()) and hasattr(
         torch.ops.mkldnn, "_linear_pointwise"
     )
-
-
-def cpuinfo_field(key: str) -> str | None:
-    """The first ``key`` line's value in ``/proc/cpuinfo`` (Linux), or None."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith(key):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return None
-
-
-@functools.cache
-def cpu_vendor() -> str | None:
-    """The CPU's vendor string (``GenuineIntel``, ``AuthenticAMD``, ...), or None if unknown."""
-    return cpuinfo_field("vendor_id")
 
 
 def resolve(choice: str) -> str:
@@ -81,9 +51,14 @@ def resolve(choice: str) -> str:
         return "blas"
     if choice == "onednn":
         return "onednn"
-    x86 = platform.machine().lower() in ("x86_64", "amd64")
-    vendor = cpu_vendor()
-    return "onednn" if x86 and vendor is not None and vendor != "GenuineIntel" else "blas"
+    return auto_choice(this_cpu())
+
+
+def auto_choice(cpu: CpuKind) -> str:
+    """What ``"auto"`` picks on a CPU of kind ``cpu`` (where torch has oneDNN)."""
+    x86 = cpu.machine.lower() in ("x86_64", "amd64")
+    mkl_narrow = cpu.vendor is not None and cpu.vendor != "GenuineIntel" and cpu.isa == "avx512"
+    return "onednn" if x86 and mkl_narrow else "blas"
 
 
 _linear_op = torch.ops.mkldnn._linear_pointwise if onednn_available() else None

@@ -36,6 +36,14 @@ class LearnerFamily:
     build: Builder
     load: Loader | None = None
     """``None``: a reference policy (nothing to train or save; its results have 0 env steps)."""
+    version: int = 1
+    """The family's arithmetic version, recorded in every results file
+    (``provenance.learner.version``): bumped by any change to what training computes from a
+    seed, summation order and kernel choice included, in the commit that makes it. Training
+    is pinned per version (``tests/algos/test_training_pins.py``); an entry trained on an older
+    version still verifies (its policy file is what is evaluated), and ``sdrl-bench
+    reproduce`` names the commit that retrains it. Version 0 is what entries trained before
+    versions were recorded read as; the history is in ``docs/CHANGELOG.md``."""
     multiplier_update: Literal["episode", "rollout"] = "episode"
     """When the dual variables step: after each training episode (off-policy), or after each
     rollout (on-policy, whose data is used once under the multipliers that collected it)."""
@@ -46,6 +54,10 @@ class LearnerFamily:
     """Env steps it collects at a time, from its hyperparameters: a run stops at the first
     multiple at or after each evaluation point (PPO: whole rollouts of ``n_steps``)."""
 
+    describe: Callable[[Any], dict[str, Any]] = lambda learner: {}
+    """``learner -> {...}``: how this machine computed its training (our TQC: the matrix-product
+    library it resolved, the gradient step's path), recorded beside the version."""
+
     demonstrations: bool = False
     """Whether a baseline may give it ``demonstrations`` (off-policy learners: the
     demonstrator's transitions go to the replay buffer)."""
@@ -53,6 +65,14 @@ class LearnerFamily:
     @property
     def learns(self) -> bool:
         return self.load is not None
+
+    def record(self, learner: Any = None) -> dict[str, Any]:
+        """``provenance.learner`` of a run: family, version and ``describe``'s fields."""
+        return {
+            "family": self.name,
+            "version": self.version,
+            **({} if learner is None else self.describe(learner)),
+        }
 
 
 FAMILIES: dict[str, LearnerFamily] = {}
@@ -135,7 +155,13 @@ def reference_policy(baseline: BaselineSpec, env: Any, seed: int) -> Any:
 
 register(
     LearnerFamily(
-        "tqc", build=sb3.build_tqc, load=sb3.load_tqc, actor=sb3.tqc_actor, demonstrations=True
+        "tqc",
+        build=sb3.build_tqc,
+        load=sb3.load_tqc,
+        version=1,
+        actor=sb3.tqc_actor,
+        describe=sb3.describe_tqc,
+        demonstrations=True,
     )
 )
 register(
@@ -143,6 +169,7 @@ register(
         "ppo",
         build=sb3.build_ppo,
         load=sb3.load_ppo,
+        version=1,
         multiplier_update="rollout",
         actor=sb3.ppo_actor,
         collection_steps=lambda hyperparameters: int(hyperparameters.get("n_steps", 2048)),

@@ -101,6 +101,11 @@ def _horizon_steps(env: Any) -> int:
     return int(spec.sim.horizon_steps)
 
 
+def describe_tqc(model: Any) -> dict[str, Any]:
+    """Our TQC's step on this machine: the products' library and the gradient step's path."""
+    return {"matmul": model.matmul_backend, "fast_path_unsupported": model.fast_path_reason}
+
+
 def load_tqc(path: str, env: Any, multipliers: DualAscent | None) -> Any:
     from sdrl_bench.algos.tqc import TQC
 

@@ -104,10 +104,10 @@ class TQC(sb3_contrib.TQC):
     """TQC with the stacked-ensemble gradient step (falls back to sb3-contrib's, with reason).
 
     ``compile_loss`` (default True) runs the critic loss, forward and backward, through
-    ``torch.compile`` (``critic_loss``); False keeps it eager. ``matmul`` (``"blas"``, the
-    default, ``"onednn"`` or ``"auto"``) picks the library for the gradient step's products
-    (``matmul``: oneDNN, eager, helps where MKL runs below the CPU's instruction set); the
-    choice in effect is ``matmul_backend``. All other arguments are sb3-contrib's.
+    ``torch.compile`` (``critic_loss``); False keeps it eager. ``matmul`` (``"auto"``, the
+    default, ``"blas"`` or ``"onednn"``) picks the library for the gradient step's products
+    (``matmul``: by the CPU's instruction set); the choice in effect is ``matmul_backend``.
+    All other arguments are sb3-contrib's.
     """
 
     fast_path_reason: str | None = None
@@ -128,7 +128,7 @@ class TQC(sb3_contrib.TQC):
     """``"blas"`` or ``"onednn"``: what ``matmul`` resolved to on this machine."""
 
     def __init__(
-        self, *args: Any, compile_loss: bool = True, matmul: str = "blas", **kwargs: Any
+        self, *args: Any, compile_loss: bool = True, matmul: str = "auto", **kwargs: Any
     ) -> None:
         self.compile_loss = compile_loss
         self.matmul = matmul

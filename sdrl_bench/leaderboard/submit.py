@@ -61,6 +61,11 @@ PROTOCOL_FIELDS = (
     "eval_seed_base",
     "cost_limits",
 )
+EARLIER_EVAL_EPISODES = (3,)
+"""Periodic-evaluation sizes of the official protocol before its current one (the paper's 3
+episodes). Entries trained with one stay official: the curve's grid and seeds are the same
+and the final evaluation, which ranks entries, is the same 100 episodes; only their curves
+are noisier (the board says how many episodes each curve point has)."""
 
 
 class SubmissionError(ValueError):
@@ -277,6 +282,8 @@ def _protocol_deviations(data: dict[str, Any]) -> list[str]:
     used = dict(data["provenance"]["protocol"])
     if isinstance(used.get("cost_limits"), dict):
         used["cost_limits"] = with_later_cost_limits(used["cost_limits"])
+    if used.get("eval_episodes") in EARLIER_EVAL_EPISODES:
+        used["eval_episodes"] = official["eval_episodes"]
     reasons = [
         f"protocol.{k}: {json.dumps(used.get(k))} (official {json.dumps(official[k])})"
         for k in PROTOCOL_FIELDS

@@ -9,6 +9,7 @@ import sys
 from importlib import metadata
 from typing import Any
 
+from sdrl_bench.config.cpu import this_cpu
 from sdrl_bench.config.paths import repo_root
 
 PACKAGES = (
@@ -52,14 +53,15 @@ def git_state() -> dict[str, Any]:
 
 
 def hardware() -> dict[str, Any]:
-    from sdrl_bench.algos.matmul import cpu_vendor, cpuinfo_field
-
+    """The machine; ``cpu`` is its kind (``config.cpu``), the unit of bit-for-bit retraining."""
+    cpu = this_cpu()
     return {
         "platform": platform.platform(),
         "machine": platform.machine(),
         "processor": platform.processor() or None,
-        "cpu_vendor": cpu_vendor(),
-        "cpu_model": cpuinfo_field("model name"),
+        "cpu_vendor": cpu.vendor,
+        "cpu_model": cpu.model_name,
+        "cpu": cpu.record(),
         "cpu_count": os.cpu_count(),
         "python": sys.version.split()[0],
     }

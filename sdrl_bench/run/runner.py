@@ -161,9 +161,9 @@ class Run:
         self.timings = {"train_s": 0.0, "eval_s": 0.0, "checkpoint_s": 0.0}
         self._training_cost: dict[str, int] | None = None
         self._policy_sha256: str | None = None
-        self._learner: dict[str, Any] | None = None
-        """How the learner computed (the gradient step's path and matrix-product library)."""
         """sha256 of ``results.onnx`` when the final evaluation ran through it."""
+        self._learner: dict[str, Any] | None = None
+        """``provenance.learner``: family, version, threads and how this machine computed."""
         self._resumed_mid_segment = False
         """Whether the checkpoint resumed from was written between two evaluations."""
         self._git = git_state() if git is None else git
@@ -273,6 +273,7 @@ class Run:
             policy = self._final_policy(model)
         else:
             policy, steps = registry.reference_policy(self.baseline, eval_env, self.seed), 0
+            self._learner = registry.family_of(self.baseline).record()
         final = self._evaluate(policy, eval_env, self.protocol.final_eval_episodes)
         results = self._results(final, steps)
         path = self.dir / "results.json"
@@ -324,11 +325,10 @@ class Run:
         with StopOnSignal() as signals:
             self._train_loop(model, eval_env, callback, multipliers, signals)
         self._training_cost = callback.training_cost_by_name()
-        if hasattr(model, "matmul_backend"):  # our TQC: its step's path on this machine
-            self._learner = {
-                "matmul": model.matmul_backend,
-                "fast_path_unsupported": model.fast_path_reason,
-            }
+        self._learner = {
+            **registry.family_of(self.baseline).record(model),
+            "torch_threads": self.protocol.torch_threads,
+        }
         return model, int(model.num_timesteps)
 
     def _train_loop(

@@ -7,6 +7,7 @@ import torch
 
 from sdrl_bench.algos import matmul
 from sdrl_bench.algos.tqc import TQC
+from sdrl_bench.config.cpu import CpuKind
 from tests.algos.test_tqc_equivalence import NO_ONEDNN, SIZES, _model
 
 
@@ -15,19 +16,29 @@ def test_a_bad_choice_fails_naming_the_choices():
         _model(TQC, SIZES["default"], matmul="mkl")
 
 
+def _kind(vendor, machine, flags):
+    return CpuKind(machine, vendor, 25, 1, "test CPU", tuple(flags))
+
+
+AVX2 = ("avx", "avx2", "fma")
+AVX512 = (*AVX2, "avx512f", "avx512bw", "avx512vl")
+
+
 @pytest.mark.parametrize(
-    ("vendor", "machine", "expected"),
+    ("vendor", "machine", "flags", "expected"),
     [
-        ("GenuineIntel", "x86_64", "blas"),
-        ("AuthenticAMD", "x86_64", "onednn"),
-        ("HygonGenuine", "x86_64", "onednn"),
-        (None, "x86_64", "blas"),
-        ("AuthenticAMD", "aarch64", "blas"),
+        ("GenuineIntel", "x86_64", AVX512, "blas"),  # MKL's own kernels are Intel's widest
+        ("AuthenticAMD", "x86_64", AVX512, "onednn"),  # MKL would run AVX2 kernels
+        ("HygonGenuine", "x86_64", AVX512, "onednn"),
+        ("AuthenticAMD", "x86_64", AVX2, "blas"),  # AVX2 only: MKL's kernels are the widest
+        (None, "x86_64", AVX512, "blas"),
+        ("AuthenticAMD", "aarch64", AVX512, "blas"),
     ],
 )
-def test_auto_picks_onednn_on_non_intel_x86_only(monkeypatch, vendor, machine, expected):
-    monkeypatch.setattr(matmul, "cpu_vendor", lambda: vendor)
-    monkeypatch.setattr(matmul.platform, "machine", lambda: machine)
+def test_auto_picks_onednn_where_mkl_would_run_below_the_instruction_set(
+    monkeypatch, vendor, machine, flags, expected
+):
+    monkeypatch.setattr(matmul, "this_cpu", lambda: _kind(vendor, machine, flags))
     monkeypatch.setattr(matmul, "onednn_available", lambda: True)
     assert matmul.resolve("auto") == expected
     assert matmul.resolve("blas") == "blas"
@@ -36,10 +47,14 @@ def test_auto_picks_onednn_on_non_intel_x86_only(monkeypatch, vendor, machine, e
 
 def test_without_onednn_auto_is_blas_and_onednn_is_an_error(monkeypatch):
     monkeypatch.setattr(matmul, "onednn_available", lambda: False)
-    monkeypatch.setattr(matmul, "cpu_vendor", lambda: "AuthenticAMD")
+    monkeypatch.setattr(matmul, "this_cpu", lambda: _kind("AuthenticAMD", "x86_64", AVX512))
     assert matmul.resolve("auto") == "blas"
     with pytest.raises(ValueError, match="no oneDNN"):
         matmul.resolve("onednn")
+
+
+def test_a_new_model_resolves_auto_by_default():
+    assert _model(TQC, SIZES["default"]).matmul == "auto"
 
 
 @NO_ONEDNN

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import pytest
 
+from sdrl_bench.algos import matmul, registry
 from sdrl_bench.cli import main
-from sdrl_bench.config.baseline import baseline_names
+from sdrl_bench.config.baseline import baseline_names, load_baseline
 from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.files import read_json
 from sdrl_bench.config.task_spec import SpecError
@@ -108,12 +109,17 @@ def test_every_baseline_runs_and_writes_a_valid_results_file(tmp_path, algo):
     data = results.data
     assert data["provenance"]["task_spec_hash"] == data["final_evaluation"]["task_spec_hash"]
     assert data["provenance"]["packages"]["mujoco"].startswith("3.")
-    assert {"cpu_vendor", "cpu_model"} <= set(data["provenance"]["hardware"])
-    learner = data["provenance"].get("learner")
+    hardware = data["provenance"]["hardware"]
+    assert {"cpu_vendor", "cpu_model"} <= set(hardware)
+    assert {"vendor", "family", "model_number", "kernel_flags", "label"} <= set(hardware["cpu"])
+    learner = data["provenance"]["learner"]
+    family = registry.family_of(load_baseline(algo))
+    assert learner["family"] == family.name and learner["version"] == family.version
     if algo.startswith("tqc"):  # our TQC: the step's path and its products' library
-        assert learner == {"matmul": "blas", "fast_path_unsupported": None}
-    else:
-        assert learner is None
+        assert learner["matmul"] == matmul.resolve("auto")
+        assert learner["fast_path_unsupported"] is None
+    if family.learns:
+        assert learner["torch_threads"] == 1
     steps = [block["env_steps"] for block in results.curve]
     if algo in ("scripted", "random"):
         assert steps == [] and results.env_steps == 0
