@@ -89,6 +89,41 @@ def cmd_verify(args: argparse.Namespace) -> None:
     raise SystemExit(1)
 
 
+def cmd_reproduce(args: argparse.Namespace) -> None:
+    from sdrl_bench.leaderboard.reproduce import find_entry, recipe
+
+    path = find_entry(args.entry, Path(args.leaderboard))
+    data = json.loads(path.read_text())
+    steps = recipe(data, str(path))
+    out = args.out or f"runs/reproduce/{steps.task}/{steps.algo}/seed{steps.seed}"
+    if args.first_evaluation:
+        every = int(data["provenance"]["protocol"]["eval_every_steps"])
+        steps.run_args.extend(["--steps", str(every), "--set", "protocol.final_eval_episodes=1"])
+    for line in steps.lines(out):
+        console.print(line, highlight=False, markup=False, soft_wrap=True)
+    if not args.run:
+        return
+    if not steps.current:
+        raise ValueError(
+            f"{path}: its learner version ({steps.version}) is not this checkout's "
+            f"({steps.current_version}); run the commands above in a checkout of its commit"
+        )
+    from sdrl_bench.cli.main import main
+
+    if main([*steps.run_args, "--out", out]) != 0:
+        raise SystemExit(1)
+    if args.first_evaluation:
+        from sdrl_bench.leaderboard.reproduce import compare_first_evaluation
+
+        same, detail = compare_first_evaluation(
+            data, json.loads((Path(out) / "results.json").read_text())
+        )
+        if not same:
+            console.print(f"[bold red]not reproduced:[/] {detail}", highlight=False)
+            raise SystemExit(1)
+        console.print(f"reproduced: {detail}", highlight=False)
+
+
 def cmd_schema(args: argparse.Namespace) -> None:
     from sdrl_bench.results.model import json_schema
 
@@ -139,6 +174,25 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         help="on success, write RESULTS.verification.json (the board's verified mark)",
     )
     v.set_defaults(func=cmd_verify)
+
+    r = sub.add_parser(
+        "reproduce",
+        help=help_for("reproduce"),
+        description="Print how to retrain an entry bit for bit: the command, the commit to check "
+        "out, the learner version, the matrix-product library, the torch threads and the CPU "
+        "kind it needs; with --run, run it (entries on this checkout's learner version).",
+    )
+    r.add_argument("entry", help="a results file, or TASK/ALGO/seedN of an entry on the board")
+    r.add_argument("--leaderboard", default=str(DEFAULT_BOARD), help="leaderboard folder")
+    r.add_argument("--out", help="run folder (default runs/reproduce/TASK/ALGO/seedS)")
+    r.add_argument("--run", action="store_true", help="run the training now")
+    r.add_argument(
+        "--first-evaluation",
+        action="store_true",
+        help="train only to the first periodic evaluation and, with --run, compare its episodes "
+        "with the entry's (a check in minutes instead of a whole run)",
+    )
+    r.set_defaults(func=cmd_reproduce)
 
     c = sub.add_parser("schema", help=help_for("schema"))
     c.set_defaults(func=cmd_schema)

@@ -33,6 +33,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "submit": ("board", "validate results and add them to the leaderboard"),
     "leaderboard": ("board", "render the leaderboard tables"),
     "verify": ("board", "re-run a results file's final evaluation and compare the episodes"),
+    "reproduce": ("board", "how to retrain an entry bit for bit (commit, learner, CPU); --run"),
     "schema": ("board", "print the results-file JSON Schema"),
 }
 """Command -> (module under ``sdrl_bench.cli``, one-line help), in ``--help`` order."""

@@ -1,0 +1,90 @@
+"""``sdrl-bench reproduce``: an entry's retrain recipe repeats its training bit for bit."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import pytest
+
+from sdrl_bench.algos import registry
+from sdrl_bench.cli import main
+from sdrl_bench.config.files import read_json
+from sdrl_bench.leaderboard.reproduce import (
+    UNVERSIONED,
+    compare_first_evaluation,
+    find_entry,
+    recipe,
+)
+from sdrl_bench.run.runner import run
+from tests.run.test_runner import request
+
+BOARD = Path(__file__).resolve().parents[2] / "leaderboard"
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    """A short tqc run with unofficial (smaller) learner settings and a fast protocol."""
+    out = tmp_path_factory.mktemp("entry") / "run"
+    return read_json(run(request("tqc", steps=150), out))
+
+
+def test_the_recipe_of_a_current_entry_retrains_its_first_evaluation_bit_for_bit(
+    small_run, tmp_path
+):
+    steps = recipe(small_run, "entry.json")
+    assert steps.current and steps.version == registry.family("tqc").version
+    # The smaller learner and the fast protocol are set explicitly, as are threads and matmul.
+    command = " ".join(steps.run_args)
+    assert "baseline.hyperparameters.batch_size=32" in command
+    assert "protocol.eval_episodes=1" in command and "protocol.torch_threads=1" in command
+    assert f"baseline.hyperparameters.matmul={small_run['provenance']['learner']['matmul']}" in (
+        command
+    )
+    out = tmp_path / "again"
+    assert main([*steps.run_args, "--out", str(out)]) == 0
+    same, detail = compare_first_evaluation(small_run, read_json(out / "results.json"))
+    assert same, detail
+
+
+def test_a_changed_first_evaluation_is_named():
+    entry = {"curve": [{"env_steps": 150, "episodes": [{"return": 1.0}], "training_cost": {}}]}
+    other = copy.deepcopy(entry)
+    other["curve"][0]["episodes"][0]["return"] = 1.5
+    same, detail = compare_first_evaluation(entry, other)
+    assert not same and "episode 0 at step 150 differs in return" in detail
+    other = copy.deepcopy(entry)
+    other["curve"][0]["training_cost"] = {"speed": 1}
+    assert not compare_first_evaluation(entry, other)[0]
+
+
+def test_an_unversioned_entry_is_retrained_from_its_recorded_commit():
+    path = find_entry("grasp/tqc/seed0", BOARD)
+    data = json.loads(path.read_text())
+    steps = recipe(data, str(path))
+    assert steps.version == UNVERSIONED and not steps.current
+    text = "\n".join(steps.lines("runs/x"))
+    assert f"git worktree add ../sdrl-bench-{steps.commit[:12]} {steps.commit}" in text
+    assert "protocol.eval_episodes=3" in text  # the protocol then, set explicitly
+    with pytest.raises(ValueError, match="not this checkout's"):
+        from sdrl_bench.cli.board import cmd_reproduce
+
+        class Args:
+            entry, leaderboard, out, run, first_evaluation = (
+                str(path),
+                str(BOARD),
+                None,
+                True,
+                False,
+            )
+
+        cmd_reproduce(Args())
+
+
+def test_an_unknown_entry_lists_where_the_algo_has_entries(capsys):
+    assert main(["reproduce", "grasp/tqc/seed99"]) == 2
+    err = capsys.readouterr().out
+    assert "no entry on" in err and "grasp/tqc" in err
+    assert main(["reproduce", "tqc"]) == 2
+    assert "TASK/ALGO/seedN" in capsys.readouterr().out
