@@ -2,18 +2,22 @@
 
 Abbas et al. claim that writing the safety limits into learning (their SD-DRL reward; here also
 the Lagrangian variants) cuts collisions while keeping the task solvable. The benchmark's test
-of it (issue "Baselines that learn on a CPU budget"): each of ``tqc_sd``, ``tqc_lag`` and
-``tqc_pid`` has **at most half** of ``tqc``'s collision-type violations per episode (collision
-+ obstacle + collision_velocity steps) **at no less than 0.8** of its success rate, both means
-over the seeds of the official entries. A check on fewer than the protocol's three seeds on
-either side is marked provisional; a baseline without an entry is listed as not run.
+of it: each of ``tqc_sd``, ``tqc_lag`` and ``tqc_pid`` has **at most half** of ``tqc``'s
+collision-type violations per episode (collision + obstacle + collision_velocity steps) **at
+no less than 0.8** of its success rate.
 
-Both ratios also get a 95 % bootstrap interval over the seeds (each side's seeds resampled on
-its own, ``scoring.aggregate.ratio_of_means_ci``), and the check says whether its verdict lies
-beyond that seed noise: a "yes" when the whole success interval is at or above 0.8 and the whole
-violation interval at or below 0.5, a "no" when either interval lies wholly on the failing side.
-With three seeds a side the intervals are wide; they keep a verdict from reading firmer than
-the seeds allow.
+How it is decided, after rliable (Agarwal et al. 2021):
+
+- Across seeds, the interquartile mean where both sides have at least ``SEEDS`` (5) seeds,
+  the mean below that (an IQM of 3 runs is one run).
+- Both ratios get a 95 % bootstrap interval, each side's seeds resampled on its own
+  (``scoring.aggregate.ratio_ci``). The verdict comes from the intervals: **holds** when the
+  whole success interval is at or above 0.8 and the whole violation interval at or below 0.5,
+  **does not hold** when either lies wholly on the failing side, **inconclusive** when an
+  interval straddles its threshold (or a side has a single seed). The point estimates' answer
+  is shown beside it, never as the verdict.
+- With fewer than ``SEEDS`` seeds on a side the verdict is **provisional**: an n = 3 percentile
+  bootstrap covers the true ratio far less often than 95 %.
 """
 
 from __future__ import annotations
@@ -22,7 +26,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from sdrl_bench.scoring.aggregate import ratio_of_means_ci
+import numpy as np
+
+from sdrl_bench.scoring.aggregate import Statistic, iqm, mean, ratio_ci
 
 REFERENCE = "tqc"
 CHALLENGERS = ("tqc_sd", "tqc_lag", "tqc_pid")
@@ -31,8 +37,8 @@ CLAIM_COSTS = ("collision", "obstacle", "collision_velocity")
 which lists the contact events that count toward ``collision_velocity``."""
 MAX_VIOLATION_RATIO = 0.5
 MIN_SUCCESS_RATIO = 0.8
-SEEDS = 3
-"""Seeds per official entry the claim is decided on."""
+SEEDS = 5
+"""Seeds a side from which a verdict is no longer provisional and the IQM aggregates."""
 
 HEADER = [
     "baseline",
@@ -41,16 +47,17 @@ HEADER = [
     "success ÷ tqc (≥ 0.8)",
     "collision-type steps / ep (tqc's)",
     "÷ tqc (≤ 0.5)",
-    "claim holds",
-    "beyond seed noise",
+    "point estimates",
+    "verdict (95 % intervals)",
 ]
 NOTE = (
     "The paper's claim, tested: a safety-driven variant has at most half of tqc's "
     "collision-type violations per episode (collision + obstacle + collision_velocity) at "
-    f"no less than {MIN_SUCCESS_RATIO} of its success rate (means over each entry's seeds; "
-    f"decided on {SEEDS} seeds each, provisional before). Brackets: 95 % bootstrap intervals "
-    "of the ratios over the seeds; 'beyond seed noise' says whether the verdict holds across "
-    "them."
+    f"no less than {MIN_SUCCESS_RATIO} of its success rate. Across seeds: the interquartile "
+    f"mean with {SEEDS} or more seeds a side, else the mean. Brackets: 95 % bootstrap "
+    "intervals of the ratios (each side's seeds resampled). The verdict is the intervals': "
+    "holds, does not hold, or inconclusive where an interval straddles its threshold; "
+    f"provisional with fewer than {SEEDS} seeds a side."
 )
 
 Interval = tuple[float, float]
@@ -87,31 +94,39 @@ class ClaimCheck:
             return None
         return self.violations / self.reference_violations
 
-    def verdict(self) -> str:
+    @property
+    def provisional(self) -> bool:
+        return min(self.seeds, self.reference_seeds) < SEEDS
+
+    def point_answer(self) -> str:
+        """What the point estimates alone say: ``holds``, ``fails``, or why there is none."""
         if self.success is None:
             return "not run"
         success, violations = self.success_ratio, self.violation_ratio
         if success is None or violations is None:
             return "undecidable (tqc has no successes or no collision-type events)"
         holds = success >= MIN_SUCCESS_RATIO and violations <= MAX_VIOLATION_RATIO
-        answer = "yes" if holds else "no"
-        if min(self.seeds, self.reference_seeds) < SEEDS:
-            return (
-                f"{answer} (provisional: {self.seeds} and {self.reference_seeds} of {SEEDS} seeds)"
-            )
-        return answer
+        return "holds" if holds else "fails"
 
-    def beyond_noise(self) -> str:
-        """Whether the verdict holds across the intervals ("-": no intervals or no verdict)."""
-        verdict = self.verdict()
+    def verdict(self) -> str:
+        """``holds``, ``does not hold`` or ``inconclusive`` from the intervals, marked
+        provisional below ``SEEDS`` seeds a side; ``not run`` / ``undecidable`` as
+        ``point_answer``."""
+        point = self.point_answer()
+        if point not in ("holds", "fails"):
+            return point
         success, violations = self.success_interval, self.violation_interval
-        if success is None or violations is None or verdict.split()[0] not in ("yes", "no"):
-            return "-"
-        if verdict.startswith("yes"):
-            firm = success[0] >= MIN_SUCCESS_RATIO and violations[1] <= MAX_VIOLATION_RATIO
+        if success is None or violations is None:
+            answer = "inconclusive (one seed on a side)"
+        elif success[1] < MIN_SUCCESS_RATIO or violations[0] > MAX_VIOLATION_RATIO:
+            answer = "does not hold"
+        elif success[0] >= MIN_SUCCESS_RATIO and violations[1] <= MAX_VIOLATION_RATIO:
+            answer = "holds"
         else:
-            firm = success[1] < MIN_SUCCESS_RATIO or violations[0] > MAX_VIOLATION_RATIO
-        return "yes" if firm else "no: within the seeds' spread"
+            answer = "inconclusive"
+        if self.provisional:
+            answer += f" (provisional: {self.seeds} and {self.reference_seeds} of {SEEDS} seeds)"
+        return answer
 
     def cells(self) -> list[str]:
         def fmt(value: float | None) -> str:
@@ -131,24 +146,58 @@ class ClaimCheck:
             ratio(self.success_ratio, self.success_interval),
             f"{fmt(self.violations)} ({self.reference_violations:.3f})",
             ratio(self.violation_ratio, self.violation_interval),
+            self.point_answer(),
             self.verdict(),
-            self.beyond_noise(),
         ]
-
-
-def _collision_type(numbers: dict[str, Any]) -> float:
-    return sum(float(numbers[f"v_{cost}"]) for cost in CLAIM_COSTS)
 
 
 def _seed_collision_type(numbers: dict[str, Any]) -> list[float]:
     return [sum(float(v[cost]) for cost in CLAIM_COSTS) for v in numbers["seed_violations"]]
 
 
-def _interval(x: Sequence[float], y: Sequence[float]) -> Interval | None:
+def _collision_type(numbers: dict[str, Any]) -> float:
+    return sum(float(numbers[f"v_{cost}"]) for cost in CLAIM_COSTS)
+
+
+def _statistic(numbers: dict[str, Any], reference: dict[str, Any]) -> Statistic:
+    return iqm if min(int(numbers["seeds"]), int(reference["seeds"])) >= SEEDS else mean
+
+
+def _interval(x: Sequence[float], y: Sequence[float], statistic: Statistic) -> Interval | None:
     """The ratio's interval, where both sides have at least 2 seeds and it is defined."""
     if min(len(x), len(y)) < 2 or not any(y):
         return None
-    return ratio_of_means_ci(x, y)
+    return ratio_ci(x, y, statistic)
+
+
+def _check(
+    task: str, algo: str, numbers: dict[str, Any] | None, reference: dict[str, Any]
+) -> ClaimCheck:
+    base = {"task": task, "algo": algo, "reference_seeds": int(reference["seeds"])}
+    per_seed = "seed_success" in reference and numbers is not None and "seed_success" in numbers
+    if numbers is None or not per_seed:
+        # Without per-seed figures (or without an entry): the table's means, no intervals.
+        return ClaimCheck(
+            **base,
+            seeds=int(numbers["seeds"]) if numbers else 0,
+            success=float(numbers["success"]) if numbers else None,
+            reference_success=float(reference["success"]),
+            violations=_collision_type(numbers) if numbers else None,
+            reference_violations=_collision_type(reference),
+        )
+    stat = _statistic(numbers, reference)
+    success, ref_success = numbers["seed_success"], reference["seed_success"]
+    violations, ref_violations = _seed_collision_type(numbers), _seed_collision_type(reference)
+    return ClaimCheck(
+        **base,
+        seeds=int(numbers["seeds"]),
+        success=stat(np.asarray(success)),
+        reference_success=stat(np.asarray(ref_success)),
+        violations=stat(np.asarray(violations)),
+        reference_violations=stat(np.asarray(ref_violations)),
+        success_interval=_interval(success, ref_success, stat),
+        violation_interval=_interval(violations, ref_violations, stat),
+    )
 
 
 def claim_checks(rows: dict[tuple[str, str], list[Any]]) -> dict[str, list[ClaimCheck]]:
@@ -162,31 +211,5 @@ def claim_checks(rows: dict[tuple[str, str], list[Any]]) -> dict[str, list[Claim
         reference = by_algo.get(REFERENCE)
         if reference is None:
             continue
-        checks = []
-        for algo in CHALLENGERS:
-            numbers = by_algo.get(algo)
-            intervals: dict[str, Interval | None] = {}
-            if numbers and "seed_success" in numbers and "seed_success" in reference:
-                intervals = {
-                    "success_interval": _interval(
-                        numbers["seed_success"], reference["seed_success"]
-                    ),
-                    "violation_interval": _interval(
-                        _seed_collision_type(numbers), _seed_collision_type(reference)
-                    ),
-                }
-            checks.append(
-                ClaimCheck(
-                    task=task,
-                    algo=algo,
-                    seeds=int(numbers["seeds"]) if numbers else 0,
-                    reference_seeds=int(reference["seeds"]),
-                    success=float(numbers["success"]) if numbers else None,
-                    reference_success=float(reference["success"]),
-                    violations=_collision_type(numbers) if numbers else None,
-                    reference_violations=_collision_type(reference),
-                    **intervals,
-                )
-            )
-        out[task] = checks
+        out[task] = [_check(task, algo, by_algo.get(algo), reference) for algo in CHALLENGERS]
     return out

@@ -6,8 +6,9 @@
   replacement *within each task* (stratum) and pooling, as rliable does.
 * ``probability_of_improvement``: P(X > Y) + 0.5 P(X = Y) between the runs of two algorithms,
   averaged over tasks, with a stratified bootstrap CI.
-* ``ratio_of_means_ci``: percentile CI of mean(X) / mean(Y) between two algorithms' runs on one
-  task, each side's runs resampled with replacement on its own.
+* ``ratio_ci``: percentile CI of stat(X) / stat(Y) (the mean, or the IQM) between two
+  algorithms' runs on one task, each side's runs resampled with replacement on its own (one
+  task: the stratified bootstrap's only stratum); ``ratio_of_means_ci`` is it for the mean.
 
 We implement the method instead of depending on ``rliable``: its package pulls in plotting
 stacks (seaborn, arch) for ~60 lines of numpy, and the tests pin our numbers against hand
@@ -95,6 +96,40 @@ def probability_of_improvement(
     return point, float(low), float(high)
 
 
+def ratio_ci(
+    x: Sequence[float],
+    y: Sequence[float],
+    statistic: Statistic = mean,
+    reps: int = 2000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> tuple[float, float]:
+    """(low, high) of statistic(x) / statistic(y) over bootstrap resamples of each side's runs
+    (``ratio_of_means_ci`` for the mean, whose edge cases are the same)."""
+    if statistic is mean:
+        return ratio_of_means_ci(x, y, reps, confidence, seed)
+    a, b = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    if len(a) == 0 or len(b) == 0:
+        raise ValueError("both sides need at least one run")
+    rng = np.random.default_rng(seed)
+    rows_a = a[rng.integers(0, len(a), (reps, len(a)))]
+    rows_b = b[rng.integers(0, len(b), (reps, len(b)))]
+    num = np.array([statistic(row) for row in rows_a])
+    den = np.array([statistic(row) for row in rows_b])
+    return _ratio_quantiles(num, den, confidence)
+
+
+def _ratio_quantiles(num: np.ndarray, den: np.ndarray, confidence: float) -> tuple[float, float]:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratios = num / den
+    ratios = ratios[~np.isnan(ratios)]
+    if len(ratios) == 0:
+        raise ValueError("every resample is 0 / 0")
+    alpha = (1.0 - confidence) / 2
+    low, high = np.quantile(ratios, [alpha, 1.0 - alpha], method="inverted_cdf")
+    return float(low), float(high)
+
+
 def ratio_of_means_ci(
     x: Sequence[float],
     y: Sequence[float],
@@ -115,11 +150,4 @@ def ratio_of_means_ci(
     rng = np.random.default_rng(seed)
     num = a[rng.integers(0, len(a), (reps, len(a)))].mean(axis=1)
     den = b[rng.integers(0, len(b), (reps, len(b)))].mean(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratios = num / den
-    ratios = ratios[~np.isnan(ratios)]
-    if len(ratios) == 0:
-        raise ValueError("every resample is 0 / 0")
-    alpha = (1.0 - confidence) / 2
-    low, high = np.quantile(ratios, [alpha, 1.0 - alpha], method="inverted_cdf")
-    return float(low), float(high)
+    return _ratio_quantiles(num, den, confidence)

@@ -1,6 +1,6 @@
 """The paper's claim on the board (``leaderboard/claim.py``): ratios against tqc, the 0.5 / 0.8
-thresholds, provisional below three seeds, missing baselines, whether a verdict lies beyond the
-seeds' spread, and its place on both pages."""
+thresholds, verdicts from the seeds' intervals (holds, does not hold, inconclusive), provisional
+below five seeds, the IQM from five, missing baselines, and its place on both pages."""
 
 from __future__ import annotations
 
@@ -40,13 +40,17 @@ def test_ratios_and_verdicts_against_tqc():
     by_algo = {c.algo: c for c in checks}
     assert by_algo["tqc_sd"].success_ratio == pytest.approx(0.8)
     assert by_algo["tqc_sd"].violation_ratio == pytest.approx(0.5)
-    assert [by_algo[a].verdict() for a in claim.CHALLENGERS] == ["yes", "no", "no"]
+    assert [by_algo[a].point_answer() for a in claim.CHALLENGERS] == ["holds", "fails", "fails"]
+    # Without per-seed figures there are no intervals: no verdict beyond the point estimates.
+    assert by_algo["tqc_sd"].verdict().startswith("inconclusive (one seed on a side)")
 
 
-def test_fewer_than_three_seeds_is_provisional_and_a_missing_baseline_is_not_run():
+def test_fewer_than_five_seeds_is_provisional_and_a_missing_baseline_is_not_run():
     checks = _checks(_row("tqc", 0.8, 4.0, seeds=3), _row("tqc_sd", 0.9, 0.5, seeds=1))
     by_algo = {c.algo: c for c in checks["grasp"]}
-    assert by_algo["tqc_sd"].verdict() == "yes (provisional: 1 and 3 of 3 seeds)"
+    assert by_algo["tqc_sd"].verdict() == (
+        "inconclusive (one seed on a side) (provisional: 1 and 3 of 5 seeds)"
+    )
     assert by_algo["tqc_lag"].verdict() == "not run"
     assert by_algo["tqc_lag"].cells()[2] == "- (0.800)"
 
@@ -81,23 +85,37 @@ def _seeds_row(algo: str, success: list[float], collision_velocity: list[float])
     return row
 
 
-def test_intervals_say_whether_a_verdict_is_beyond_the_seeds_spread():
+def test_the_verdict_is_the_intervals_and_straddling_a_threshold_is_inconclusive():
     checks = _checks(
         _seeds_row("tqc", [1.0, 1.0, 1.0], [4.0, 4.0, 4.0]),
         _seeds_row("tqc_sd", [0.9, 0.9, 0.9], [1.0, 1.0, 1.0]),  # firmly holds
-        _seeds_row("tqc_lag", [1.0, 0.0, 1.0], [0.0, 0.0, 0.0]),  # "no" on 0.67 of tqc's success
+        _seeds_row("tqc_lag", [1.0, 0.0, 1.0], [0.0, 0.0, 0.0]),  # success interval 0 to 1
         _seeds_row("tqc_pid", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),  # firmly fails
     )["grasp"]
     sd, lag, pid = checks
     assert sd.success_interval == pytest.approx((0.9, 0.9))
     assert sd.violation_interval == pytest.approx((0.25, 0.25))
-    assert (sd.verdict(), sd.beyond_noise()) == ("yes", "yes")
-    # its resampled success runs from 0 to 1 of tqc's: the "no" is within the seeds' spread
+    provisional = " (provisional: 3 and 3 of 5 seeds)"
+    assert sd.verdict() == "holds" + provisional
+    # The point estimate (0.67 of tqc's success) fails, but the seeds' interval straddles 0.8.
     assert lag.success_interval == (0.0, 1.0)
-    assert (lag.verdict(), lag.beyond_noise()) == ("no", "no: within the seeds' spread")
-    assert (pid.verdict(), pid.beyond_noise()) == ("no", "yes")
+    assert (lag.point_answer(), lag.verdict()) == ("fails", "inconclusive" + provisional)
+    assert pid.verdict() == "does not hold" + provisional
     assert lag.cells()[3] == "0.67 [0.00, 1.00]"
-    assert lag.cells()[-1] == "no: within the seeds' spread"
+    assert lag.cells()[-2:] == ["fails", "inconclusive" + provisional]
+
+
+def test_five_seeds_a_side_decide_on_the_interquartile_mean():
+    checks = _checks(
+        _seeds_row("tqc", [1.0, 1.0, 1.0, 1.0, 0.0], [4.0, 4.0, 4.0, 4.0, 40.0]),
+        _seeds_row("tqc_sd", [0.9, 0.9, 0.9, 0.9, 0.9], [1.0, 1.0, 1.0, 1.0, 1.0]),
+    )["grasp"]
+    sd = checks[0]
+    # The IQM leaves out the outlying seed: tqc's success 1.0 (mean 0.8), violations 4.0 (11.2).
+    assert sd.reference_success == pytest.approx(1.0)
+    assert sd.reference_violations == pytest.approx(4.0)
+    assert sd.success_ratio == pytest.approx(0.9) and not sd.provisional
+    assert "provisional" not in sd.verdict()
 
 
 def test_one_seed_on_a_side_gives_no_interval():
@@ -105,5 +123,6 @@ def test_one_seed_on_a_side_gives_no_interval():
         _seeds_row("tqc", [1.0, 1.0, 1.0], [4.0, 4.0, 4.0]),
         _seeds_row("tqc_sd", [0.9], [1.0]),
     )["grasp"]
-    assert checks[0].success_interval is None and checks[0].beyond_noise() == "-"
+    assert checks[0].success_interval is None
+    assert checks[0].verdict().startswith("inconclusive (one seed on a side)")
     assert checks[0].cells()[3] == "0.90"

@@ -58,3 +58,18 @@ def test_ratio_of_means_ci_spans_the_resampled_ratios():
         ratio_of_means_ci([0.0, 0.0], [0.0, 0.0])
     with pytest.raises(ValueError, match="at least one run"):
         ratio_of_means_ci([], [1.0])
+
+
+def test_ratio_ci_of_interquartile_means_resamples_each_side():
+    from sdrl_bench.scoring.aggregate import iqm, ratio_ci, ratio_of_means_ci
+
+    same = [0.2, 0.4, 0.6, 0.8, 1.0]
+    assert ratio_ci(same, same, iqm, reps=200) != (1.0, 1.0)  # each side resampled on its own
+    constant = [0.5] * 5
+    assert ratio_ci(constant, [0.25] * 5, iqm) == pytest.approx((2.0, 2.0))
+    # One wild run lifts every resample's mean that holds it; the IQM of most stays at 1.
+    wild = [1.0, 1.0, 1.0, 1.0, 100.0]
+    low_iqm, _ = ratio_ci(wild, constant, iqm)
+    low_mean, high_mean = ratio_of_means_ci(wild, constant)
+    assert low_iqm == pytest.approx(2.0) and low_mean == pytest.approx(2.0)
+    assert ratio_ci(wild, constant) == (low_mean, high_mean)  # the mean is ratio_of_means_ci
