@@ -13,7 +13,7 @@ import html
 from collections.abc import Callable
 from typing import Any
 
-from . import claim, coverage
+from . import claim, coverage, time_to_policy
 from .curves_svg import curves_html
 from .render import ALL_COLUMNS, COLUMNS, PERSON_COLUMNS, Row, column_names, has_person
 from .robustness import ROBUSTNESS_NOTE, RobustnessTable, header
@@ -273,6 +273,7 @@ def html_page(
     robustness: list[RobustnessTable] | None = None,
     curves: dict[str, dict[str, list[list[dict[str, Any]]]]] | None = None,
     held: dict[tuple[str, str], set[int]] | None = None,
+    entries: list[tuple[str, str, dict[str, Any]]] | None = None,
 ) -> str:
     """The page. ``curves``: task -> algo -> learning curves of its current official entries
     (``render.official_curves``), drawn under the task's Pareto plot; ``held``: the reference
@@ -325,6 +326,12 @@ def html_page(
             if table == "official" and task in checks:
                 parts.append(f"<h3>{html.escape(claim.heading(task), quote=False)}</h3>")
                 parts.append(claim_table_html(task, checks[task]))
+            timed = time_to_policy.rows(entries or [], task) if table == "official" else []
+            if timed:
+                parts.append(f"<h3>{e(task)} — time to a policy</h3>")
+                parts.append(
+                    _static_table(f"time-{task}", time_to_policy.NOTE, time_to_policy.HEADER, timed)
+                )
         if task in robust:
             parts.append(f"<h3>{e(task)} — robustness</h3>")
             parts.append(robustness_table_html(robust[task]))

@@ -16,10 +16,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sdrl_bench.algos import registry
 from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, LATER_COSTS, ORIGINAL_COSTS
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.envs.tasks.registry import all_specs
-from sdrl_bench.leaderboard import baseline_settings, claim, coverage
+from sdrl_bench.leaderboard import baseline_settings, claim, coverage, time_to_policy
 from sdrl_bench.leaderboard.records import record_status
 from sdrl_bench.leaderboard.robustness import FOLDER as ROBUSTNESS_FOLDER
 from sdrl_bench.leaderboard.robustness import ROBUSTNESS_NOTE, RobustnessTable, robustness_tables
@@ -67,7 +68,11 @@ COLUMNS: tuple[tuple[str, str], ...] = (
         "(sdrl-bench verify --record; CI re-runs a sample), of the row's seeds.",
     ),
     ("submitter", "Who submitted the runs."),
-    ("versions", "Task version, then the sdrl-bench / mujoco versions of the runs."),
+    (
+        "versions",
+        "Task version, the learner family's version(s) of the seeds (0: trained before learner "
+        "versions were recorded), then the sdrl-bench / mujoco versions of the runs.",
+    ),
 )
 
 
@@ -112,7 +117,9 @@ RULE = (
     "Official entries follow the default protocol (configs/default.yaml: budget, evaluation "
     "schedule and seeds, 100 final episodes, cost limits) on the current task versions; "
     "unofficial ones deviate (sdrl-bench submit prints why) and are ranked within their "
-    "budget; archived ones ran on a task version that has since been bumped, or with a "
+    "budget. An entry trained on an earlier learner version stays official (its policy file "
+    "still verifies); sdrl-bench reproduce TASK/ALGO/seedN prints how to retrain it. "
+    "Archived ones ran on a task version that has since been bumped, or with a "
     "shipped baseline's settings that have since changed."
 )
 """The official-vs-unofficial rule, stated once for every rendering."""
@@ -205,6 +212,15 @@ def _training_cost_rate(runs: list[dict[str, Any]]) -> float | None:
     return sum(sum(rate.values()) for rate in rates) / len(rates)
 
 
+def _learner_versions(runs: list[dict[str, Any]]) -> str:
+    """``tqc v0, v1 · `` for a learning row's seeds; empty for a reference policy's."""
+    if not registry.learns(runs[0]["provenance"]["baseline"].get("algo")):
+        return ""
+    family = runs[0]["provenance"]["baseline"]["algo"]
+    versions = sorted({int((r["provenance"].get("learner") or {}).get("version", 0)) for r in runs})
+    return f"{family} " + ", ".join(f"v{v}" for v in versions) + " · "
+
+
 def build_rows(
     board: Path, entries: list[tuple[str, str, dict[str, Any]]] | None = None
 ) -> dict[tuple[str, str], list[Row]]:
@@ -282,7 +298,8 @@ def build_rows(
             "verified": f"{verified}/{len(runs)}",
             "submitter": submitter,
             "versions": f"v{runs[0]['run'].get('task_version', '?')} · "
-            f"{packages.get('sdrl-bench')} / {packages.get('mujoco')}",
+            + _learner_versions(runs)
+            + f"{packages.get('sdrl-bench')} / {packages.get('mujoco')}",
         }
         if has_person(task):
             values["sep_margin"] = _fmt(numbers["sep_margin"])
@@ -379,12 +396,14 @@ def render(board: Path, fmt: str, task: str | None = None) -> str:
     ]
     held = coverage.held_seeds(entries) if task is None else None
     if fmt == "markdown":
-        return _markdown(rows, robust, held)
+        return _markdown(rows, robust, held, entries)
     if fmt == "html":
         from .page import html_page, newest_date
 
         updated = newest_date([data for _, _, data in entries])
-        return html_page(rows, _title, RULE, updated, robust, official_curves(entries, task), held)
+        return html_page(
+            rows, _title, RULE, updated, robust, official_curves(entries, task), held, entries
+        )
     return rich_text(
         (
             (
@@ -403,6 +422,7 @@ def _markdown(
     rows: dict[tuple[str, str], list[Row]],
     robust: list[RobustnessTable],
     held: dict[tuple[str, str], set[int]] | None = None,
+    entries: list[tuple[str, str, dict[str, Any]]] | None = None,
 ) -> str:
     lines = [
         "# sdrl-bench leaderboard",
@@ -425,6 +445,10 @@ def _markdown(
             lines += [f"## {claim.heading(task)}", "", claim.NOTE, ""]
             lines += markdown_table(claim.HEADER, (c.cells() for c in checks[task]))
             lines.append("")
+        timed = time_to_policy.rows(entries or [], task) if table == "official" else []
+        if timed:
+            lines += [f"## {task} — time to a policy", "", time_to_policy.NOTE, ""]
+            lines += [*markdown_table(time_to_policy.HEADER, timed), ""]
     if not rows:
         lines += ["No entries yet.", ""]
     for table in robust:
