@@ -94,8 +94,9 @@ class ConstraintCallback(BaseCallback):
                 self.logger.record(f"lagrange/lambda_{name}", float(value))
 
     def _rate(self) -> float:
-        """Env steps per wall-clock second over the last ``rate_window_s`` (since this
-        ``learn`` call started until the window has two samples)."""
+        """Env steps per wall-clock second over the last ``rate_window_s``; 0 until two
+        samples of the window are apart (``rate_span_s`` says over how long it was measured:
+        the first steps of a run, compilation and an empty buffer, say nothing of its speed)."""
         now = time.monotonic()
         self._samples.append((now, self.num_timesteps))
         while len(self._samples) > 2 and now - self._samples[1][0] >= self.rate_window_s:
@@ -104,8 +105,7 @@ class ConstraintCallback(BaseCallback):
         self.rate_span_s = t_new - t_old
         if len(self._samples) >= 2 and t_new > t_old and steps_new > steps_old:
             return (steps_new - steps_old) / (t_new - t_old)
-        elapsed = max(time.perf_counter() - self._t0, 1e-9)
-        return (self.num_timesteps - self._steps0) / elapsed
+        return 0.0
 
     def stats(self) -> dict[str, Any]:
         stats: dict[str, Any] = {

@@ -133,8 +133,10 @@ def build_learner(
         raise ValueError(f"baseline {baseline.name} does not learn (algo {baseline.algo})")
     try:
         return fam.build(baseline, env, seed, multipliers)
-    except TypeError as err:
-        raise SpecError(f"baseline {baseline.name}: field 'hyperparameters': {err}") from None
+    except (TypeError, ValueError, AssertionError) as err:
+        # SB3 checks some arguments with bare asserts: say which kind of error it was.
+        detail = str(err) or f"the learner refused them ({type(err).__name__})"
+        raise SpecError(f"baseline {baseline.name}: field 'hyperparameters': {detail}") from None
 
 
 def load_learner(

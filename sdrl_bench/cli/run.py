@@ -11,7 +11,7 @@ from typing import Any
 
 import yaml
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from sdrl_bench.cli.commands import help_for
 from sdrl_bench.cli.console import console
@@ -29,10 +29,18 @@ def parse_sets(items: list[str]) -> dict[str, Any]:
     return out
 
 
+SPEED_AFTER_S = 5.0
+"""A speed is shown once it is measured over at least this much wall time (s)."""
+
+
 def format_stats(stats: dict[str, Any]) -> str:
-    """Steps/s, last evaluation's success rate, episode cost and the nonzero multipliers."""
+    """Steps/s over the last window, last evaluation's success rate, episode cost and the
+    nonzero multipliers."""
     rate = stats["steps_per_s"]
-    parts = [f"{rate:.1f} steps/s" if rate >= 1 or rate <= 0 else f"{1 / rate:.1f} s/step"]
+    if stats.get("rate_span_s", SPEED_AFTER_S) < SPEED_AFTER_S or rate <= 0:
+        parts = ["measuring speed"]
+    else:
+        parts = [f"{rate:.1f} steps/s" if rate >= 1 else f"{1 / rate:.1f} s/step"]
     if stats.get("eval_success_rate") is not None:
         parts.append(f"eval success {stats['eval_success_rate']:.2f}")
     if stats.get("episode_cost") is not None:
@@ -45,8 +53,17 @@ def format_stats(stats: dict[str, Any]) -> str:
     return " | ".join(parts)
 
 
-WARM_UP_S = 20.0
+WARM_UP_S = 10.0
 """The speed behind an ETA is measured over at least this much wall time (s)."""
+
+
+def eta_text(total: int, steps: int, stats: dict[str, Any]) -> str:
+    """``ETA ~12 min`` from the last window's speed; ``ETA after warm-up`` before it is
+    measured over ``WARM_UP_S``."""
+    rate = stats["steps_per_s"]
+    if stats.get("rate_span_s", WARM_UP_S) < WARM_UP_S or rate <= 0:
+        return "ETA after warm-up"
+    return f"ETA ~{format_duration((total - steps) / rate)}"
 
 
 def format_duration(seconds: float) -> str:
@@ -62,17 +79,20 @@ class ProgressReporter:
     """A live bar on a terminal: steps, ETA and ``format_stats``."""
 
     def __init__(self, console: Console, total: int, label: str) -> None:
+        # Our ETA (the last window's speed), not rich's, and a bar that yields its width first
+        # in a narrow terminal: the figures stay whole.
+        self.total = total
         self.progress = Progress(
             TextColumn(f"[bold]{label}"),
-            BarColumn(),
+            BarColumn(bar_width=None if console.width >= 120 else 10),
             TextColumn("{task.completed}/{task.total}"),
             TimeElapsedColumn(),
-            TimeRemainingColumn(),
+            TextColumn("{task.fields[eta]}"),
             TextColumn("{task.fields[stats]}"),
             console=console,
             transient=False,
         )
-        self.task = self.progress.add_task(label, total=total, stats="")
+        self.task = self.progress.add_task(label, total=total, stats="", eta="")
 
     def __enter__(self) -> ProgressReporter:
         self.progress.start()
@@ -82,7 +102,12 @@ class ProgressReporter:
         self.progress.stop()
 
     def __call__(self, steps: int, stats: dict[str, Any]) -> None:
-        self.progress.update(self.task, completed=steps, stats=format_stats(stats))
+        self.progress.update(
+            self.task,
+            completed=steps,
+            eta=eta_text(self.total, steps, stats),
+            stats=format_stats(stats),
+        )
 
 
 class LineReporter:
@@ -106,15 +131,9 @@ class LineReporter:
         if not evaluated and now - self._last_print < self.every_s:
             return
         self._last_print, self._last_evaluations = now, stats.get("evaluations")
-        rate = stats["steps_per_s"]
-        if stats.get("rate_span_s", WARM_UP_S) < WARM_UP_S:
-            eta = ", ETA after warm-up"  # the first steps (compilation, buffers) run slow or fast
-        elif rate > 0:
-            eta = f", ETA ~{format_duration((self.total - steps) / rate)}"
-        else:
-            eta = ""
+        eta = eta_text(self.total, steps, stats)
         self.console.print(
-            f"{self.label}: {steps}/{self.total} env steps{eta} | {format_stats(stats)}",
+            f"{self.label}: {steps}/{self.total} env steps, {eta} | {format_stats(stats)}",
             highlight=False,
             soft_wrap=True,
         )

@@ -51,24 +51,62 @@ def load_strict(path: Path, model: type[M], what: str) -> M:
 def apply_overrides(
     model: M, overrides: dict[str, Any], what: str, open_mappings: tuple[str, ...] = ()
 ) -> M:
-    """A copy of ``model`` with dotted-key overrides; an unknown key is an error, except
-    directly inside the free-form mappings named in ``open_mappings`` (hyperparameters)."""
+    """A copy of ``model`` with dotted-key overrides; an unknown key is an error naming the
+    valid ones, except directly inside the free-form mappings named in ``open_mappings``
+    (hyperparameters), where a value must keep the kind (number, text, list, mapping) of the
+    one it replaces."""
     data = model.model_dump(mode="python")
     for dotted, value in overrides.items():
         node = data
         parts = dotted.split(".")
-        for part in parts[:-1]:
+        for depth, part in enumerate(parts[:-1]):
             if not isinstance(node, dict) or part not in node:
-                raise SpecError(f"unknown {what} override '{dotted}' (no field '{part}')")
+                raise SpecError(_unknown(what, dotted, part, node, parts[:depth]))
             node = node[part]
         is_open = ".".join(parts[:-1]) in open_mappings
         if not isinstance(node, dict) or (parts[-1] not in node and not is_open):
-            raise SpecError(f"unknown {what} override '{dotted}' (no field '{parts[-1]}')")
+            raise SpecError(_unknown(what, dotted, parts[-1], node, parts[:-1]))
+        if is_open and parts[-1] in node:
+            _same_kind(what, dotted, node[parts[-1]], value)
         node[parts[-1]] = value
     try:
         return type(model).model_validate(lists_to_tuples(data))
     except ValidationError as err:
         raise SpecError(format_errors(f"(with overrides {sorted(overrides)})", err, what)) from None
+
+
+def _unknown(what: str, dotted: str, part: str, node: Any, parents: list[str]) -> str:
+    where = ".".join(parents)
+    if not isinstance(node, dict):
+        return f"unknown {what} override '{dotted}': '{where}' has no fields"
+    valid = ", ".join(sorted(str(k) for k in node))
+    return f"unknown {what} override '{dotted}' (no field '{part}'); valid fields: {valid}"
+
+
+def _kind(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true or false"
+    if isinstance(value, int | float):
+        return "a number"
+    if isinstance(value, str):
+        return "text"
+    if isinstance(value, list | tuple):
+        return "a list"
+    if isinstance(value, dict):
+        return "a mapping"
+    return type(value).__name__
+
+
+def _same_kind(what: str, dotted: str, old: Any, new: Any) -> None:
+    """A free-form field's override keeps the kind of its value (``learning_rate=fast`` on a
+    number fails here, before any work, instead of inside the learner). ``null`` sets it to
+    the learner's default and is allowed, as is anything over a ``null``."""
+    if old is None or new is None:
+        return
+    if _kind(old) != _kind(new):
+        raise SpecError(
+            f"{what} override '{dotted}': expected {_kind(old)} (like {old!r}), got {new!r}"
+        )
 
 
 def deep_merge(base: dict[str, Any], update: dict[str, Any]) -> dict[str, Any]:

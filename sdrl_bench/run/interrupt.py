@@ -5,7 +5,9 @@ a checkpoint and exit; a second one aborts at once."""
 from __future__ import annotations
 
 import signal
+import sys
 import threading
+from collections.abc import Callable
 from pathlib import Path
 from types import FrameType
 from typing import Any
@@ -32,9 +34,17 @@ class StopOnSignal:
     inert and the process's own handling applies.
     """
 
-    def __init__(self) -> None:
+    NOTICE = (
+        "stopping after this chunk of training (at most {steps} env steps), then writing a "
+        "checkpoint; press Ctrl-C again to abort without one"
+    )
+
+    def __init__(self, notice: Callable[[str], None] | None = None, chunk_steps: int = 64) -> None:
         self.requested = False
         self._previous: dict[int, Any] = {}
+        self._notice = _to_stderr if notice is None else notice
+        """Says at once that the signal was heard (the stop itself waits for the chunk)."""
+        self._chunk_steps = chunk_steps
 
     def __enter__(self) -> StopOnSignal:
         if threading.current_thread() is threading.main_thread():
@@ -55,3 +65,9 @@ class StopOnSignal:
             self._restore()
             raise KeyboardInterrupt
         self.requested = True
+        self._notice(self.NOTICE.format(steps=self._chunk_steps))
+
+
+def _to_stderr(message: str) -> None:
+    sys.stderr.write(f"\n{message}\n")
+    sys.stderr.flush()

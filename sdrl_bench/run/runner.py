@@ -126,6 +126,20 @@ def _new_run_json(req: RunRequest, resolved: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def _check_learner(req: RunRequest, resolved: dict[str, Any]) -> None:
+    """Build the learner once on a throwaway env, so that hyperparameters it refuses fail
+    (one line, naming the field) before the run folder is written."""
+    baseline = resolved["baseline"]
+    if not registry.family_of(baseline).learns:
+        return
+    env = baseline_env(req.task, baseline, overrides=resolved["task_overrides"] or None)
+    try:
+        multipliers = registry.make_multiplier_state(baseline, resolved["protocol"])
+        registry.build_learner(baseline, env, req.seed, multipliers)
+    finally:
+        env.close()
+
+
 class Run:
     """One training run in its folder. Use ``Run.start`` or ``Run.resume``, then ``execute``."""
 
@@ -181,6 +195,7 @@ class Run:
                 f"output folder {out} exists and is not empty; pass --resume {out} to continue "
                 "it, or choose another --out"
             )
+        _check_learner(req, resolved)
         out.mkdir(parents=True, exist_ok=True)
         run_json = _new_run_json(req, resolved)
         atomic_write_json(out / "run.json", run_json)
@@ -322,7 +337,7 @@ class Run:
         if self.baseline.demonstrations is not None:
             demonstrations.attach(model, self.baseline.demonstrations, self.task_spec)
         model.set_logger(configure(str(self.dir / "tb"), ["tensorboard"]))
-        with StopOnSignal() as signals:
+        with StopOnSignal(chunk_steps=CHUNK_STEPS) as signals:
             self._train_loop(model, eval_env, callback, multipliers, signals)
         self._training_cost = callback.training_cost_by_name()
         self._learner = {

@@ -91,3 +91,33 @@ def test_no_eta_from_the_warm_up_speed():
     reporter(500, {**_stats(1), "rate_span_s": 40.0})
     first, second = out.getvalue().splitlines()
     assert "ETA after warm-up" in first and "ETA ~50 s" in second
+
+
+def test_no_speed_is_shown_before_it_is_measured():
+    """The first report of a run comes a step after the start: its "steps/s" (hundreds, from
+    the warm-up's uniform actions) said nothing about the run's speed."""
+    out = io.StringIO()
+    reporter = LineReporter(Console(file=out, width=200), total=1000, label="w", every_s=0)
+    reporter(1, {**_stats(0), "steps_per_s": 600.0, "rate_span_s": 0.5})
+    reporter(2, {**_stats(1), "steps_per_s": 0.0, "rate_span_s": 0.0})
+    reporter(300, {**_stats(2), "steps_per_s": 40.0, "rate_span_s": 12.0})
+    first, second, third = out.getvalue().splitlines()
+    assert "measuring speed" in first and "600" not in first
+    assert "measuring speed" in second
+    assert "40.0 steps/s" in third and "ETA ~18 s" in third
+
+
+def test_the_callbacks_speed_is_the_last_windows_only(monkeypatch):
+    from sdrl_bench.algos import callbacks as callbacks_module
+    from sdrl_bench.algos.callbacks import ConstraintCallback
+
+    clock = [0.0]
+    monkeypatch.setattr(callbacks_module.time, "monotonic", lambda: clock[0])
+    callback = ConstraintCallback(None, window=10, rate_window_s=60.0)
+    callback.num_timesteps = 0
+    assert callback.stats()["steps_per_s"] == 0.0  # one sample: not measured yet
+    for step in range(1, 200):  # 100 steps/s for 1 s, then 1 step/s
+        clock[0] += 0.01 if step <= 100 else 1.0
+        callback.num_timesteps = step
+        rate = callback.stats()["steps_per_s"]
+    assert rate < 1.5  # the fast start has left the 60 s window

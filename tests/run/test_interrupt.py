@@ -40,6 +40,7 @@ def test_a_signal_checkpoints_and_the_run_resumes_from_there(tmp_path, sig):
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, (stdout, stderr)
     assert "Traceback" not in stderr and "Traceback" not in stdout
+    assert "stopping after this chunk of training" in stderr  # said at once, before the stop
     line = next(s for s in stdout.splitlines() if s.startswith("interrupted at step"))
     step = int(line.split("interrupted at step ")[1].split(";")[0])
     assert f"resume with: sdrl-bench run --resume {out}" in line
@@ -97,3 +98,14 @@ def test_the_banner_says_an_on_policy_learner_stops_after_its_rollout(tmp_path):
     run = Run.start(RunRequest("ppo_lag", "grasp", config="smoke"), tmp_path / "run")
     rollout = run.baseline.hyperparameters["n_steps"]
     assert f"Ctrl-C stops after its rollout ({rollout} env steps at most)" in banner(run)
+
+
+def test_the_first_signal_is_acknowledged_at_once_the_second_aborts():
+    from sdrl_bench.run.interrupt import StopOnSignal
+
+    heard: list[str] = []
+    with StopOnSignal(notice=heard.append, chunk_steps=64) as signals:
+        signal.raise_signal(signal.SIGINT)
+        assert signals.requested and heard and "at most 64 env steps" in heard[0]
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)
