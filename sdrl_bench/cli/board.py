@@ -16,18 +16,28 @@ DEFAULT_BOARD = Path("leaderboard")
 def cmd_submit(args: argparse.Namespace) -> None:
     from sdrl_bench.leaderboard import submit
 
+    board = Path(args.leaderboard)
+    if not (board / "submissions").is_dir() and not args.new_board:
+        raise FileNotFoundError(
+            f"{board} is not a leaderboard folder (no {board / 'submissions'}): run submit in a "
+            "sdrl-bench checkout, pass --leaderboard PATH, or --new-board to start one there"
+        )
     verdicts = submit(
         Path(args.results),
         Path(args.leaderboard),
         args.name or getpass.getuser(),
         robustness_entries=args.robustness,
+        dry_run=args.dry_run,
     )
+    verb = "would be accepted (dry run, nothing written)" if args.dry_run else "accepted"
     for v in verdicts:
         where = "official" if v.official else "unofficial"
         if v.robustness_row is not None:
             where = f"robustness ({v.robustness_row})"
         console.print(
-            f"accepted into the {where} table: {v.source} -> {v.destination}", highlight=False
+            f"{verb} into the {where} table: {v.source} -> {v.destination}",
+            highlight=False,
+            soft_wrap=True,
         )
         for reason in v.reasons:
             console.print(f"  unofficial because {reason}", highlight=False)
@@ -145,6 +155,14 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         action="store_true",
         help="the files are rows of `sdrl-bench robustness` (official protocol only): they go "
         "to the task's robustness table",
+    )
+    s.add_argument(
+        "--new-board", action="store_true", help="start a new leaderboard folder if there is none"
+    )
+    s.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="validate and say where each file would go; write nothing",
     )
     s.set_defaults(func=cmd_submit)
 

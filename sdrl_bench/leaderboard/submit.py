@@ -331,10 +331,16 @@ def _expand(source: Path) -> list[Path]:
 
 
 def submit(
-    source: Path, board: Path, submitter: str, robustness_entries: bool = False
+    source: Path,
+    board: Path,
+    submitter: str,
+    robustness_entries: bool = False,
+    dry_run: bool = False,
 ) -> list[Verdict]:
     """Validate every file first; accept all of them, or none (raising the first error).
-    ``robustness_entries``: the files are rows of ``sdrl-bench robustness``."""
+    ``robustness_entries``: the files are rows of ``sdrl-bench robustness``; ``dry_run``:
+    validate and return the verdicts, write nothing. A ``board`` folder that does not exist
+    yet is started (the CLI asks for ``--new-board`` first)."""
     from .render import write_tables
 
     board = Path(board)
@@ -359,6 +365,8 @@ def submit(
         target = (board / verdict.destination).resolve()
         if root not in target.parents:
             raise SubmissionError(f"{verdict.source}: destination escapes the leaderboard folder")
+    if dry_run:
+        return verdicts
     policies = [_policy_files(verdict) for verdict in verdicts]
     for verdict, files in zip(verdicts, policies, strict=True):
         target = board / verdict.destination

@@ -119,7 +119,25 @@ def group_results(results: Sequence[Results], by: Sequence[str] = GROUP_KEYS) ->
     for r in results:
         key = tuple(getattr(r, k) for k in by)
         groups.setdefault(key, []).append(r)
+    for runs in groups.values():
+        _refuse_repeated_seeds(runs)
     return [Group(key, runs, [_score(r) for r in runs]) for key, runs in sorted(groups.items())]
+
+
+def _refuse_repeated_seeds(runs: Sequence[Results]) -> None:
+    """Two results of one run (algo, task version, seed, budget) in one group would count a
+    seed twice and narrow every interval: an error naming both files."""
+    seen: dict[tuple[Any, ...], Results] = {}
+    for r in runs:
+        if r.seed is None:
+            continue
+        identity = (r.algo, r.data["final_evaluation"].get("task_id"), r.seed, r.env_steps)
+        if identity in seen:
+            raise ValueError(
+                f"{seen[identity].path} and {r.path} are both {r.algo} seed {r.seed} on "
+                f"{identity[1]} ({r.env_steps} env steps): a seed counts once; leave one out"
+            )
+        seen[identity] = r
 
 
 def _score(run: Results) -> dict[str, Any]:

@@ -32,7 +32,8 @@ def rows(tmp_path) -> Path:
 
 def test_robustness_rows_make_a_table_and_stay_out_of_the_rankings(tmp_path, rows, capsys):
     board = tmp_path / "board"
-    assert main(["submit", str(rows), "--robustness", "--leaderboard", str(board)]) == 0
+    argv = ["submit", str(rows), "--robustness", "--leaderboard", str(board)]
+    assert main([*argv, "--new-board"]) == 0
     assert "robustness (latency2)" in capsys.readouterr().out
     assert submission_files(board) == []  # not ranked entries
     md = render(board, "markdown")

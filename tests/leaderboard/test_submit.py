@@ -273,3 +273,17 @@ def test_archived_entries_of_different_task_versions_are_separate_rows(tmp_path,
     assert len(tqc) == 2, archived
     seeds = header.index("seeds")
     assert [row[seeds] for row in tqc] == ["2", "2"]  # two per version, not four pooled
+
+
+def test_submit_outside_a_board_refuses_and_a_dry_run_writes_nothing(tmp_path, board, capsys):
+    doc = write(tmp_path / "s2.json", official_doc(seed=2))
+    elsewhere = tmp_path / "not-a-board"
+    assert main(["submit", str(doc), "--leaderboard", str(elsewhere)]) == 2
+    assert "is not a leaderboard folder" in capsys.readouterr().out.replace("\n", "")
+    assert not elsewhere.exists()
+    before = snapshot(board)
+    assert main(["submit", str(doc), "--leaderboard", str(board), "--dry-run"]) == 0
+    assert "would be accepted (dry run, nothing written)" in capsys.readouterr().out
+    assert snapshot(board) == before
+    assert main(["submit", str(doc), "--leaderboard", str(board)]) == 0
+    assert snapshot(board) != before

@@ -166,3 +166,14 @@ def test_a_cost_the_baseline_left_unconstrained_is_marked_and_left_out_of_its_ow
     assert cells["Speed violation: limit met (share of runs)"] == 0.0
     assert cells["All limits met (share of runs)"] == 0.0
     assert cells["All constrained costs' limits met (share of runs)"] == 1.0
+
+
+def test_score_refuses_a_seed_counted_twice(tmp_path, capsys):
+    first, second, _ = _files(tmp_path)
+    copy = tmp_path / "copy" / "results.json"
+    copy.parent.mkdir()
+    copy.write_text(first.read_text())  # the same run, copied into a second folder
+    assert main(["score", str(first), str(second), str(copy)]) == 2
+    out = capsys.readouterr().out.replace("\n", "")
+    assert "a seed counts once" in out and "seed 0" in out and "copy" in out
+    assert main(["score", str(first), str(second)]) == 0
