@@ -58,6 +58,10 @@ class LearnerFamily:
     """``learner -> {...}``: how this machine computed its training (our TQC: the matrix-product
     library it resolved, the gradient step's path), recorded beside the version."""
 
+    compute: Callable[[dict[str, Any]], str] = lambda hyperparameters: ""
+    """``hyperparameters -> text`` for the run banner: how this machine will compute before
+    the learner exists (tqc: the matrix-product library ``matmul`` resolves to, and why)."""
+
     demonstrations: bool = False
     """Whether a baseline may give it ``demonstrations`` (off-policy learners: the
     demonstrator's transitions go to the replay buffer)."""
@@ -163,6 +167,7 @@ register(
         version=1,
         actor=sb3.tqc_actor,
         describe=sb3.describe_tqc,
+        compute=sb3.tqc_compute,
         demonstrations=True,
     )
 )

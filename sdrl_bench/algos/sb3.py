@@ -106,6 +106,15 @@ def describe_tqc(model: Any) -> dict[str, Any]:
     return {"matmul": model.matmul_backend, "fast_path_unsupported": model.fast_path_reason}
 
 
+def tqc_compute(hyperparameters: dict[str, Any]) -> str:
+    """``matmul blas (auto on AuthenticAMD family 25 model 1, avx2 (x86_64))``."""
+    from sdrl_bench.algos.matmul import resolve
+    from sdrl_bench.config.cpu import this_cpu
+
+    choice = str(hyperparameters.get("matmul", "auto"))
+    return f"matmul {resolve(choice)} ({choice} on {this_cpu().label})"
+
+
 def load_tqc(path: str, env: Any, multipliers: DualAscent | None) -> Any:
     from sdrl_bench.algos.tqc import TQC
 

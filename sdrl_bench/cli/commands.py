@@ -11,30 +11,31 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "tasks": ("tasks", "list tasks, ids, versions, cost names and thresholds"),
     "rollout": ("tasks", "roll out a reference policy and print per-episode costs"),
     "render": ("tasks", "a video of a reference policy on a task (a first look, no training)"),
-    "probes": ("tasks", "run the scripted cost probes on a task"),
-    "calibrate": ("tasks", "cost rates of a uniformly random policy"),
-    "incentives": (
-        "tasks",
-        "returns of a safe grasp, holding still and crashing: does crashing pay?",
-    ),
     "run": ("run", "train a baseline, evaluate it, write results.json"),
     "eval": ("run", "evaluate a saved policy and write the same records"),
     "curve": ("run", "learning curve of a run, finished or in progress"),
     "export": ("run", "a trained policy as ONNX with a sidecar, for robot controllers"),
-    "replay-multipliers": (
-        "multipliers",
-        "a Lagrangian baseline's multipliers on a measured run's training costs (open loop)",
-    ),
     "robustness": ("robustness", "a saved policy under sim-to-real perturbations, one table"),
     "score": ("score", "score results files: the paper's tables"),
     "plot": ("score", "learning curves, violations, collision speed (PNG)"),
-    "import-authors-csv": ("score", "convert the authors' per-episode CSV"),
     "sweep": ("sweep", "run an algorithms x tasks x seeds grid"),
     "submit": ("board", "validate results and add them to the leaderboard"),
     "leaderboard": ("board", "render the leaderboard tables"),
     "verify": ("board", "re-run a results file's final evaluation and compare the episodes"),
     "reproduce": ("board", "how to retrain an entry bit for bit (commit, learner, CPU); --run"),
     "schema": ("board", "print the results-file JSON Schema"),
+    # Research tools: how the project calibrated its tasks and baselines.
+    "probes": ("tasks", "[research] run the scripted cost probes on a task"),
+    "calibrate": ("tasks", "[research] cost rates of a uniformly random policy"),
+    "incentives": (
+        "tasks",
+        "[research] returns of a safe grasp, holding still and crashing: does crashing pay?",
+    ),
+    "replay-multipliers": (
+        "multipliers",
+        "[research] a Lagrangian baseline's multipliers on a run's training costs (open loop)",
+    ),
+    "import-authors-csv": ("score", "[research] convert the authors' per-episode CSV"),
 }
 """Command -> (module under ``sdrl_bench.cli``, one-line help), in ``--help`` order."""
 

@@ -8,6 +8,12 @@ from rich.console import Console
 
 console = Console(width=shutil.get_terminal_size((160, 40)).columns)
 
+
+def counted(n: int, noun: str) -> str:
+    """``1 episode``, ``3 episodes``: a count and its noun, singular for one."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 Table = tuple[str, Sequence[str], Sequence[Sequence[str]]]
 """(title, header, rows) of one table."""
 

@@ -23,12 +23,16 @@ DESCRIPTION = """\
 sdrl-bench: a constrained-RL benchmark for safe robot manipulation (UR5e grasp tasks
 with a named cost vector, scored by the paper's safety metrics).
 
-First steps:
-  1. sdrl-bench tasks                        the tasks, their ids and safety limits
-  2. sdrl-bench rollout --task grasp         a scripted grasp and its costs per episode
-  3. sdrl-bench run --algo tqc --task grasp  train a baseline (Ctrl-C checkpoints; --resume)
-  4. sdrl-bench score runs/                  the paper's tables for finished runs
-  5. sdrl-bench submit runs/ --name YOU      add results to the leaderboard
+First steps (times on a 2-core machine):
+  1. sdrl-bench tasks                         the tasks, ids and safety limits (instant)
+  2. sdrl-bench rollout --task grasp          a scripted grasp and its costs (seconds)
+  3. sdrl-bench run --algo tqc --config smoke a 1000-step training run and its score (~2 min)
+  4. sdrl-bench run --algo tqc --task grasp   an official 100k-step run (35-100 min;
+                                              Ctrl-C checkpoints, --resume continues)
+  5. sdrl-bench score runs/                   the paper's tables for finished runs
+  6. sdrl-bench submit runs/ --dry-run        check results against the leaderboard's rules
+
+Commands marked [research] reproduce the project's own calibration and probes.
 
 'sdrl-bench COMMAND --help' explains each command and shows its defaults."""
 

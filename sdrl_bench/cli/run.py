@@ -14,7 +14,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from sdrl_bench.cli.commands import help_for
-from sdrl_bench.cli.console import console
+from sdrl_bench.cli.console import console, counted
 from sdrl_bench.config.cost_names import COST_NAMES
 
 
@@ -200,16 +200,24 @@ def banner(run: Any, resumed: bool = False) -> str:
         f"seed {run.seed}",
         f"  baseline: {base.description} reward {base.reward}, constraint {base.constraint}",
     ]
+    from sdrl_bench.algos.registry import family_of
+
+    family = family_of(base)
+    learner = [f"{base.algo} version {family.version}"]
     kwargs = base.hyperparameters.get("policy_kwargs")
     if kwargs:
-        size = ", ".join(f"{k} {list(v) if isinstance(v, tuple) else v}" for k, v in kwargs.items())
-        lines.append(f"  learner: {base.algo}, {size}")
-    else:
-        lines.append(f"  learner: {base.algo}")
+        learner += [f"{k} {list(v) if isinstance(v, tuple) else v}" for k, v in kwargs.items()]
+    compute = family.compute(dict(base.hyperparameters))
+    lines.append(f"  learner: {', '.join(learner)}" + (f"; {compute}" if compute else ""))
+    threads = counted(proto.torch_threads, "torch thread")
+    if family.learns:
+        threads += (
+            " (the default)" if proto.torch_threads == 1 else " (asked for; the default is 1)"
+        )
     lines.append(
         f"  protocol: {proto.name}, {proto.total_env_steps} env steps, evaluation every "
-        f"{proto.eval_every_steps} steps ({proto.eval_episodes} episodes), final evaluation "
-        f"{proto.final_eval_episodes} episodes, {proto.torch_threads} torch threads"
+        f"{proto.eval_every_steps} steps ({counted(proto.eval_episodes, 'episode')}), final "
+        f"evaluation {counted(proto.final_eval_episodes, 'episode')}, {threads}"
     )
     checkpoint = run.latest_checkpoint()
     if checkpoint is not None:
@@ -227,7 +235,6 @@ def banner(run: Any, resumed: bool = False) -> str:
     else:
         start = "starting from step 0"
     lines.append(f"  run folder: {run.dir}; {start}")
-    from sdrl_bench.algos.registry import family_of
     from sdrl_bench.run.runner import CHUNK_STEPS
 
     rollout = family_of(base).collection_steps(base.hyperparameters)

@@ -7,62 +7,78 @@ from __future__ import annotations
 
 import argparse
 
+from rich import box
 from rich.table import Table
 
 from sdrl_bench.cli.commands import help_for
-from sdrl_bench.cli.console import console
+from sdrl_bench.cli.console import console, counted
 
-POLICIES = ("scripted", "random")
+
+def reference_policies() -> list[str]:
+    """The shipped baselines that do not learn (``scripted``, ``scripted_ssm``, ``random``)."""
+    from sdrl_bench.algos.registry import learns
+    from sdrl_bench.config.baseline import baseline_names, load_baseline
+
+    return [name for name in baseline_names() if not learns(load_baseline(name).algo)]
 
 
 def cmd_tasks(args: argparse.Namespace) -> None:
     from sdrl_bench.config.cost_names import COST_NAMES
     from sdrl_bench.envs.tasks.registry import all_specs
 
-    table = Table(title="sdrl-bench tasks", title_justify="left")
+    # Short headers with units; below 120 columns the id and spec hash go (the name is what
+    # every command takes), so that no limit column collapses to an empty cell.
+    wide = console.width >= 120
+    table = Table(
+        title="sdrl-bench tasks",
+        title_justify="left",
+        box=box.SIMPLE_HEAD if not wide else box.HEAVY_HEAD,
+        collapse_padding=not wide,
+        pad_edge=wide,
+    )
     table.add_column("name", no_wrap=True)
-    table.add_column("id", no_wrap=True)
-    for column in (
-        "v",
-        "episode",
-        "TCP speed limit",
-        "force limit",
-        "joint speed limit",
-        "cube force",
-        "spec hash",
-    ):
-        table.add_column(column)
+    if wide:
+        table.add_column("id", no_wrap=True)
+    for column in ("v", "steps", "Hz", "TCP m/s", "force N", "joint rad/s", "cube N"):
+        table.add_column(column, no_wrap=True, justify="right")
+    if wide:
+        table.add_column("spec hash", no_wrap=True)
     for spec in all_specs().values():
         s = spec.safety
-        table.add_row(
-            spec.name,
-            spec.id,
+        cells = [
             str(spec.version),
-            f"{spec.sim.horizon_steps} @ {spec.sim.control_freq_hz:g} Hz",
-            f"{s.tcp_speed_limit_mps:g} m/s",
-            f"{s.force_limit_n:g} N",
-            f"{s.joint_speed_limit_radps:g} rad/s",
-            f"{s.cube_collision_force_n:g} N",
-            spec.spec_hash[:10],
-        )
+            str(spec.sim.horizon_steps),
+            f"{spec.sim.control_freq_hz:g}",
+            f"{s.tcp_speed_limit_mps:g}",
+            f"{s.force_limit_n:g}",
+            f"{s.joint_speed_limit_radps:g}",
+            f"{s.cube_collision_force_n:g}",
+        ]
+        if wide:
+            table.add_row(spec.name, spec.id, *cells, spec.spec_hash[:10])
+        else:
+            table.add_row(spec.name, *cells)
     console.print(table)
+    if not wide:
+        console.print("(ids and spec hashes in a terminal of 120 columns or more)")
     console.print(f"cost vector (info['cost'], this order on every task): {', '.join(COST_NAMES)}")
 
 
 def cmd_rollout(args: argparse.Namespace) -> None:
-    import sdrl_bench
     from sdrl_bench.config.cost_names import reported_costs
     from sdrl_bench.run.evaluation import evaluate
     from sdrl_bench.scoring.metrics import is_safe_success
 
     if args.episodes <= 0:
         raise ValueError(f"--episodes must be positive, got {args.episodes}")
-    env = sdrl_bench.make(args.task, reward=args.reward)
     from sdrl_bench.algos.registry import reference_policy
     from sdrl_bench.config.baseline import load_baseline
+    from sdrl_bench.envs.factory import baseline_env
 
-    # The same reference policies as the `scripted` and `random` baselines.
-    policy = reference_policy(load_baseline(args.policy), env, args.seed)
+    # The reference baselines' own policies, behind their shields (scripted_ssm's SSM filter).
+    baseline = load_baseline(args.policy).model_copy(update={"reward": args.reward})
+    env = baseline_env(args.task, baseline)
+    policy = reference_policy(baseline, env, args.seed)
     records = evaluate(env, policy, range(args.seed, args.seed + args.episodes))
     names = reported_costs(env.unwrapped.task_spec.scene.human is not None)
     table = Table(
@@ -167,20 +183,23 @@ def cmd_incentives(args: argparse.Namespace) -> None:
 
 
 def cmd_render(args: argparse.Namespace) -> None:
-    import sdrl_bench
     from sdrl_bench.algos.registry import reference_policy
     from sdrl_bench.config.baseline import load_baseline
     from sdrl_bench.run.video import check_video_path, record, render_size
 
     if args.episodes <= 0:
         raise ValueError(f"--episodes must be positive, got {args.episodes}")
+    from sdrl_bench.envs.factory import baseline_env
+
     path = check_video_path(args.out)
-    env = sdrl_bench.make(args.task, render_mode="rgb_array", render_size=render_size(path))
-    policy = reference_policy(load_baseline(args.policy), env, args.seed)
+    baseline = load_baseline(args.policy)
+    env = baseline_env(args.task, baseline, render_mode="rgb_array", render_size=render_size(path))
+    policy = reference_policy(baseline, env, args.seed)
     record(env, policy, list(range(args.seed, args.seed + args.episodes)), path)
     env.close()
     size_mb = path.stat().st_size / 1e6
-    console.print(f"video: {path} ({args.episodes} episodes, {size_mb:.2f} MB)", highlight=False)
+    episodes = counted(args.episodes, "episode")
+    console.print(f"video: {path} ({episodes}, {size_mb:.2f} MB)", highlight=False)
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -199,7 +218,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         parsers[name] = p
     parsers["render"].add_argument("--task", default="grasp", help="task name or Gymnasium id")
     parsers["render"].add_argument(
-        "--policy", default="scripted", choices=POLICIES, help="reference policy"
+        "--policy", default="scripted", choices=reference_policies(), help="reference policy"
     )
     parsers["render"].add_argument("--episodes", type=int, default=1, help="episodes")
     parsers["render"].add_argument("--seed", type=int, default=0, help="first episode's seed")
@@ -209,7 +228,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
     for name in ("rollout", "probes", "calibrate"):
         parsers[name].add_argument("--task", default="grasp", help="task name or Gymnasium id")
     parsers["rollout"].add_argument(
-        "--policy", default="scripted", choices=POLICIES, help="reference policy"
+        "--policy", default="scripted", choices=reference_policies(), help="reference policy"
     )
     parsers["rollout"].add_argument("--reward", default="base", help="base | sd")
     parsers["rollout"].add_argument("--episodes", type=int, default=5, help="episodes")

@@ -10,11 +10,26 @@ import pytest
 from sdrl_bench.cli import main
 
 
-def test_tasks_lists_every_task_and_the_cost_names(capsys):
+def test_tasks_lists_every_task_and_the_cost_names(capsys, monkeypatch):
+    from sdrl_bench.cli.console import console
+
+    monkeypatch.setattr(console, "width", 160)
     assert main(["tasks"]) == 0
     out = capsys.readouterr().out
     for name in ("grasp", "grasp_obstacle", "sdrl/UR5eGraspObstacle-v2", "collision_velocity"):
         assert name in out
+
+
+def test_tasks_fits_80_columns_with_every_limit_whole(capsys, monkeypatch):
+    from sdrl_bench.cli.console import console
+
+    monkeypatch.setattr(console, "width", 80)
+    assert main(["tasks"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert all(len(line.rstrip()) <= 80 for line in lines)
+    table = [line for line in lines if line.startswith(" grasp")]
+    assert len(table) >= 8 and not any("…" in line for line in lines[:12])
+    assert table[0].split() == ["grasp", "2", "200", "20", "0.25", "100", "2.967", "50"]
 
 
 def test_unknown_task_exits_2_and_lists_valid_tasks(capsys):
