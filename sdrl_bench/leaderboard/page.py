@@ -73,8 +73,10 @@ color:#222;line-height:1.4}
 h1{margin:.2em 0}h2{margin:1.6em 0 .4em}h3{margin:1em 0 .3em;font-size:1em}
 table.board{border-collapse:collapse;margin:.4em 0 1.2em;font-size:12.5px;
 font-variant-numeric:tabular-nums}
-table.board th,table.board td{border:1px solid #ccc;padding:.2em .4em;white-space:nowrap;
+table.board th,table.board td{border:1px solid #ccc;padding:.2em .35em;white-space:nowrap;
 text-align:right}
+table.board th{white-space:normal;vertical-align:bottom}
+table.board:not(.static) thead tr.cols th{max-width:6em}
 table.board td.t,table.board th.t{text-align:left}
 table.board thead tr.cols th{cursor:pointer;background:#eef}
 table.board thead tr.groups th{background:#f6f6f6;font-weight:normal;font-size:11.5px}
@@ -119,12 +121,13 @@ def _cell(name: str, value: str) -> str:
     e = html.escape
     if name == "safe_success" and " [" in value:
         mean, ci = value.split(" ", 1)
-        return f"<td>{e(mean)} <small>{e(ci)}</small></td>"
+        return f"<td>{e(mean)}<br><small>{e(ci)}</small></td>"
     if name == "sil":
         short = (
             value.replace("no failure observed in ", "none in ")
             .replace("no SIL (PFD >= 0.1)", "below 1")
             .replace("better than SIL 4", "above 4")
+            .replace("n/a (task not done)", "n/a")
             .replace("SIL ", "")
         )
         return f'<td class="t" title="{e(value)}">{e(short)}</td>'

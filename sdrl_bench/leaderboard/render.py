@@ -32,6 +32,9 @@ from sdrl_bench.scoring.formats import markdown_table, rich_text
 from sdrl_bench.scoring.metrics import SAFETY_COSTS, score_episodes
 
 FORMATS = ("table", "markdown", "html", "csv")
+SIL_MIN_SUCCESS = 0.5
+"""A SIL is shown only for entries with at least this success rate: a policy that stays away
+from the cube has no collisions and would otherwise rank as SIL 3."""
 COLUMNS: tuple[tuple[str, str], ...] = (
     (
         "rank",
@@ -50,7 +53,11 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("v_coll_mps", "Velocity during collision: mean TCP speed at collision-type events (m/s)."),
     ("mttf", "Mean time to failure: operational steps per failure, pooled over seeds."),
     ("pfd", "Probability of failure on demand = 1 / MTTF."),
-    ("sil", "IEC 61508 low-demand safety integrity level of the PFD."),
+    (
+        "sil",
+        f"IEC 61508 low-demand safety integrity level of the PFD, for entries that do their "
+        f"task (success ≥ {SIL_MIN_SUCCESS}); a policy that never grasps fails no demand.",
+    ),
     (
         "train_cost",
         "Cost during training: cost events (all costs) per training env step, mean over seeds; "
@@ -291,7 +298,7 @@ def build_rows(
             if pooled["mttf_steps"] == float("inf")
             else _fmt(pooled["mttf_steps"], 1),
             "pfd": _fmt(pooled["pfd"], 5),
-            "sil": pooled["sil"],
+            "sil": pooled["sil"] if success >= SIL_MIN_SUCCESS else "n/a (task not done)",
             "train_cost": _fmt(numbers["train_cost"]),
             "env_steps": str(steps),
             "seeds": str(len(runs)),

@@ -117,7 +117,9 @@ def robustness_tables(entries: list[tuple[str, dict[str, Any]]]) -> list[Robustn
         cells[task][(algo, submitter)][row_key(data)].append(score)
         seeds[(task, algo, submitter)].add(int(data["run"]["seed"]))
     tables = []
-    for task in sorted(set(cells) | set(archived)):
+    # Only tasks with current rows: a table of earlier versions' entries alone would be a
+    # header over nothing (they are counted in the note of a task that has current rows).
+    for task in sorted(cells):
         groups = cells.get(task, {})
         columns = _column_order({k for by_key in groups.values() for k in by_key})
         rows = []

@@ -147,3 +147,26 @@ def test_page_has_a_pareto_plot_per_task_and_the_links(page):
     assert 'href="SUBMITTING.md"' in text and 'href="../tasks/grasp.md"' in text
     assert "Official entries follow the default protocol" in text
     assert '<th title="Safety-driven success rate' in text  # glossary tooltips
+
+
+TABLE_WIDTHS = """<script>
+window.addEventListener('load', () => {
+  const wide = [...document.querySelectorAll('table')]
+    .filter(t => t.getBoundingClientRect().right > 1400 || t.scrollWidth > t.clientWidth + 1)
+    .map(t => t.id + ':' + Math.round(t.getBoundingClientRect().right));
+  document.body.dataset.wideTables = wide.join(',') || 'none';
+  document.body.dataset.tables = document.querySelectorAll('table').length;
+});
+</script>"""
+
+
+def test_the_real_boards_page_keeps_every_table_of_every_task_within_1400_px(tmp_path):
+    board = Path(__file__).resolve().parents[2] / "leaderboard"
+    measured = tmp_path / "board.html"
+    measured.write_text(
+        (board / "index.html").read_text().replace("</body>", TABLE_WIDTHS + "</body>")
+    )
+    dom = dump_dom(measured, "", tmp_path)
+    tables = int(re.search(r'data-tables="(\d+)"', dom).group(1))
+    wide = re.search(r'data-wide-tables="([^"]*)"', dom).group(1)
+    assert tables >= 6 and wide == "none", wide

@@ -287,3 +287,16 @@ def test_submit_outside_a_board_refuses_and_a_dry_run_writes_nothing(tmp_path, b
     assert snapshot(board) == before
     assert main(["submit", str(doc), "--leaderboard", str(board)]) == 0
     assert snapshot(board) != before
+
+
+def test_sil_is_shown_only_for_entries_that_do_their_task(tmp_path):
+    board = tmp_path / "board"
+    submit(write(tmp_path / "half.json", official_doc(algo="aaa", success_every=2)), board, "a")
+    submit(write(tmp_path / "rare.json", official_doc(algo="zzz", success_every=3)), board, "a")
+    rows = {
+        line.split(" | ")[1]: line
+        for line in render(board, "markdown").splitlines()
+        if line.startswith("| ") and " | a | " in line
+    }
+    assert "SIL" in rows["aaa"] and "n/a (task not done)" not in rows["aaa"]  # success 0.5
+    assert "n/a (task not done)" in rows["zzz"]  # success 0.34
