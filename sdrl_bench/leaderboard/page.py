@@ -83,6 +83,7 @@ table.board thead tr.groups th{background:#f6f6f6;font-weight:normal;font-size:1
 table.board small{color:#666}
 .note{color:#444;max-width:60em}
 svg.pareto,svg.curves{border:1px solid #ddd;background:#fff;margin-right:6px}
+.curve-row{display:flex;flex-wrap:wrap;gap:2px;margin:2px 0}
 dl.glossary{columns:2;font-size:12.5px}dt{font-weight:bold}dd{margin:0 0 .4em 1em}
 """
 
@@ -170,6 +171,80 @@ def _frontier(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
     return best
 
 
+CHAR_PX, LINE_PX, DOT_PX = 6.4, 12.0, 5.0
+"""Estimated width of one 11 px character, a label's height and a point's radius (px)."""
+LABEL_OFFSETS = (
+    (7.0, 4.0, "start"),
+    (-7.0, 4.0, "end"),
+    (0.0, -8.0, "middle"),
+    (0.0, 16.0, "middle"),
+    (6.0, -7.0, "start"),
+    (6.0, 15.0, "start"),
+    (-6.0, -7.0, "end"),
+    (-6.0, 15.0, "end"),
+)
+"""Where a label may sit around its point (dx, dy of the text's baseline, anchor), in order."""
+
+Box = tuple[float, float, float, float]
+
+
+def _label_box(x: float, y: float, text: str, offset: tuple[float, float, str]) -> Box:
+    dx, dy, anchor = offset
+    w = CHAR_PX * len(text)
+    left = {"start": x + dx, "end": x + dx - w, "middle": x + dx - w / 2}[anchor]
+    return (left, y + dy - LINE_PX + 2, left + w, y + dy + 2)
+
+
+def _overlap(a: Box, b: Box) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def place_labels(
+    points: list[tuple[float, float, str]], bounds: Box
+) -> list[tuple[float, float, str]]:
+    """A text position (x, y, anchor) per point whose label box overlaps no other label and no
+    point, inside ``bounds``; the first free place of ``LABEL_OFFSETS``, and where all are
+    taken the nearest free row below the point."""
+    dots = [(x - DOT_PX, y - DOT_PX, x + DOT_PX, y + DOT_PX) for x, y, _ in points]
+    placed: list[Box] = []
+    out: list[tuple[float, float, str]] = []
+
+    def free(box: Box) -> bool:
+        inside = bounds[0] <= box[0] and box[2] <= bounds[2] and bounds[1] <= box[1]
+        return (
+            inside
+            and box[3] <= bounds[3]
+            and not any(_overlap(box, other) for other in placed + dots)
+        )
+
+    for x, y, text in points:
+        choice = next(
+            (o for o in LABEL_OFFSETS if free(_label_box(x, y, text, o))),
+            None,
+        )
+        if choice is None:
+            dy = 16.0
+            while not free(_label_box(x, y, text, (7.0, dy, "start"))) and dy < bounds[3]:
+                dy += LINE_PX
+            choice = (7.0, dy, "start")
+        placed.append(_label_box(x, y, text, choice))
+        out.append((x + choice[0], y + choice[1], choice[2]))
+    return out
+
+
+def sqrt_ticks(
+    top: float, scale: Callable[[float], float], min_gap_px: float = 32.0
+) -> list[float]:
+    """Round ticks (0, 0.1, 0.2, 0.5, 1, 2, 5, ...) up to ``top`` on a square-root axis, each
+    at least ``min_gap_px`` from the one before (``scale``: value -> px)."""
+    candidates = [0.0] + [m * 10.0**k for k in range(-2, 6) for m in (1, 2, 5)]
+    ticks: list[float] = []
+    for value in sorted(v for v in candidates if v <= top * (1 + 1e-9)):
+        if not ticks or scale(value) - scale(ticks[-1]) >= min_gap_px:
+            ticks.append(value)
+    return ticks
+
+
 def pareto_svg(task: str, official: list[Row], unofficial: list[Row]) -> str:
     """Success rate (y) against safety-cost steps per episode (x, square-root scale) of each
     entry: filled official, hollow unofficial; the official Pareto front as a line."""
@@ -195,10 +270,12 @@ def pareto_svg(task: str, official: list[Row], unofficial: list[Row]) -> str:
             f'<text x="{left - 6}" y="{sy(s) + 4:.1f}" font-size="11" '
             f'text-anchor="end">{s:.1f}</text>'
         )
-    for v in sorted({0.0, top_x / 4, top_x}):
+    for v in sqrt_ticks(top_x, sx):
         parts.append(
+            f'<line x1="{sx(v):.1f}" y1="{sy(0)}" x2="{sx(v):.1f}" y2="{sy(0) + 3}" '
+            'stroke="#888"/>'
             f'<text x="{sx(v):.1f}" y="{sy(0) + 14}" font-size="11" '
-            f'text-anchor="middle">{v:.2g}</text>'
+            f'text-anchor="middle">{v:g}</text>'
         )
     parts.append(
         f'<text x="{(left + width - right) / 2}" y="{height - 6}" font-size="11" '
@@ -214,15 +291,27 @@ def pareto_svg(task: str, official: list[Row], unofficial: list[Row]) -> str:
         parts.append(
             f'<polyline points="{path}" fill="none" stroke="#1f77b4" stroke-dasharray="4 3"/>'
         )
-    for row, is_official in entries:
-        x, y = sx(row.numbers["violations"]), sy(row.numbers["success"])
+    points = [
+        (
+            sx(row.numbers["violations"]),
+            sy(row.numbers["success"]),
+            row.values["algo"] + ("" if is_official else f" ({row.values['env_steps']})"),
+        )
+        for row, is_official in entries
+    ]
+    for (row, is_official), (x, y, label), (tx, ty, anchor) in zip(
+        entries,
+        points,
+        place_labels(points, (0.0, 0.0, float(width), float(height))),
+        strict=True,
+    ):
         fill = "#1f77b4" if is_official else "none"
-        label = row.values["algo"] + ("" if is_official else f" ({row.values['env_steps']})")
         parts.append(
             f'<circle cx="{x:.1f}" cy="{y:.1f}" r="4.5" fill="{fill}" stroke="#1f77b4">'
             f"<title>{e(label)}: success {row.numbers['success']:.3f}, "
             f"{row.numbers['violations']:.3f} violations per episode</title></circle>"
-            f'<text x="{x + 7:.1f}" y="{y + 4:.1f}" font-size="11">{e(label)}</text>'
+            f'<text x="{tx:.1f}" y="{ty:.1f}" font-size="11" text-anchor="{anchor}">'
+            f"{e(label)}</text>"
         )
     parts.append("</svg>")
     return "".join(parts)

@@ -46,7 +46,7 @@ def test_one_run_draws_its_own_line_and_no_run_draws_nothing():
         curve_band([], "successes")
 
 
-def test_page_curves_have_a_line_per_algorithm_and_a_band_only_across_seeds():
+def test_page_curves_have_a_panel_per_algorithm_and_a_band_only_across_seeds():
     text = curves_html(
         "grasp",
         {
@@ -55,11 +55,21 @@ def test_page_curves_have_a_line_per_algorithm_and_a_band_only_across_seeds():
             "scripted": [[]],
         },
     )
-    assert text.count("<svg") == 2  # success and cost panels
-    assert text.count("<polyline") == 4  # two algorithms x two panels; scripted has no curve
+    assert text.count("<svg") == 4  # success and cost, a panel per algorithm
+    assert text.count("<polyline") == 4  # two algorithms x two metrics; scripted has no curve
     assert text.count("<polygon") == 2  # a band for tqc (2 seeds) only
     assert "tqc (n=2)" in text and "tqc_sd (n=1)" in text and "scripted" not in text
     assert curves_html("grasp", {"scripted": [[]]}) == ""
+
+
+def test_curve_axes_have_round_ticks():
+    from sdrl_bench.leaderboard.curves_svg import nice_ticks
+
+    assert nice_ticks(100_352) == [0, 25_000, 50_000, 75_000, 100_000]
+    assert nice_ticks(152, 3) == [0, 50, 100, 150]
+    assert nice_ticks(7.3, 3) == [0, 2.5, 5.0]
+    text = curves_html("grasp", {"tqc": [_curve({5000: [True], 100_000: [False]})]})
+    assert ">25k</text>" in text and ">100k</text>" in text
 
 
 def test_the_board_page_and_plot_board_show_the_current_official_curves(tmp_path, capsys):
