@@ -16,7 +16,7 @@ hyperparameters:
   train_freq: 1
   gradient_steps: 1
   # Three departures from sb3-contrib's TQC defaults, measured on `grasp` (tasks/grasp.md,
-  # sessions 6-8): 5-step returns carry the grasp reward back 5 steps per update; a target
+  # probe rounds 6-8): 5-step returns carry the grasp reward back 5 steps per update; a target
   # entropy of -8 (twice -dim(A)) lets the policy settle near the cube; LayerNorm after each
   # hidden layer of the critics keeps what training found instead of collapsing.
   target_entropy: -8.0

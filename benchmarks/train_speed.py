@@ -10,9 +10,11 @@ change of the host's speed falls on all learners alike; the rates are medians ov
 the ratios (to stock, to sbx) medians of the ratios within each round.
 sbx is measured when it is installed (``pip install -e ".[bench]"``), else its column says why
 not. Printed beside the rates: the FLOP count of one gradient step, this machine's measured
-matrix-product rate (a 256 x 512 by 512 x 512 product) and the bound they imply. Where our
-TQC's ``matmul="auto"`` would pick oneDNN (a non-Intel x86 CPU: ``sdrl_bench.algos.matmul``),
-ours is also measured with ``matmul="onednn"``, beside oneDNN's product rate.
+matrix-product rate (a 256 x 512 by 512 x 512 product) and the bound they imply. "ours" is our
+TQC as shipped (``matmul="auto"``, which picks by the CPU's instruction set:
+``sdrl_bench.algos.matmul``); where torch has oneDNN, ours is also measured with the other
+library (``ours_onednn`` or ``ours_blas``), beside oneDNN's product rate, so that the choice
+``auto`` makes on this CPU is checked against the alternative in the same run.
 
 Part 2, end to end: ``sdrl-bench run`` env steps per second (training and checkpointing,
 evaluation excluded) for ``tqc`` and ``tqc_lag`` at the default size, with our TQC and with
@@ -54,6 +56,8 @@ SBX_DIFFERS = {
     "quantiles (its cut at 5*25-2*5=115 exceeds them): not the same algorithm, see "
     "paper_2critics"
 }
+ALTERNATIVES = ("ours_onednn", "ours_blas")
+"""Our TQC with the matrix-product library that ``matmul="auto"`` does not pick here."""
 BATCH = 256
 FILL = 3000
 OBS_DIM, ACT_DIM = 23, 4  # the grasp task's spaces
@@ -202,7 +206,7 @@ def _learner_worker(conn: Any, learner: str, size_name: str, threads: int) -> No
         train = _sbx_learner(env, size, data)
     else:
         cls = TQC if learner.startswith("ours") else sb3_contrib.TQC
-        extra = {"matmul": "onednn"} if learner == "ours_onednn" else {}
+        extra = {"matmul": learner.removeprefix("ours_")} if learner in ALTERNATIVES else {}
         train = _torch_learner(cls, env, size, data, layer_norm=learner.endswith("_ln"), **extra)
     start = time.perf_counter()
     train(5)  # ours: torch.compile; sbx: the jit compilation
@@ -227,9 +231,9 @@ def gradient_cell(
     learners = ["stock", "ours"] + (["stock_ln", "ours_ln"] if layer_norm else [])
     from sdrl_bench.algos import matmul
 
-    products = matmul.resolve("auto")  # what matmul="auto" would pick here (the default: BLAS)
-    if products == "onednn":  # also ours with the products through oneDNN (opt-in)
-        learners.append("ours_onednn")
+    products = matmul.resolve("auto")  # what the default, matmul="auto", picks here
+    if matmul.onednn_available():  # also ours with the other library, for comparison
+        learners.append("ours_blas" if products == "onednn" else "ours_onednn")
     missing = _sbx_missing()
     if missing is None:
         learners.append("sbx")
@@ -262,8 +266,9 @@ def gradient_cell(
     def paired(a: str, b: str) -> float:
         return statistics.median(x / y for x, y in zip(rates[a], rates[b], strict=True))
 
-    ours = [name for name in ("ours", "ours_onednn", "ours_ln") if name in rates]
+    ours = [name for name in ("ours", *ALTERNATIVES, "ours_ln") if name in rates]
     return {
+        "auto": products,
         "rates": {k: statistics.median(v) for k, v in rates.items()},
         "vs_stock": {name: paired(name, "stock") for name in ours},
         "vs_sbx": {name: paired(name, "sbx") for name in ours if "sbx" in rates},
@@ -273,7 +278,7 @@ def gradient_cell(
         "gflops": _in_fresh_process(_pinned_gflops, threads, "blas"),
         **(
             {"gflops_onednn": _in_fresh_process(_pinned_gflops, threads, "onednn")}
-            if products == "onednn"
+            if matmul.onednn_available()
             else {}
         ),
     }
@@ -309,7 +314,11 @@ def e2e_cell(algo: str, learner: str, steps: int) -> float:
         "protocol.eval_episodes": 1,
         "protocol.final_eval_episodes": 1,
         "protocol.torch_threads": 1,
-        **({"baseline.hyperparameters.matmul": "onednn"} if learner == "ours_onednn" else {}),
+        **(
+            {"baseline.hyperparameters.matmul": learner.removeprefix("ours_")}
+            if learner in ALTERNATIVES
+            else {}
+        ),
     }
     with tempfile.TemporaryDirectory() as tmp:
         req = RunRequest(algo, "grasp", 0, "smoke", steps, overrides)
@@ -361,19 +370,15 @@ def main() -> None:
                 f" bound {bound:.0f} steps/s (ours at {r['ours'] / bound:.0%})"
             )
             print(line, flush=True)
-            if "ours_onednn" in r:
-                onednn, onednn_bound = r["ours_onednn"], cell["gflops_onednn"] * 1e9 / cell["flops"]
+            for other in (name for name in ALTERNATIVES if name in r):
+                library = other.removeprefix("ours_")
+                rate = r[other]
                 print(
-                    f"      ours with oneDNN products (matmul='onednn'): {onednn:6.1f}"
-                    f" ({cell['vs_stock']['ours_onednn']:.2f}x stock"
-                    + (
-                        f", ours/sbx {cell['vs_sbx']['ours_onednn']:.2f}"
-                        if "ours_onednn" in cell["vs_sbx"]
-                        else ""
-                    )
-                    + f", {onednn / r['ours']:.2f}x ours);"
-                    f" oneDNN matmul {cell['gflops_onednn']:.0f} GFLOP/s,"
-                    f" bound {onednn_bound:.0f} steps/s",
+                    f"      ours with matmul='{library}' (auto picks {cell['auto']}): {rate:6.1f}"
+                    f" ({cell['vs_stock'][other]:.2f}x stock"
+                    + (f", ours/sbx {cell['vs_sbx'][other]:.2f}" if other in cell["vs_sbx"] else "")
+                    + f", {rate / r['ours']:.2f}x ours); oneDNN matmul "
+                    f"{cell['gflops_onednn']:.0f} GFLOP/s",
                     flush=True,
                 )
             if "ours_ln" in r:
@@ -392,16 +397,20 @@ def main() -> None:
     print(f"end to end: sdrl-bench run, {args.e2e_steps} env steps, default size, one core")
     from sdrl_bench.algos import matmul
 
-    onednn = matmul.resolve("auto") == "onednn"
+    auto = matmul.resolve("auto")
+    other = "ours_blas" if auto == "onednn" else "ours_onednn"
     for algo in ("tqc", "tqc_lag"):
         stock = _in_fresh_process(e2e_cell, algo, "stock", args.e2e_steps)
         ours = _in_fresh_process(e2e_cell, algo, "ours", args.e2e_steps)
         line = (
-            f"  {algo:8s}: stock {stock:6.1f}  ours {ours:6.1f} env steps/s ({ours / stock:.2f}x)"
+            f"  {algo:8s}: stock {stock:6.1f}  ours (auto: {auto}) {ours:6.1f} env steps/s "
+            f"({ours / stock:.2f}x)"
         )
-        if onednn:
-            fast = _in_fresh_process(e2e_cell, algo, "ours_onednn", args.e2e_steps)
-            line += f"  ours with matmul: onednn {fast:6.1f} ({fast / stock:.2f}x)"
+        if matmul.onednn_available():
+            alt = _in_fresh_process(e2e_cell, algo, other, args.e2e_steps)
+            line += (
+                f"  ours with matmul: {other.removeprefix('ours_')} {alt:6.1f} ({alt / stock:.2f}x)"
+            )
         print(line, flush=True)
 
 

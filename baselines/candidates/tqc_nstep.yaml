@@ -1,4 +1,4 @@
-# Learnability candidate (tasks/grasp.md, session 6): the `tqc` baseline with 5-step returns.
+# Learnability candidate (tasks/grasp.md, round 6): the `tqc` baseline with 5-step returns.
 # One-step TD propagates the grasp reward back one step per update; the grasp sits 30-60 steps
 # after the start, so 5-step targets carry it back five times as far per gradient step
 # (SB3's NStepReplayBuffer maths, in our CostReplayBuffer).
