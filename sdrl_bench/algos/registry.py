@@ -17,7 +17,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from sdrl_bench.algos import reference, sb3
+from sdrl_bench.algos import crossq, reference, sb3
 from sdrl_bench.algos.lagrange import DualAscent, make_multipliers
 from sdrl_bench.config.baseline import BaselineSpec
 from sdrl_bench.config.cost_names import COST_NAMES
@@ -180,6 +180,15 @@ register(
         multiplier_update="rollout",
         actor=sb3.ppo_actor,
         collection_steps=lambda hyperparameters: int(hyperparameters.get("n_steps", 2048)),
+    )
+)
+register(
+    LearnerFamily(
+        "crossq",
+        build=crossq.build_crossq,
+        load=crossq.load_crossq,
+        version=1,
+        actor=sb3.tqc_actor,  # the same squashed-Gaussian actor's mean
     )
 )
 register(LearnerFamily("scripted", build=reference.build_scripted))

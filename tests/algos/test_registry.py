@@ -67,9 +67,9 @@ def test_a_registered_family_trains_saves_and_evaluates(sac_family, tmp_path):
 
 
 def test_an_unknown_family_fails_before_training_and_lists_the_valid_ones(tmp_path):
-    baseline = _baseline_file(tmp_path, "crossq")
+    baseline = _baseline_file(tmp_path, "droq")
     req = RunRequest(algo=str(baseline), task="grasp", config="smoke", steps=200, overrides=FAST)
-    with pytest.raises(SpecError, match=r"field 'algo' is 'crossq'; valid learner families: tqc"):
+    with pytest.raises(SpecError, match=r"field 'algo' is 'droq'; valid learner families: tqc"):
         run(req, tmp_path / "run")
     assert not (tmp_path / "run").exists()
 
@@ -78,5 +78,30 @@ def test_reference_families_do_not_learn_and_foreign_names_are_not_learners():
     assert registry.learns("tqc") and registry.learns("ppo")
     assert not registry.learns("scripted") and not registry.learns("random")
     assert not registry.learns("authors_drl") and not registry.learns(None)
+
+
+def test_crossq_refuses_constraints_before_training(tmp_path):
+    req = RunRequest(
+        algo="crossq",
+        task="grasp",
+        config="smoke",
+        steps=200,
+        overrides={
+            **FAST,
+            "baseline.constraint": "lagrangian",
+            "baseline.multiplier": {
+                "init": 0.0,
+                "lr": 0.01,
+                "kp": 0.0,
+                "kd": 0.0,
+                "max_value": 10.0,
+                "window_episodes": 10,
+                "unconstrained_costs": [],
+            },
+        },
+    )
+    with pytest.raises(SpecError, match="trains without constraints"):
+        run(req, tmp_path / "run")
+    assert not (tmp_path / "run").exists()
     with pytest.raises(ValueError, match="already registered"):
         registry.register(registry.LearnerFamily("tqc", _build_sac, _load_sac))

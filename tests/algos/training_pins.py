@@ -63,6 +63,13 @@ PINNED: dict[str, dict[str, Any]] = {
             "baseline.multiplier.init": 0.5,
         },
     },
+    "crossq": {
+        "steps": 320,
+        "overrides": {
+            "baseline.hyperparameters.learning_starts": 64,
+            "baseline.hyperparameters.buffer_size": 4096,
+        },
+    },
     "ppo_lag": {
         "steps": 512,
         "overrides": {

@@ -32,6 +32,12 @@ SMALL_TQC = {
     "baseline.hyperparameters.buffer_size": 5000,
     "baseline.hyperparameters.batch_size": 32,
 }
+SMALL_CROSSQ = {
+    "baseline.hyperparameters.policy_kwargs": {"net_arch": {"pi": [32, 32], "qf": [32, 32]}},
+    "baseline.hyperparameters.learning_starts": 50,
+    "baseline.hyperparameters.buffer_size": 5000,
+    "baseline.hyperparameters.batch_size": 32,
+}
 SMALL_PPO = {
     "baseline.hyperparameters.n_steps": 128,
     "baseline.hyperparameters.batch_size": 32,
@@ -40,7 +46,7 @@ SMALL_PPO = {
 
 
 def small(algo: str) -> dict:
-    extra = SMALL_PPO if algo.startswith("ppo") else SMALL_TQC if algo.startswith("tqc") else {}
+    extra = {"ppo": SMALL_PPO, "tqc": SMALL_TQC, "crossq": SMALL_CROSSQ}.get(algo.split("_")[0], {})
     return {**FAST, **extra}
 
 
@@ -55,14 +61,15 @@ def request(algo: str, steps: int = 300, seed: int = 0, **more) -> RunRequest:
     )
 
 
-def test_all_seven_baselines_exist():
-    """The seven baselines, the TQC family once more with the authors' learner size, and the
+def test_all_eight_baselines_exist():
+    """The eight baselines, the TQC family once more with the authors' learner size, and the
     shielded reference of the human-proxy task."""
     tqc_family = {"tqc", "tqc_sd", "tqc_lag", "tqc_pid"}
     assert set(baseline_names()) == {
         *tqc_family,
         *(f"{name}_paper" for name in tqc_family),
         "ppo_lag",
+        "crossq",
         "scripted",
         "scripted_ssm",
         "random",
@@ -99,7 +106,8 @@ def test_paper_variants_differ_only_in_the_learner_size_and_the_learnability_fie
 
 
 @pytest.mark.parametrize(
-    "algo", sorted(["tqc", "tqc_sd", "tqc_lag", "tqc_pid", "ppo_lag", "scripted", "random"])
+    "algo",
+    sorted(["tqc", "tqc_sd", "tqc_lag", "tqc_pid", "ppo_lag", "crossq", "scripted", "random"]),
 )
 def test_every_baseline_runs_and_writes_a_valid_results_file(tmp_path, algo):
     path = run(request(algo), tmp_path / "run")
