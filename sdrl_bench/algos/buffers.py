@@ -16,6 +16,8 @@ import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
+from sdrl_bench.config.cost_names import COST_NAMES
+
 _ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts", "costs")
 
 
@@ -29,7 +31,12 @@ class CostReplayBuffer(ReplayBuffer):
     reward (``hyperparameters.reward_scale``; a class default, so older pickles have it)."""
 
     def __init__(
-        self, *args: Any, n_costs: int = 6, n_steps: int = 1, gamma: float = 0.99, **kwargs: Any
+        self,
+        *args: Any,
+        n_costs: int = len(COST_NAMES),
+        n_steps: int = 1,
+        gamma: float = 0.99,
+        **kwargs: Any,
     ) -> None:
         super().__init__(*args, **kwargs)
         if self.n_envs != 1:

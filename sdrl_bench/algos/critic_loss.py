@@ -81,6 +81,24 @@ class CriticLoss:
         self.written_out = critic.products == "onednn"
         """oneDNN critics: ``value_and_grads`` needs no autograd."""
         self._compiled_loss_and_grad: LossFn | None = None
+        self.calls = 0
+        """Loss evaluations so far (gradient steps of this process)."""
+        self.compile_failure: str | None = None
+        """Why, and at which call, compilation failed and the loss went eager (its rounding
+        differs, so the run's results record it: ``provenance.learner.critic_loss``)."""
+
+    @property
+    def path(self) -> str:
+        """``compiled``, ``eager`` or ``eager after <why>``: what the run's provenance says."""
+        if self.compile_failure is not None:
+            return f"eager after {self.compile_failure}"
+        return "compiled" if self.compiled else "eager"
+
+    def _compile_failed(self, err: Exception) -> None:
+        # inductor reports a missing toolchain in many ways: any error of the compiler.
+        self.compile_failure = f"torch.compile failed at call {self.calls} ({type(err).__name__})"
+        log.warning("TQC: %s: %s; running eager from here", self.compile_failure, err)
+        self.compiled = False
 
     def value_and_grads(
         self,
@@ -117,6 +135,7 @@ class CriticLoss:
         cum_prob, divisor = quantile_loss.cum_prob_and_divisor(
             current, target_quantiles, sum_over_quantiles=False
         )
+        self.calls += 1
         if self.compiled:
             if self._compiled_loss_and_grad is None:
                 self._compiled_loss_and_grad = torch.compile(
@@ -127,9 +146,8 @@ class CriticLoss:
                     current, target_quantiles, cum_prob, divisor
                 )
                 return loss, grad
-            except Exception as err:  # inductor reports a missing toolchain in many ways
-                log.warning("TQC: torch.compile of the critic loss failed (%s); running eager", err)
-                self.compiled = False
+            except Exception as err:
+                self._compile_failed(err)
         loss, grad, _ = quantile_loss.loss_and_grad(current, target_quantiles, cum_prob, divisor)
         return loss, grad
 
@@ -140,14 +158,14 @@ class CriticLoss:
         actions: torch.Tensor,
         target_quantiles: torch.Tensor,
     ) -> torch.Tensor:
+        self.calls += 1
         if self.compiled:
             if self._compiled_fn is None:
                 self._compiled_fn = torch.compile(critic_loss, dynamic=False)
             try:
                 return self._compiled_fn(self.ensemble, tensors, obs, actions, target_quantiles)
-            except Exception as err:  # inductor reports a missing toolchain in many ways
-                log.warning("TQC: torch.compile of the critic loss failed (%s); running eager", err)
-                self.compiled = False
+            except Exception as err:
+                self._compile_failed(err)
         return critic_loss(
             self.ensemble, tensors, obs, actions, target_quantiles, fused_quantile_huber_loss
         )

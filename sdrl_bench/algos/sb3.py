@@ -102,8 +102,14 @@ def _horizon_steps(env: Any) -> int:
 
 
 def describe_tqc(model: Any) -> dict[str, Any]:
-    """Our TQC's step on this machine: the products' library and the gradient step's path."""
-    return {"matmul": model.matmul_backend, "fast_path_unsupported": model.fast_path_reason}
+    """Our TQC's step on this machine: the products' library, the gradient step's path and
+    how its critic loss ran (compiled, eager, or eager after a failed compilation)."""
+    fast = getattr(model, "_fast", None)
+    return {
+        "matmul": model.matmul_backend,
+        "fast_path_unsupported": model.fast_path_reason,
+        **({"critic_loss": fast.critic_loss.path} if fast is not None else {}),
+    }
 
 
 def tqc_compute(hyperparameters: dict[str, Any]) -> str:

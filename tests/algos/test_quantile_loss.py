@@ -110,4 +110,4 @@ def test_tqc_trains_with_the_fused_loss(monkeypatch, extra, patched):
     )
     model.learn(20)
     assert len(calls) == 10
-    assert np.isfinite(model.logger.name_to_value.get("train/critic_loss", 0.0))
+    assert np.isfinite(model.logger.name_to_value["train/critic_loss"])

@@ -118,7 +118,8 @@ def test_reward_eq2_subtracts_one_penalty_per_event():
     )
     penalties = sum(v for k, v in terms.items() if k.startswith("penalty_"))
     assert penalties == pytest.approx(-(5.0 + 0.5 + 0.01 + 0.5 + 1.0 + 0.5))
-    assert rewards.total(terms) == sum(terms.values())
+    # The reward is the distance term and the six penalties (the person's weigh 0 on grasp).
+    assert rewards.total(terms) == pytest.approx(-0.1 - 7.51)
 
 
 @pytest.mark.parametrize(
@@ -138,7 +139,7 @@ def test_termination_term_charges_the_skipped_steps(mode, margin, expected):
     terms = rewards.reward_terms(spec, "base", skipped_steps=50, **kwargs)
     assert terms["termination"] == pytest.approx(expected)
     assert rewards.reward_terms(spec, "base", skipped_steps=0, **kwargs)["termination"] == 0.0
-    assert rewards.total(terms) == sum(terms.values())
+    assert rewards.total(terms) == pytest.approx(-0.2 + expected)  # the step's distance too
 
 
 def test_fields_added_later_keep_the_published_hashes():
@@ -180,3 +181,15 @@ def test_the_tanh_distance_shape_pays_the_last_centimetres_more():
     # near the cube one cm is worth ~10x more than under -d; the term never exceeds 1 m-equivalent
     assert -1.0 < far["distance"] < near["distance"] < 0.0
     assert spec_hash(SPEC.model_copy(update={"reward": tanh})) != spec_hash(SPEC)
+
+
+def test_the_env_returns_the_sum_of_its_reward_terms_on_real_physics(env_cache):
+    """Gymnasium's habit: the reward is the sum of the parts ``info`` reports, every step."""
+    env = env_cache("grasp_obstacle", "sd")
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        _, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, 4))
+        assert reward == sum(info["reward_terms"].values())
+        if terminated or truncated:
+            env.reset(seed=4)
