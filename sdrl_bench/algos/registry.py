@@ -58,6 +58,12 @@ class LearnerFamily:
     """``learner -> {...}``: how this machine computed its training (our TQC: the matrix-product
     library it resolved, the gradient step's path), recorded beside the version."""
 
+    continue_segment: Callable[[Any, bool], None] = lambda learner, continuing: None
+    """``(learner, continuing)`` before each ``learn`` chunk: whether it continues the previous
+    one within a segment between evaluations (our TQC keeps its exploration noise going)."""
+    attach_multipliers: Callable[[Any, DualAscent | None], None] = lambda learner, m: None
+    """``(learner, multipliers)`` after a checkpoint's replay buffer is loaded: the off-policy
+    Lagrangian re-prices replayed transitions with the live multipliers."""
     compute: Callable[[dict[str, Any]], str] = lambda hyperparameters: ""
     """``hyperparameters -> text`` for the run banner: how this machine will compute before
     the learner exists (tqc: the matrix-product library ``matmul`` resolves to, and why)."""
@@ -167,6 +173,8 @@ register(
         version=1,
         actor=sb3.tqc_actor,
         describe=sb3.describe_tqc,
+        continue_segment=sb3.tqc_continue_segment,
+        attach_multipliers=sb3.tqc_attach_multipliers,
         compute=sb3.tqc_compute,
         demonstrations=True,
     )

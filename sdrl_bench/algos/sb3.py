@@ -61,7 +61,7 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
         },
         **params,
     )
-    model.replay_buffer.multipliers = multipliers
+    tqc_attach_multipliers(model, multipliers)
     model.replay_buffer.reward_scale = options.reward_scale
     return model
 
@@ -110,6 +110,15 @@ def describe_tqc(model: Any) -> dict[str, Any]:
         "fast_path_unsupported": model.fast_path_reason,
         **({"critic_loss": fast.critic_loss.path} if fast is not None else {}),
     }
+
+
+def tqc_continue_segment(model: Any, continuing: bool) -> None:
+    """SB3 restarts the action noise at every ``learn`` call; within a segment ours goes on."""
+    model.continue_action_noise = continuing
+
+
+def tqc_attach_multipliers(model: Any, multipliers: DualAscent | None) -> None:
+    model.replay_buffer.multipliers = multipliers
 
 
 def tqc_compute(hyperparameters: dict[str, Any]) -> str:

@@ -357,12 +357,12 @@ class Run:
         total = self.protocol.total_env_steps
         every = self.protocol.eval_every_steps
         segment_started = self._resumed_mid_segment
+        family = registry.family_of(self.baseline)
         while model.num_timesteps < total:
             next_eval = min(total, (model.num_timesteps // every + 1) * every)
             while model.num_timesteps < next_eval:
                 t0 = time.perf_counter()
-                if hasattr(model, "continue_action_noise"):
-                    model.continue_action_noise = segment_started
+                family.continue_segment(model, segment_started)
                 model.learn(
                     min(CHUNK_STEPS, next_eval - model.num_timesteps),
                     callback=callback,
@@ -393,7 +393,7 @@ class Run:
         model = registry.load_learner(self.baseline, str(path / "model.zip"), env, multipliers)
         if (path / "replay_buffer.pkl").is_file():
             model.load_replay_buffer(path / "replay_buffer.pkl")
-            model.replay_buffer.multipliers = multipliers
+            registry.family_of(self.baseline).attach_multipliers(model, multipliers)
         if multipliers is not None and state["multipliers"] is not None:
             multipliers.load_state_dict(state["multipliers"])
         callback.load_state_dict(state["callback"])
