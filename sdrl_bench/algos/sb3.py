@@ -105,9 +105,9 @@ def describe_tqc(model: Any) -> dict[str, Any]:
     """Our TQC's step on this machine: the products' library, the gradient step's path and
     how its critic loss ran (compiled, eager, or eager after a failed compilation)."""
     fast = getattr(model, "_fast", None)
-    return {
-        "matmul": model.matmul_backend,
-        "fast_path_unsupported": model.fast_path_reason,
+    return {  # getattr: benchmarks/train_speed.py puts stock sb3-contrib's TQC in its place
+        "matmul": getattr(model, "matmul_backend", None),
+        "fast_path_unsupported": getattr(model, "fast_path_reason", None),
         **({"critic_loss": fast.critic_loss.path} if fast is not None else {}),
     }
 
