@@ -6,12 +6,12 @@ target; ``actor_objective`` is sb3-contrib's actor objective through the (detach
 ``CriticLoss`` runs the critic loss through ``torch.compile`` (inductor fuses the bias adds, ReLUs,
 the pairwise Huber terms and their backward into a few loops around the matrix products, which
 stay MKL's), or, with ``compiled=False`` or when compilation fails (no C++ compiler, say: the
-reason is logged once), eagerly with the fused quantile loss of ``quantile_loss``. Both are
+run's provenance records it as ``critic_loss``), eagerly with the fused quantile loss of
+``quantile_loss``. Both are
 sb3-contrib's mathematics; they differ from it and from each other in float32 rounding only.
 Compiling takes a few seconds per learner shape and process (less once inductor's on-disk
 cache holds the kernels). The actor loss stays eager: compiled, its gradient with respect to
-the actions made the whole step about 25 % slower here (87 against 113 steps/s at the default
-size).
+the actions made the whole step slower (``docs/performance-history.md``).
 """
 
 from __future__ import annotations

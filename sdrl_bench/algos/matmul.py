@@ -99,7 +99,7 @@ class _OnednnLinear(torch.autograd.Function):
         needs = ctx.needs_input_grad  # type: ignore[attr-defined]
         grad_x = product(grad, weight.t()) if needs[0] else None
         # On the transposed views: oneDNN on them beat copy + product at every layer shape
-        # measured on the Zen 5 (256 x 256 x 256: 313 against 359 us).
+        # measured (docs/performance-history.md).
         grad_w = product(grad.t(), x.t()) if needs[1] else None
         grad_b = grad.sum(0) if len(needs) > 2 and needs[2] else None
         return grad_x, grad_w, grad_b

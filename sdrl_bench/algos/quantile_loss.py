@@ -40,7 +40,7 @@ def loss_and_grad(
     # Products, summed per row of target quantiles, then the rows (pairwise): a plain dot
     # product over millions of float32 values loses about 6 digits; this keeps the value as
     # exact as sb3-contrib's. Compiled, the row sums share one loop with the gradient's
-    # (one pass over the pairwise tensor, not two: 172 against 236 us at the default size).
+    # (one pass over the pairwise tensor, not two).
     loss = half_huber.mul_(weighted).sum(dim=-1).sum() / divisor
     del delta, clipped, half_huber
     grad_current = weighted.sum(dim=-1).mul_(-1.0 / divisor)

@@ -67,6 +67,13 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
     * v0: initial release.
     * v1: the ``termination`` term (``reward.termination: bound``): crashing no longer pays;
       the ``*_paper`` tasks keep the version-0 reward.
+    * v2: the learnable task (``grasp``, ``grasp_obstacle``): the position gripper command with
+      a 2-step stroke, the workspace floor 1.5 cm above the table, ``reward.termination:
+      freeze`` with a 0.1 m margin. ``grasp_human`` v2 builds on it.
+    * v3 (``grasp_human``): the person's approach speed along the robot-to-person direction
+      for every geom pair (v2 had it reversed for the arm's meshes).
+
+    Each task card (``tasks/NAME.md``) has its own version history with the measurements.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}  # noqa: RUF012

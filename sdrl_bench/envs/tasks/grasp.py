@@ -65,7 +65,7 @@ HUMAN_LAYOUT: tuple[tuple[str, int, str, str], ...] = (
 )
 """(name, offset from the block start, unit, meaning) of the person's 9 values."""
 HUMAN_BLOCK = 9
-"""(name, slice, unit, meaning) of each observation block, for exported policies' sidecars."""
+"""Length of the person's block at the end of the observation, where the task has one."""
 
 
 def _scene_obs_size(spec: TaskSpec) -> int:
@@ -105,6 +105,8 @@ class GraspTask(Task):
         return self._space
 
     def observation_layout(self) -> list[dict[str, object]]:
+        """(name, start, stop, unit, meaning) of each observation block, for exported policies'
+        sidecars."""
         last = _scene_obs_size(self.spec)
         layout: list[dict[str, object]] = [
             {"name": name, "start": s.start, "stop": s.stop, "unit": unit, "meaning": meaning}
