@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
+from typing import Any
 
 import torch
 from sb3_contrib.common.utils import quantile_huber_loss as sb3_quantile_huber_loss
@@ -27,6 +28,21 @@ from sdrl_bench.algos.critic_ensemble import StackedCritic
 from sdrl_bench.algos.quantile_loss import quantile_huber_loss as fused_quantile_huber_loss
 
 log = logging.getLogger(__name__)
+
+RECOMPILE_LIMIT = 64
+"""Learner shapes one process may compile the loss for. torch.compile caches per function,
+and past its limit (8 by default) dynamo runs the function eagerly without a word: a process
+that builds many learners (a test suite, a notebook) would change arithmetic silently. Here the
+limit is raised, and reaching it is an error that ``CriticLoss`` records (``critic_loss``)."""
+
+
+def _dynamo_limits() -> Any:
+    import torch._dynamo
+
+    return torch._dynamo.config.patch(
+        recompile_limit=RECOMPILE_LIMIT, fail_on_recompile_limit_hit=True
+    )
+
 
 LossFn = Callable[..., torch.Tensor]
 
@@ -142,9 +158,10 @@ class CriticLoss:
                     quantile_loss.loss_and_grad, dynamic=False
                 )
             try:
-                loss, grad, _ = self._compiled_loss_and_grad(
-                    current, target_quantiles, cum_prob, divisor
-                )
+                with _dynamo_limits():
+                    loss, grad, _ = self._compiled_loss_and_grad(
+                        current, target_quantiles, cum_prob, divisor
+                    )
                 return loss, grad
             except Exception as err:
                 self._compile_failed(err)
@@ -163,7 +180,8 @@ class CriticLoss:
             if self._compiled_fn is None:
                 self._compiled_fn = torch.compile(critic_loss, dynamic=False)
             try:
-                return self._compiled_fn(self.ensemble, tensors, obs, actions, target_quantiles)
+                with _dynamo_limits():
+                    return self._compiled_fn(self.ensemble, tensors, obs, actions, target_quantiles)
             except Exception as err:
                 self._compile_failed(err)
         return critic_loss(

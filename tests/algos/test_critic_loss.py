@@ -29,3 +29,16 @@ def test_a_compiled_loss_is_recorded_as_compiled():
     model = _model(TQC, SIZES["default"])
     model.learn(70)
     assert sb3.describe_tqc(model)["critic_loss"] == "compiled"
+
+
+def test_the_compile_cache_limit_is_an_error_on_record_not_a_silent_eager_loss(monkeypatch):
+    """Past torch.compile's cache limit dynamo would run the loss eagerly without a word."""
+    from sdrl_bench.algos import critic_loss
+
+    monkeypatch.setattr(critic_loss, "RECOMPILE_LIMIT", 1)
+    paths = []
+    for width in (24, 40):  # two learner shapes: the second needs a second compiled entry
+        model = _model(TQC, {"net_arch": [width], "n_critics": 2, "n_quantiles": 5})
+        model.learn(70)
+        paths.append(sb3.describe_tqc(model)["critic_loss"])
+    assert paths[-1].startswith("eager after torch.compile failed"), paths

@@ -18,7 +18,7 @@ def test_every_learning_family_is_pinned():
 @pytest.mark.parametrize("baseline", list(training_pins.PINNED))
 def test_training_matches_its_pin(baseline):
     pin = training_pins.load_pins()[baseline]
-    found = training_pins.fingerprint(baseline)
+    found = training_pins.fingerprint_in_fresh_process(baseline)
     assert found["version"] == pin["version"], (
         f"{found['family']} is version {found['version']} but its pin is version "
         f"{pin['version']}: pin the new version (python -m tests.algos.training_pins --write)"

@@ -142,6 +142,21 @@ def fingerprint(baseline: str) -> dict[str, Any]:
     }
 
 
+def fingerprint_in_fresh_process(baseline: str) -> dict[str, Any]:
+    """``fingerprint`` in a new Python process, as a real run trains: nothing another learner
+    did in this process (torch.compile's caches, global generators) reaches it."""
+    import subprocess
+
+    out = subprocess.run(
+        [sys.executable, "-m", "tests.algos.training_pins", "--json", baseline],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=Path(__file__).resolve().parents[2],
+    ).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
 def load_pins() -> dict[str, Any]:
     return json.loads(PINS_FILE.read_text()) if PINS_FILE.is_file() else {}
 
@@ -171,11 +186,16 @@ def merge(pins: dict[str, Any], baseline: str, found: dict[str, Any]) -> dict[st
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true", help="add this host's pins to the file")
+    parser.add_argument("--json", action="store_true", help="print one baseline's fingerprint")
     parser.add_argument("baselines", nargs="*", default=list(PINNED))
     args = parser.parse_args(argv)
+    if args.json:
+        (baseline,) = args.baselines
+        print(json.dumps(fingerprint(baseline)))
+        return 0
     pins = load_pins()
     for baseline in args.baselines:
-        found = fingerprint(baseline)
+        found = fingerprint_in_fresh_process(baseline)
         print(baseline, found["family"], f"v{found['version']}", found["key"], found["sha256"])
         pins = merge(pins, baseline, found)
     if args.write:
