@@ -12,6 +12,7 @@ from typing import Any
 import yaml
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Column
 
 from sdrl_bench.cli.commands import help_for
 from sdrl_bench.cli.console import console, counted
@@ -79,19 +80,18 @@ class ProgressReporter:
     """A live bar on a terminal: steps, ETA and ``format_stats``."""
 
     def __init__(self, console: Console, total: int, label: str) -> None:
-        # Our ETA (the last window's speed), not rich's, and a bar that yields its width first
-        # in a narrow terminal: the figures stay whole.
+        # Our ETA (the last window's speed), not rich's. Below 120 columns the label (the
+        # banner names the run), the bar and the elapsed time go, so that the figures stay whole.
         self.total = total
-        self.progress = Progress(
-            TextColumn(f"[bold]{label}"),
-            BarColumn(bar_width=None if console.width >= 120 else 10),
-            TextColumn("{task.completed}/{task.total}"),
-            TimeElapsedColumn(),
-            TextColumn("{task.fields[eta]}"),
+        wide = console.width >= 120
+        columns = [
+            *([TextColumn(f"[bold]{label}"), BarColumn()] if wide else []),
+            TextColumn("{task.completed}/{task.total}", table_column=Column(no_wrap=True)),
+            *([TimeElapsedColumn()] if wide else []),
+            TextColumn("{task.fields[eta]}", table_column=Column(no_wrap=True)),
             TextColumn("{task.fields[stats]}"),
-            console=console,
-            transient=False,
-        )
+        ]
+        self.progress = Progress(*columns, console=console, transient=False)
         self.task = self.progress.add_task(label, total=total, stats="", eta="")
 
     def __enter__(self) -> ProgressReporter:

@@ -121,3 +121,16 @@ def test_the_callbacks_speed_is_the_last_windows_only(monkeypatch):
         callback.num_timesteps = step
         rate = callback.stats()["steps_per_s"]
     assert rate < 1.5  # the fast start has left the 60 s window
+
+
+def test_the_live_bar_keeps_its_eta_and_speed_whole_in_80_columns():
+    from sdrl_bench.cli.run import ProgressReporter
+
+    out = io.StringIO()
+    console = Console(file=out, width=80, force_terminal=True, color_system=None)
+    with ProgressReporter(console, total=100_000, label="tqc on grasp (seed 0)") as reporter:
+        reporter(40_000, {**_stats(8, success=0.5), "rate_span_s": 60.0})
+        reporter.progress.refresh()
+    text = out.getvalue()
+    assert "ETA ~1.7 h" in text  # 60k steps left at 10 steps/s
+    assert "10.0 steps/s" in text and "…" not in text
