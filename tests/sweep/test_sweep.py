@@ -104,7 +104,8 @@ def test_a_failing_run_is_retried_then_reported_while_the_others_go_on(tmp_path)
         config="smoke",
         steps=200,
         retries=1,
-        overrides={**FAST, "baseline.hyperparameters.learning_rate": "oops"},
+        # Valid for the grid (a free-form hyperparameter), refused by TQC when its run starts.
+        overrides={**FAST, "baseline.hyperparameters.not_a_tqc_argument": 1},
     )
     result = run_sweep(spec, tmp_path / "sw", LocalBackend(2))
     by_algo = {r.algo: r for r in result.runs}
