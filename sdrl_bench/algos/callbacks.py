@@ -50,14 +50,8 @@ class ConstraintCallback(BaseCallback):
         self.training_cost = np.zeros(len(COST_NAMES))
         """Event steps per cost, summed over every training step so far (resumes included)."""
         self._episode_return = 0.0
-        self._t0 = time.perf_counter()
-        self._steps0 = 0
         self.extra: dict[str, Any] = {}
         """Set by the runner (last evaluation's success rate), shown by the reporter."""
-
-    def _on_training_start(self) -> None:
-        self._t0 = time.perf_counter()
-        self._steps0 = self.num_timesteps
 
     def _on_step(self) -> bool:
         info = self.locals["infos"][0]

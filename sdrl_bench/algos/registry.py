@@ -87,6 +87,14 @@ class LearnerFamily:
 
 FAMILIES: dict[str, LearnerFamily] = {}
 
+UNVERSIONED = 0
+"""The learner version of a results file written before versions were recorded."""
+
+
+def recorded_version(provenance: dict[str, Any]) -> int:
+    """The learner version a results file's provenance records (``UNVERSIONED`` if none)."""
+    return int((provenance.get("learner") or {}).get("version", UNVERSIONED))
+
 
 def register(family: LearnerFamily) -> LearnerFamily:
     if family.name in FAMILIES:

@@ -24,7 +24,7 @@ def cmd_submit(args: argparse.Namespace) -> None:
         )
     verdicts = submit(
         Path(args.results),
-        Path(args.leaderboard),
+        board,
         args.name or getpass.getuser(),
         robustness_entries=args.robustness,
         dry_run=args.dry_run,
@@ -100,10 +100,11 @@ def cmd_verify(args: argparse.Namespace) -> None:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> None:
+    from sdrl_bench.config.files import read_json
     from sdrl_bench.leaderboard.reproduce import find_entry, recipe
 
     path = find_entry(args.entry, Path(args.leaderboard))
-    data = json.loads(path.read_text())
+    data = read_json(path)
     steps = recipe(data, str(path))
     out = args.out or f"runs/reproduce/{steps.task}/{steps.algo}/seed{steps.seed}"
     if args.first_evaluation:
@@ -125,9 +126,7 @@ def cmd_reproduce(args: argparse.Namespace) -> None:
     if args.first_evaluation:
         from sdrl_bench.leaderboard.reproduce import compare_first_evaluation
 
-        same, detail = compare_first_evaluation(
-            data, json.loads((Path(out) / "results.json").read_text())
-        )
+        same, detail = compare_first_evaluation(data, read_json(Path(out) / "results.json"))
         if not same:
             console.print(f"[bold red]not reproduced:[/] {detail}", highlight=False)
             raise SystemExit(1)

@@ -237,7 +237,7 @@ def banner(run: Any, resumed: bool = False) -> str:
     lines.append(f"  run folder: {run.dir}; {start}")
     from sdrl_bench.run.runner import CHUNK_STEPS
 
-    rollout = family_of(base).collection_steps(base.hyperparameters)
+    rollout = family.collection_steps(base.hyperparameters)
     within = (  # an on-policy learner collects a whole rollout in each chunk
         f"after its rollout ({rollout} env steps at most)"
         if rollout > CHUNK_STEPS

@@ -66,13 +66,25 @@ def digest(data: dict[str, Any]) -> str:
     return hashlib.sha256(canonical.encode()).hexdigest()[:12]
 
 
-def _differences(where: str, used: Any, official: Any) -> list[str]:
-    if isinstance(used, dict) and isinstance(official, dict):
+def differing(
+    used: Any, official: Any, where: str = "", depth: int | None = None
+) -> list[tuple[str, Any, Any]]:
+    """(dotted field, used value, official value) wherever two settings differ, walking into
+    mappings both sides have, at most ``depth`` levels deep (None: to the leaves)."""
+    if isinstance(used, dict) and isinstance(official, dict) and depth != 0:
+        deeper = None if depth is None else depth - 1
         return [
-            line
+            found
             for key in sorted(set(used) | set(official))
-            for line in _differences(f"{where}.{key}", used.get(key), official.get(key))
+            for found in differing(
+                used.get(key), official.get(key), f"{where}.{key}" if where else key, deeper
+            )
         ]
-    if used == official:
-        return []
-    return [f"{where}: {json.dumps(used)} (official {json.dumps(official)})"]
+    return [] if used == official else [(where, used, official)]
+
+
+def _differences(where: str, used: Any, official: Any) -> list[str]:
+    return [
+        f"{field}: {json.dumps(mine)} (official {json.dumps(theirs)})"
+        for field, mine, theirs in differing(used, official, where)
+    ]

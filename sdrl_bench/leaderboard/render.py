@@ -224,7 +224,7 @@ def _learner_versions(runs: list[dict[str, Any]]) -> str:
     if not registry.learns(runs[0]["provenance"]["baseline"].get("algo")):
         return ""
     family = runs[0]["provenance"]["baseline"]["algo"]
-    versions = sorted({int((r["provenance"].get("learner") or {}).get("version", 0)) for r in runs})
+    versions = sorted({registry.recorded_version(r["provenance"]) for r in runs})
     return f"{family} " + ", ".join(f"v{v}" for v in versions) + " · "
 
 

@@ -28,9 +28,6 @@ from sdrl_bench.results.model import ResultsError
 
 from . import baseline_settings
 
-UNVERSIONED = 0
-"""The learner version of an entry trained before versions were recorded."""
-
 
 @dataclass(frozen=True)
 class Recipe:
@@ -69,7 +66,7 @@ class Recipe:
     def lines(self, out: str) -> list[str]:
         """The recipe as text: what the entry needs, then the commands."""
         version = f"version {self.version}"
-        if self.version == UNVERSIONED:
+        if self.version == registry.UNVERSIONED:
             version += " (trained before learner versions were recorded)"
         if self.current_version is not None:
             version += f"; this checkout's {self.family} is version {self.current_version}"
@@ -86,7 +83,7 @@ class Recipe:
                     "  (an unversioned entry may record the commit it finished on; if the first "
                     "evaluation differs, its run folder's run.json names the one it started on)"
                 ]
-                if self.version == UNVERSIONED
+                if self.version == registry.UNVERSIONED
                 else []
             ),
             f"  matmul: {self.matmul or 'not recorded (blas, the default then)'}; torch threads: "
@@ -143,20 +140,16 @@ def _baseline_differences(name: str, recorded: dict[str, Any]) -> dict[str, Any]
     if shipped is None or not recorded:
         return {}
     ran = baseline_settings.settings(recorded)
-    out: dict[str, Any] = {}
-    for key in sorted(set(ran) | set(shipped)):
-        mine, theirs = ran.get(key), shipped.get(key)
-        if mine == theirs:
-            continue
-        if isinstance(mine, dict) and isinstance(theirs, dict):
-            out |= {
-                f"{key}.{sub}": mine[sub]
-                for sub in sorted(mine)
-                if sub != "matmul" and mine.get(sub) != theirs.get(sub)
-            }
-        else:
-            out[key] = mine
-    return out
+
+    def ran_has(field: str) -> bool:  # a field the shipped file has and the entry did not
+        head, _, sub = field.partition(".")  # cannot be set by --set: it is left out
+        return not sub or sub in (ran.get(head) or {})
+
+    return {
+        field: mine
+        for field, mine, _ in baseline_settings.differing(ran, shipped, depth=2)
+        if ran_has(field) and field != "hyperparameters.matmul"  # matmul: set from provenance
+    }
 
 
 def recipe(data: dict[str, Any], entry: str) -> Recipe:
@@ -197,7 +190,7 @@ def recipe(data: dict[str, Any], entry: str) -> Recipe:
         config=config,
         env_steps=env_steps,
         family=None if family is None else family.name,
-        version=int(learner.get("version", UNVERSIONED)),
+        version=registry.recorded_version(provenance),
         current_version=None if family is None else family.version,
         commit=git.get("commit"),
         dirty=git.get("dirty"),

@@ -104,22 +104,19 @@ def ratio_ci(
     confidence: float = 0.95,
     seed: int = 0,
 ) -> tuple[float, float]:
-    """(low, high) of statistic(x) / statistic(y) over bootstrap resamples of each side's runs
-    (``ratio_of_means_ci`` for the mean, whose edge cases are the same)."""
-    if statistic is mean:
-        return ratio_of_means_ci(x, y, reps, confidence, seed)
+    """(low, high) of statistic(x) / statistic(y) over bootstrap resamples of each side's runs;
+    the edge cases are ``ratio_of_means_ci``'s."""
     a, b = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     if len(a) == 0 or len(b) == 0:
         raise ValueError("both sides need at least one run")
     rng = np.random.default_rng(seed)
     rows_a = a[rng.integers(0, len(a), (reps, len(a)))]
     rows_b = b[rng.integers(0, len(b), (reps, len(b)))]
-    num = np.array([statistic(row) for row in rows_a])
-    den = np.array([statistic(row) for row in rows_b])
-    return _ratio_quantiles(num, den, confidence)
-
-
-def _ratio_quantiles(num: np.ndarray, den: np.ndarray, confidence: float) -> tuple[float, float]:
+    if statistic is mean:  # the mean of every resample at once
+        num, den = rows_a.mean(axis=1), rows_b.mean(axis=1)
+    else:
+        num = np.array([statistic(row) for row in rows_a])
+        den = np.array([statistic(row) for row in rows_b])
     with np.errstate(divide="ignore", invalid="ignore"):
         ratios = num / den
     ratios = ratios[~np.isnan(ratios)]
@@ -144,10 +141,4 @@ def ratio_of_means_ci(
     of the interval may be inf but never a blend of inf and a number. With three runs a side
     there are only 10 distinct resamples of each: the interval says how far the seeds spread,
     not more."""
-    a, b = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-    if len(a) == 0 or len(b) == 0:
-        raise ValueError("both sides need at least one run")
-    rng = np.random.default_rng(seed)
-    num = a[rng.integers(0, len(a), (reps, len(a)))].mean(axis=1)
-    den = b[rng.integers(0, len(b), (reps, len(b)))].mean(axis=1)
-    return _ratio_quantiles(num, den, confidence)
+    return ratio_ci(x, y, mean, reps, confidence, seed)

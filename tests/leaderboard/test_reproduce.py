@@ -11,12 +11,7 @@ import pytest
 from sdrl_bench.algos import registry
 from sdrl_bench.cli import main
 from sdrl_bench.config.files import read_json
-from sdrl_bench.leaderboard.reproduce import (
-    UNVERSIONED,
-    compare_first_evaluation,
-    find_entry,
-    recipe,
-)
+from sdrl_bench.leaderboard.reproduce import compare_first_evaluation, find_entry, recipe
 from sdrl_bench.run.runner import run
 from tests.run.test_runner import request
 
@@ -63,7 +58,7 @@ def test_an_unversioned_entry_is_retrained_from_its_recorded_commit():
     path = find_entry("grasp/tqc/seed0", BOARD)
     data = json.loads(path.read_text())
     steps = recipe(data, str(path))
-    assert steps.version == UNVERSIONED and not steps.current
+    assert steps.version == registry.UNVERSIONED and not steps.current
     text = "\n".join(steps.lines("runs/x"))
     assert f"git worktree add ../sdrl-bench-{steps.commit[:12]} {steps.commit}" in text
     assert "protocol.eval_episodes=3" in text  # the protocol then, set explicitly
