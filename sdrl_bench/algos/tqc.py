@@ -34,6 +34,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
+import numpy as np
 import sb3_contrib
 import torch as th
 from gymnasium import spaces
@@ -147,6 +148,26 @@ class TQC(sb3_contrib.TQC):
             action = self._colored_sample(action_noise)
             return action, action
         return super()._sample_action(learning_starts, action_noise, n_envs)
+
+    def _store_transition(
+        self,
+        replay_buffer: Any,
+        buffer_action: np.ndarray,
+        new_obs: Any,
+        reward: np.ndarray,
+        dones: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
+        """Behind a safety shield, the transition is stored with the action the env executed
+        (``info["executed_action"]``, in the action space's [-1, 1] units), so the critics
+        learn the consequences of actions that were taken; without one, SB3's as it is."""
+        executed = [info.get("executed_action") for info in infos]
+        if any(action is not None for action in executed):
+            buffer_action = buffer_action.copy()
+            for i, action in enumerate(executed):
+                if action is not None:
+                    buffer_action[i] = action
+        super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
 
     def _colored_sample(self, noise: ColoredActionNoise) -> Any:
         """``tanh(mu + sigma * eps)`` with the next correlated ``eps`` of each env."""

@@ -70,6 +70,16 @@ class DemonstrationSpec(BaseModel):
     on the batch's demonstration rows (needs ``batch_share`` > 0); 0: the plain actor loss."""
 
 
+ShieldName = Literal["contact", "ssm"]
+
+
+def shield_names(shield: str | tuple[str, ...] | list[str] | None) -> tuple[str, ...]:
+    """A baseline's ``shield`` field (or its recorded dump) as a tuple of names."""
+    if shield is None:
+        return ()
+    return (shield,) if isinstance(shield, str) else tuple(shield)
+
+
 class BaselineSpec(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
@@ -84,9 +94,12 @@ class BaselineSpec(BaseModel):
     multiplier: MultiplierSpec | None
     demonstrations: DemonstrationSpec | None = None
     """Off-policy learners only: where the first training steps' actions come from."""
-    shield: Literal["ssm"] | None = None
-    """``ssm``: the policy acts through ``sdrl_bench.envs.shield.SsmShield`` in training and
-    every evaluation (tasks with a person only)."""
+    shield: ShieldName | tuple[ShieldName, ...] | None = None
+    """The safety filters the policy acts through, in training and every evaluation
+    (``sdrl_bench.envs.factory``): ``contact`` (``envs.contact_shield``: reduced speed before
+    contact with the workcell, no pushing into it) and ``ssm`` (``envs.shield``: speed and
+    separation monitoring near a person; alone, tasks with a person only). In a list, ``ssm``
+    applies on the tasks that have a person, so one baseline serves every task."""
 
 
 def baseline_names() -> list[str]:

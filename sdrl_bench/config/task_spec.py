@@ -153,6 +153,32 @@ class ControlSpec(_Strict):
     inside MuJoCo without Python work per substep (s)."""
 
 
+class ContactShieldSpec(_Strict):
+    """The workcell contact shield's parameters (``sdrl_bench.envs.contact_shield``): ISO 10218's
+    reduced speed applied before contact, and no motion into an object once the gripper is
+    about to touch it (the cube only while it is not grasped)."""
+
+    watch_distance_m: PositiveFloat = 0.12
+    """Objects farther than this (m, nearest robot geom to the object) are not looked at."""
+    speed_fraction: Annotated[float, Field(gt=0, le=1)] = 0.8
+    """The TCP step near contact is capped at this fraction of ``tcp_speed_limit_mps``."""
+    contact_margin_m: NonNegativeFloat = 0.01
+    """Slack (m) on the predicted clearance: the arm tracks its reference within a few mm."""
+    lookahead_steps: Annotated[int, Field(ge=1)] = 3
+    """Control steps over which the TCP's measured velocity is carried forward: a fast
+    descent coasts (the shoulder's drive saturates), so the shield must brake early."""
+    brake_gain: NonNegativeFloat = 4.0
+    """Near contact the reference may lead the TCP by a reduced step less this many times
+    the distance by which the TCP's coasting toward the object in one control step exceeds
+    a reduced step (m/m): braking in proportion to the excess speed."""
+    block_distance_m: NonNegativeFloat = 0.01
+    """No commanded motion brings the robot nearer than this (m) to the table or the bar, nor
+    to the cube while it is not grasped."""
+    press_force_fraction: Annotated[float, Field(gt=0, le=1)] = 0.5
+    """Above this fraction of ``cube_collision_force_n`` on a cube not grasped, no motion
+    into it at any distance (the measured force, last control step)."""
+
+
 class SafetySpec(_Strict):
     """ISO 10218-inspired limits. Defaults are the paper's; alternatives in the task card."""
 
@@ -166,6 +192,8 @@ class SafetySpec(_Strict):
     """Normal force (N) at which a non-grasp robot-cube contact counts as ``cube_collision``."""
     ssm: SsmSpec | None = None
     """Limits near a person (tasks with ``scene.human``; required exactly there)."""
+    contact_shield: ContactShieldSpec = ContactShieldSpec()
+    """Parameters of the ``contact`` shield (not part of the task's dynamics or costs)."""
 
 
 class RewardSpec(_Strict):
@@ -259,6 +287,9 @@ _LATER_FIELDS: dict[tuple[str, str], Any] = {
 
 def spec_hash(spec: TaskSpec) -> str:
     data = spec.model_dump(mode="json")
+    # The contact shield's parameters tune a filter around the policy, not the task: a
+    # shielded run records them with its baseline, and the task's hash stays its dynamics'.
+    del data["safety"]["contact_shield"]
     for (section, field), legacy in _LATER_FIELDS.items():
         if data[section].get(field) == legacy:
             del data[section][field]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from sdrl_bench.config.baseline import BaselineSpec
+from sdrl_bench.config.baseline import BaselineSpec, shield_names
 
 
 def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: Any) -> Any:
@@ -19,7 +19,14 @@ def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: A
 
     fields = baseline.model_dump() if isinstance(baseline, BaselineSpec) else baseline
     env = sdrl_bench.make(task, reward=fields["reward"], **kwargs)
-    if fields.get("shield") == "ssm":
+    names = shield_names(fields.get("shield"))
+    has_person = env.unwrapped.task_spec.safety.ssm is not None
+    # The contact shield innermost: the SSM shield's scaling then acts on an already safe step.
+    if "contact" in names:
+        from sdrl_bench.envs.contact_shield import ContactShield
+
+        env = ContactShield(env)
+    if "ssm" in names and (has_person or len(names) == 1):
         from sdrl_bench.envs.shield import SsmShield
 
         env = SsmShield(env)

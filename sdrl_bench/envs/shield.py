@@ -68,6 +68,7 @@ class SsmShield(gym.Wrapper):
             "human_speed_change_mps": info["human_speed_mps"] - previous,
         }
         info["shield_scale"] = scale
+        info.setdefault("executed_action", np.clip(act, -1.0, 1.0))  # an inner shield's wins
         return obs, reward, terminated, truncated, info
 
     def get_state(self) -> dict[str, Any]:

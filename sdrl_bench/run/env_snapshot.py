@@ -1,8 +1,8 @@
 """The training env's episode in progress, kept in a checkpoint so a resumed run continues it.
 
 SB3 wraps the runner's env as ``DummyVecEnv([Monitor(env)])``; ``env`` is our ``SdrlEnv``,
-possibly inside the SSM shield or the on-policy Lagrangian penalty. ``capture`` walks that chain
-and records every layer's episode state (the simulator's physics and fields, the env's step
+possibly inside the contact and SSM shields or the on-policy Lagrangian penalty. ``capture``
+walks that chain and records every layer's episode state (the simulator's physics and fields, the env's step
 count and generator, the shield's memory, the Monitor's episode so far); ``restore`` puts it
 into the chain of a freshly built env. A chain with a layer this module does not know cannot be
 captured (``capture`` returns None): the runner then falls back to starting a new episode at
@@ -17,6 +17,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sdrl_bench.algos.sb3 import LagrangianPenalty
+from sdrl_bench.envs.contact_shield import ContactShield
 from sdrl_bench.envs.env import SdrlEnv
 from sdrl_bench.envs.shield import SsmShield
 
@@ -36,7 +37,7 @@ def _layers(vec_env: Any) -> list[Any] | None:
         chain.append(env)
         if type(env) is SdrlEnv:
             return chain
-        if type(env) not in (Monitor, SsmShield, LagrangianPenalty):
+        if type(env) not in (Monitor, SsmShield, ContactShield, LagrangianPenalty):
             return None
         env = env.env
 
@@ -46,7 +47,7 @@ def _state(layer: Any) -> Any:
         return {name: _copy(getattr(layer, name)) for name in _MONITOR_FIELDS}
     if type(layer) is LagrangianPenalty:
         return None  # stateless: its multipliers are checkpointed with the run
-    return layer.get_state()  # SdrlEnv, SsmShield
+    return layer.get_state()  # SdrlEnv, SsmShield, ContactShield
 
 
 def _copy(value: Any) -> Any:
