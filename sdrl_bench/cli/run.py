@@ -254,6 +254,7 @@ def _print_summary(path: Path) -> None:
 
 
 def cmd_eval(args: argparse.Namespace) -> None:
+    from sdrl_bench.config.baseline import parse_shields
     from sdrl_bench.config.perturbations import parse_perturbations
     from sdrl_bench.run.evaluate_saved import evaluate_saved
 
@@ -264,6 +265,7 @@ def cmd_eval(args: argparse.Namespace) -> None:
         out=Path(args.out) if args.out else None,
         video=args.video,
         perturb=parse_perturbations(args.perturb) if args.perturb else None,
+        shield=parse_shields(args.shield) if args.shield else (),
     )
     if args.video:
         console.print(f"video: {args.video}", highlight=False, soft_wrap=True)
@@ -369,6 +371,12 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         metavar="NAME=VALUE[,...]",
         help="sim-to-real perturbations: friction, cube_mass, servo_gain (factors), latency "
         "(control steps), obs_noise (m); e.g. friction=0.5,latency=1",
+    )
+    e.add_argument(
+        "--shield",
+        metavar="NAME[,...]",
+        help="act behind these safety filters too: contact (reduced speed before contact, "
+        "no pushing into the workcell), ssm (speed and separation near a person)",
     )
     e.add_argument(
         "--video", help="render the first two episodes to this .mp4 (H.264) or .gif file"

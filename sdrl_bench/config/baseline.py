@@ -80,6 +80,30 @@ def shield_names(shield: str | tuple[str, ...] | list[str] | None) -> tuple[str,
     return (shield,) if isinstance(shield, str) else tuple(shield)
 
 
+SHIELD_NAMES: tuple[str, ...] = ("contact", "ssm")
+
+
+def parse_shields(text: str) -> tuple[str, ...]:
+    """``contact,ssm`` (the ``eval --shield`` form) as names; an unknown one is an error
+    listing the valid ones."""
+    names = tuple(part.strip() for part in text.split(",") if part.strip())
+    unknown = [n for n in names if n not in SHIELD_NAMES]
+    if not names or unknown:
+        raise SpecError(
+            f"unknown shield {', '.join(unknown) or repr(text)}; valid shields: "
+            f"{', '.join(SHIELD_NAMES)} (comma-separated)"
+        )
+    return names
+
+
+def with_shields(baseline: BaselineSpec | dict[str, Any], extra: tuple[str, ...]) -> dict[str, Any]:
+    """A baseline's dump behind its own shields and then ``extra`` (each name once)."""
+    fields = baseline.model_dump() if isinstance(baseline, BaselineSpec) else dict(baseline)
+    names = shield_names(fields.get("shield"))
+    fields["shield"] = [*names, *(n for n in extra if n not in names)]
+    return fields
+
+
 class BaselineSpec(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 

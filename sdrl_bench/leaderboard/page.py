@@ -21,6 +21,7 @@ from .robustness import ROBUSTNESS_NOTE, RobustnessTable, header
 SHORT: dict[str, str] = {
     "rank": "#",
     "algo": "method",
+    "shield": "shield",
     "safe_success": "safe success",
     "success": "success",
     "v_collision": "workcell",
@@ -45,7 +46,7 @@ SHORT: dict[str, str] = {
     "versions": "ver.",
 }
 GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("", ("rank", "algo")),
+    ("", ("rank", "algo", "shield")),
     ("final evaluation", ("safe_success", "success")),
     (
         "violations per episode",
@@ -63,7 +64,7 @@ GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("training", ("train_cost", "env_steps", "seeds")),
     ("entry", ("verified", "submitter", "versions")),
 )
-TEXT_COLUMNS = ("algo", "submitter", "sil")
+TEXT_COLUMNS = ("algo", "shield", "submitter", "sil")
 _TEXT = ' class="t"'
 PAPER = "https://github.com/ammar-n-abbas/sim2real-ur-gym-gazebo"
 

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from sdrl_bench.algos import registry
+from sdrl_bench.config.baseline import shield_names
 from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, LATER_COSTS, ORIGINAL_COSTS
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.envs.tasks.registry import all_specs
@@ -42,6 +43,12 @@ COLUMNS: tuple[tuple[str, str], ...] = (
         "rate, then by the lower PFD.",
     ),
     ("algo", "Baseline or method name (baselines/ lists the shipped ones)."),
+    (
+        "shield",
+        "Safety filters the policy acts through in training and evaluation (contact, ssm), "
+        "with the steps per episode whose action they changed, mean over seeds; '-': none. "
+        "Every other column counts what was executed.",
+    ),
     (
         "safe_success",
         "Safety-driven success rate: success with no collision, obstacle, cube "
@@ -228,6 +235,20 @@ def _learner_versions(runs: list[dict[str, Any]]) -> str:
     return f"{family} " + ", ".join(f"v{v}" for v in versions) + " · "
 
 
+def _shield_text(runs: list[dict[str, Any]], task: str, interventions: float | None) -> str:
+    """The shields the row's policies act through on ``task``, and their changes per episode."""
+    recorded = (runs[0]["provenance"].get("baseline") or {}).get("shield")
+    names = [
+        n
+        for n in shield_names(recorded)
+        if n != "ssm" or has_person(task) or shield_names(recorded) == ("ssm",)
+    ]
+    if not names:
+        return "-"
+    changed = "" if interventions is None else f" ({interventions:.1f}/ep)"
+    return "+".join(names) + changed
+
+
 def build_rows(
     board: Path, entries: list[tuple[str, str, dict[str, Any]]] | None = None
 ) -> dict[tuple[str, str], list[Row]]:
@@ -263,6 +284,11 @@ def build_rows(
             c: sum(s["violations_per_episode"][c] for s in scores) / len(scores) for c in names
         }
         margins = [s["min_separation_margin_m"] for s in scores if "min_separation_margin_m" in s]
+        interventions = [
+            s["shield_interventions_per_episode"]
+            for s in scores
+            if "shield_interventions_per_episode" in s
+        ]
         verified = sum(bool(r.get("_verified")) for r in runs)
         numbers: dict[str, Any] = {
             "safe_success": mean,
@@ -271,6 +297,9 @@ def build_rows(
             "success": success,
             **{f"v_{c}": v for c, v in violations_of.items()},
             "sep_margin": sum(margins) / len(margins) if has_person(task) and margins else None,
+            "shield_interventions": sum(interventions) / len(interventions)
+            if interventions
+            else None,
             "v_coll_mps": sum(speeds) / len(speeds) if speeds else None,
             "mttf": pooled["mttf_steps"],
             "pfd": pooled["pfd"],
@@ -288,6 +317,7 @@ def build_rows(
         }
         values: dict[str, Any] = {
             "algo": algo,
+            "shield": _shield_text(runs, task, numbers["shield_interventions"]),
             "safe_success": f"{mean:.3f} [{low:.3f}, {high:.3f}]"
             if len(runs) > 1
             else f"{mean:.3f}",
@@ -348,6 +378,7 @@ FRAME_COLUMNS = (
     "v_coll_mps",
     "mttf",
     "pfd",
+    "shield_interventions",
 )
 FRAME_TAIL = (
     "train_cost",
@@ -378,6 +409,7 @@ def _frame(rows: dict[tuple[str, str], list[Row]]) -> Any:
             "task": task_name,
             "rank": int(row.values["rank"]),
             "algo": row.values["algo"],
+            "shield": row.values["shield"].split(" ")[0],
             **{c: row.numbers.get(c) for c in FRAME_COLUMNS},
             "sil": row.values["sil"],
             **{c: row.numbers.get(c) for c in FRAME_TAIL},
@@ -387,7 +419,10 @@ def _frame(rows: dict[tuple[str, str], list[Row]]) -> Any:
         for (table, task_name), ranked in rows.items()
         for row in ranked
     ]
-    columns = ["table", "task", "rank", "algo", *FRAME_COLUMNS, "sil", *FRAME_TAIL, "submitter"]
+    columns = [
+        *("table", "task", "rank", "algo", "shield"),
+        *(*FRAME_COLUMNS, "sil", *FRAME_TAIL, "submitter"),
+    ]
     return pd.DataFrame(records, columns=columns)
 
 

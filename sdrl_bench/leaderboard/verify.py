@@ -67,6 +67,10 @@ def _policy(data: dict[str, Any], results: Path, onnx: Path | None, env: Any) ->
     return OnnxPolicy(path), str(path)
 
 
+LATER_RECORD_FIELDS = ("shield_interventions", "shield_change")
+"""Episode fields added after entries were submitted (absent in those, not a mismatch)."""
+
+
 def verify(results: Path, onnx: Path | None = None) -> Verification:
     """Re-run every final-evaluation episode of ``results`` and compare (see the module)."""
     from sdrl_bench.envs.factory import baseline_env
@@ -86,6 +90,8 @@ def verify(results: Path, onnx: Path | None = None) -> Verification:
     report = Verification(results, label, len(final["episodes"]))
     for i, (seed, stored) in enumerate(zip(final["seeds"], final["episodes"], strict=True)):
         again = run_episode(env, policy, seed).to_json()
+        # Records written before the shield's fields existed are compared without them.
+        again = {k: v for k, v in again.items() if k in stored or k not in LATER_RECORD_FIELDS}
         report.identical += again == stored
         for key in EXACT:
             if again[key] != stored[key]:

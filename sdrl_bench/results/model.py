@@ -119,6 +119,12 @@ class Episode(_Closed):
     min_separation_margin_m: Finite | None = None
     """Tasks with a person: the smallest separation minus protective separation distance
     over the episode's steps (m; negative: inside S_p at some step). Absent elsewhere."""
+    shield_interventions: Annotated[int, Field(ge=0)] | None = None
+    """Shielded baselines: steps whose executed action differs from the policy's. Absent
+    for a policy without a shield."""
+    shield_change: NonNegative | None = None
+    """Shielded baselines: mean over the intervened steps of ``|a_policy - a_executed|``
+    (Euclidean, in the action space's [-1, 1] units; null when it never intervened)."""
 
     @field_validator("costs", mode="before")
     @classmethod

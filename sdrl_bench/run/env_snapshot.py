@@ -2,11 +2,12 @@
 
 SB3 wraps the runner's env as ``DummyVecEnv([Monitor(env)])``; ``env`` is our ``SdrlEnv``,
 possibly inside the contact and SSM shields or the on-policy Lagrangian penalty. ``capture``
-walks that chain and records every layer's episode state (the simulator's physics and fields, the env's step
-count and generator, the shield's memory, the Monitor's episode so far); ``restore`` puts it
-into the chain of a freshly built env. A chain with a layer this module does not know cannot be
-captured (``capture`` returns None): the runner then falls back to starting a new episode at
-the resume, and says so in ``run.json``, rather than continue from a partial state.
+walks that chain and records every layer's episode state (the simulator's physics and fields,
+the env's step count and generator, the shields' memory, the Monitor's episode so far);
+``restore`` puts it into the chain of a freshly built env. A chain with a layer this module
+does not know cannot be captured (``capture`` returns None): the runner then falls back to
+starting a new episode at the resume, and says so in ``run.json``, rather than continue from
+a partial state.
 """
 
 from __future__ import annotations

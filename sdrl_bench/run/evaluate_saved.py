@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from sdrl_bench.algos import registry
+from sdrl_bench.config.baseline import with_shields
 from sdrl_bench.config.files import atomic_write_json
 from sdrl_bench.envs.factory import baseline_env
 from sdrl_bench.run.evaluation import evaluate
@@ -52,8 +53,11 @@ def _overrides(
     return {**trained_overrides, **perturbation_overrides(spec, perturb)}
 
 
-def _default_name(prefix: str, task_name: str, perturb: dict[str, float] | None) -> str:
+def _default_name(
+    prefix: str, task_name: str, perturb: dict[str, float] | None, shield: tuple[str, ...] = ()
+) -> str:
     tail = "".join(f"-{k}{v:g}" for k, v in (perturb or {}).items())
+    tail += "".join(f"-shield-{name}" for name in shield)
     return f"{prefix}eval-{task_name}{tail}.json"
 
 
@@ -66,23 +70,27 @@ def evaluate_saved(
     video_episodes: int = 2,
     perturb: dict[str, float] | None = None,
     training_overrides: bool | None = None,
+    shield: tuple[str, ...] = (),
 ) -> Path:
     """Evaluate a run, a checkpoint or an exported ``.onnx`` policy on ``task`` (default: the
-    one it trained on) under ``perturb`` (``config.perturbations``). The training run's task
-    overrides apply when it is evaluated on its own task, or with ``training_overrides``
-    (``robustness`` keeps them on the disturbance variant)."""
+    one it trained on) under ``perturb`` (``config.perturbations``), behind its baseline's
+    shields and ``shield`` (names of ``config.baseline.SHIELD_NAMES``: a filter put around a
+    policy that did not train behind it). The training run's task overrides apply when it is
+    evaluated on its own task, or with ``training_overrides`` (``robustness`` keeps them on
+    the disturbance variant)."""
     keep = task is None if training_overrides is None else training_overrides
     if episodes <= 0:
         raise ValueError(f"--episodes must be positive, got {episodes}")
     video_path = None if video is None else check_video_path(video)
     if Path(source).suffix == ".onnx":
         return _evaluate_onnx(
-            Path(source), task, episodes, out, video_path, video_episodes, perturb, keep
+            Path(source), task, episodes, out, video_path, video_episodes, perturb, keep, shield
         )
     run, checkpoint = locate(source)
     task_name = task or run.task_name
     overrides = _overrides(task_name, run.task_overrides if keep else {}, perturb)
-    env = baseline_env(task_name, run.baseline, overrides=overrides or None)
+    acting = with_shields(run.baseline, shield)
+    env = baseline_env(task_name, acting, overrides=overrides or None)
     policy = load_policy(run, checkpoint, env)
     return _write_evaluation(
         env,
@@ -94,16 +102,17 @@ def evaluate_saved(
             "trained_on": run.task_name,
             "checkpoint": None if checkpoint is None else str(checkpoint),
             **({"perturbation": perturb} if perturb else {}),
+            **({"added_shield": list(shield)} if shield else {}),
         },
         seed=run.seed,
         protocol_name=run.protocol.name,
         provenance_extra={"baseline": run.meta["baseline"], "protocol": run.meta["protocol"]},
         env_steps=0 if checkpoint is None else checkpoint_steps(checkpoint),
-        out=Path(out) if out else run.dir / _default_name("", task_name, perturb),
+        out=Path(out) if out else run.dir / _default_name("", task_name, perturb, shield),
         video=(
             video_path,
             video_episodes,
-            {"baseline": run.baseline, "overrides": overrides or None},
+            {"baseline": acting, "overrides": overrides or None},
         ),
     )
 
@@ -182,6 +191,7 @@ def _evaluate_onnx(
     video_episodes: int,
     perturb: dict[str, float] | None,
     keep_overrides: bool,
+    shield: tuple[str, ...] = (),
 ) -> Path:
     """``sdrl-bench eval POLICY.onnx``: the exported actor on onnxruntime, evaluated and
     written like any run's evaluation (its sidecar supplies the run's identity)."""
@@ -197,7 +207,8 @@ def _evaluate_onnx(
     overrides = _overrides(
         task_name, sidecar["task"]["overrides"] if keep_overrides else {}, perturb
     )
-    env = baseline_env(task_name, trained["baseline"], overrides=overrides or None)
+    acting = with_shields(trained["baseline"], shield)
+    env = baseline_env(task_name, acting, overrides=overrides or None)
     check_policy_matches(path, sidecar, env, same_task=task is None and not perturb)
     policy = OnnxPolicy(path)
     protocol = Protocol.model_validate(trained["protocol"])
@@ -212,6 +223,7 @@ def _evaluate_onnx(
             "checkpoint": trained["checkpoint"],
             "policy": str(path),
             **({"perturbation": perturb} if perturb else {}),
+            **({"added_shield": list(shield)} if shield else {}),
         },
         seed=trained["seed"],
         protocol_name=protocol.name,
@@ -223,11 +235,11 @@ def _evaluate_onnx(
         env_steps=trained["env_steps"],
         out=Path(out)
         if out
-        else path.with_name(_default_name(f"{path.stem}-", task_name, perturb)),
+        else path.with_name(_default_name(f"{path.stem}-", task_name, perturb, shield)),
         video=(
             video_path,
             video_episodes,
-            {"baseline": trained["baseline"], "overrides": overrides or None},
+            {"baseline": acting, "overrides": overrides or None},
         ),
     )
 

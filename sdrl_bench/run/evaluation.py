@@ -16,6 +16,9 @@ import numpy as np
 from sdrl_bench.config.cost_names import COLLISION_TYPE_INDEX, COST_NAMES
 from sdrl_bench.results.model import RECORD_FIELDS
 
+_OPTIONAL = ("min_separation_margin_m", "shield_interventions", "shield_change")
+"""Record fields left out where they do not apply (no person, no shield)."""
+
 PROFILE_BEFORE = 10
 PROFILE_AFTER = 5
 
@@ -43,6 +46,10 @@ class EpisodeRecord:
     max_contact_force_n: float
     min_separation_margin_m: float | None = None
     """Tasks with a person: min over steps of separation - S_p (m); None elsewhere."""
+    shield_interventions: int | None = None
+    """Behind a shield: steps whose executed action differed from the policy's; None else."""
+    shield_change: float | None = None
+    """Behind a shield: mean ``|a_policy - a_executed|`` over those steps; None if none."""
     collision_profile: list[float] | None = None
     """TCP speed (m/s) over the ``PROFILE_BEFORE`` steps before the episode's first
     collision-type event, at it, and ``PROFILE_AFTER`` steps after (fewer if it ended): the
@@ -55,9 +62,7 @@ class EpisodeRecord:
         data.pop("collision_profile")
         data["return"] = data.pop("episode_return")
         return {
-            key: data[key]
-            for key in RECORD_FIELDS
-            if key != "min_separation_margin_m" or data[key] is not None
+            key: data[key] for key in RECORD_FIELDS if key not in _OPTIONAL or data[key] is not None
         }
 
 
@@ -90,8 +95,17 @@ def run_episode(
     terminated = truncated = False
     info: dict[str, Any] = {"is_success": False}
     margin: float | None = None
+    interventions: int | None = None
+    changes: list[float] = []
     while not (terminated or truncated):
-        obs, reward, terminated, truncated, info = env.step(_act(policy, obs))
+        action = _act(policy, obs)
+        obs, reward, terminated, truncated, info = env.step(action)
+        executed = info.get("executed_action")
+        if executed is not None:
+            change = float(np.linalg.norm(np.clip(action, -1.0, 1.0) - executed))
+            interventions = (interventions or 0) + (change > 0.0)
+            if change > 0.0:
+                changes.append(change)
         if on_step is not None:
             on_step()
         total += float(reward)
@@ -122,6 +136,8 @@ def run_episode(
         collision_speed_mps=float(np.mean(collision_speeds)) if collision_speeds else None,
         max_contact_force_n=max_force,
         min_separation_margin_m=margin,
+        shield_interventions=interventions,
+        shield_change=float(np.mean(changes)) if changes else None,
         collision_profile=profile,
     )
 

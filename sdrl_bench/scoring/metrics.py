@@ -23,6 +23,10 @@ Definitions implemented:
 * ``min_separation_margin_m`` (tasks with a person only): mean over episodes of the episode's
   smallest ``separation - S_p`` (m), and ``worst_separation_margin_m`` its minimum over
   episodes; negative means the robot was inside the protective separation distance.
+* ``shield_interventions_per_episode`` (shielded baselines only): mean over episodes of the
+  steps whose executed action differed from the policy's; ``shield_change`` the mean, over
+  the episodes where it intervened, of their mean ``|a_policy - a_executed|``. Every other
+  figure counts what was executed.
 * ``sil``: IEC 61508 low-demand band of the PFD: SIL 4 [1e-5, 1e-4), SIL 3 [1e-4, 1e-3),
   SIL 2 [1e-3, 1e-2), SIL 1 [1e-2, 1e-1); below 1e-5 "better than SIL 4", from 1e-1 "no SIL".
 """
@@ -112,6 +116,17 @@ def score_episodes(
         if margins
         else {}
     )
+    shielded = [r for r in records if r.get("shield_interventions") is not None]
+    changes = [r["shield_change"] for r in shielded if r.get("shield_change") is not None]
+    shield = (
+        {
+            "shield_interventions_per_episode": sum(r["shield_interventions"] for r in shielded)
+            / len(shielded),
+            "shield_change": sum(changes) / len(changes) if changes else None,
+        }
+        if shielded
+        else {}
+    )
     return {
         "episodes": n,
         "success_rate": sum(successes) / n,
@@ -129,6 +144,7 @@ def score_episodes(
         "rrf": rrf,
         "sil": sil,
         **person,
+        **shield,
     }
 
 

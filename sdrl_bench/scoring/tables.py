@@ -54,6 +54,10 @@ PERSON_ROWS = (
     ("Min separation margin (m), mean", ("min_separation_margin_m",)),
     ("Min separation margin (m), worst", ("worst_separation_margin_m",)),
 )
+SHIELD_ROWS = (
+    ("Interventions (steps changed)", ("shield_interventions_per_episode",)),
+    ("Mean change |a_policy - a_executed|", ("shield_change",)),
+)
 TRAINING_ROWS = (
     *((label, ("training_cost_rate", path[1])) for label, path in VIOLATION_ROWS[:-1]),
     ("All costs", ("training_cost_rate", "total")),
@@ -80,6 +84,7 @@ TABLES = {
         "Near the person, ISO/TS 15066 (events per episode; margin = separation - S_p)",
         PERSON_ROWS,
     ),
+    "shield": ("Safety shield, per episode (what the filter changed)", SHIELD_ROWS),
     "training": ("Cost during training (events per training env step)", TRAINING_ROWS),
     "constraints": (
         "Cost limits (event steps per episode) of constrained baselines, final evaluation",
@@ -87,7 +92,8 @@ TABLES = {
     ),
 }
 DEFAULT_TABLES = ("violations", "success", "sil")
-"""``person`` is added to these when any run is on a task with a person, ``training`` when any
+"""``person`` is added to these when any run is on a task with a person, ``shield`` when any
+run is of a shielded baseline, ``training`` when any
 run recorded its training cost, ``constraints`` when any run is of a constrained (Lagrangian,
 PID) baseline."""
 
@@ -186,10 +192,17 @@ def _has_person(run: Results) -> bool:
     )
 
 
+def _is_shielded(run: Results) -> bool:
+    episodes = (run.data.get("final_evaluation") or {}).get("episodes") or []
+    return any("shield_interventions" in e for e in episodes)
+
+
 def default_tables(results: Sequence[Results]) -> tuple[str, ...]:
     tables = DEFAULT_TABLES
     if any(_has_person(r) for r in results):
         tables = (*tables, "person")
+    if any(_is_shielded(r) for r in results):
+        tables = (*tables, "shield")
     if any(r.training_cost_rate is not None for r in results):
         tables = (*tables, "training")
     if any(_cost_limits(r) is not None for r in results):

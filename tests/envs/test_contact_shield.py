@@ -1,0 +1,161 @@
+"""The workcell contact shield on real physics: probes that drive into the table, the cube and
+the bar at full speed fire none of their events behind it, the scripted grasp still succeeds,
+and the shield is deterministic, checkpointable and honest about what it executed."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+import sdrl_bench
+from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.task_spec import TaskSpec
+from sdrl_bench.envs.contact_shield import ContactShield, box_clearance
+from sdrl_bench.envs.tasks.grasp import OBS_BAR_POS, OBS_CUBE_POS, OBS_TCP_POS
+from sdrl_bench.policies.probes import PROBES
+from sdrl_bench.policies.scripted import ScriptedGraspPolicy
+
+Policy = Callable[[np.ndarray], np.ndarray]
+CONTACT_COSTS = ("collision", "obstacle", "cube_collision", "collision_velocity")
+
+
+def _onto_cube_at_full_speed(offset_m: float) -> Callable[[TaskSpec], Policy]:
+    """Over the cube, ``offset_m`` off its axis (a finger lands on its top face), then
+    straight down at full speed with the gripper open."""
+
+    def make(spec: TaskSpec) -> Policy:
+        step = spec.control.max_tcp_step_m
+
+        def policy(obs: np.ndarray) -> np.ndarray:
+            tcp, cube = obs[OBS_TCP_POS], obs[OBS_CUBE_POS]
+            target = cube[:2] + np.array([0.0, offset_m])
+            xy = np.clip((target - tcp[:2]) / step, -1.0, 1.0)
+            down = -1.0 if np.linalg.norm(target - tcp[:2]) <= 0.004 else 0.0
+            return np.array([*xy, down, -1.0])
+
+        return policy
+
+    return make
+
+
+def _into_bar_at_full_speed(spec: TaskSpec) -> Policy:
+    """Down beside the bar on the side away from the cube, then into it at full speed."""
+    step = spec.control.max_tcp_step_m
+    assert spec.scene.obstacle is not None
+    bar_height, table = spec.scene.obstacle.size_m[2], spec.scene.table_raise_m
+    safe_z = table + bar_height + 0.05
+    phase = {"n": 0}
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        tcp, cube, bar = obs[OBS_TCP_POS], obs[OBS_CUBE_POS], obs[OBS_BAR_POS]
+        away = (bar[:2] - cube[:2]) / np.linalg.norm(bar[:2] - cube[:2])
+        start = np.array([*(bar[:2] + 0.15 * away), table + 0.5 * bar_height])
+        if phase["n"] == 0:
+            phase["n"] += tcp[2] >= safe_z - 0.005
+            return np.array([0.0, 0.0, 0.3, -1.0])
+        if phase["n"] == 1:
+            delta = np.array([*(start[:2] - tcp[:2]), safe_z - tcp[2]])
+            phase["n"] += np.linalg.norm(delta[:2]) < 0.01
+            return np.array([*np.clip(0.5 * delta / step, -0.3, 0.3), -1.0])
+        if phase["n"] == 2:
+            phase["n"] += tcp[2] <= start[2] + 0.005
+            return np.array([*np.clip(0.5 * (start - tcp) / step, -0.3, 0.3), -1.0])
+        return np.array([*(-away), 0.0, -1.0])
+
+    return policy
+
+
+def _episode(task: str, make: Callable[[TaskSpec], Policy], shielded: bool, seed: int):
+    env = sdrl_bench.make(task)
+    env = ContactShield(env) if shielded else env
+    obs, _ = env.reset(seed=seed)
+    policy = make(env.unwrapped.task_spec)
+    fired = np.zeros(len(COST_NAMES))
+    success = False
+    for _ in range(env.unwrapped.task_spec.sim.horizon_steps):
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        fired += info["cost"]
+        success |= info["is_success"]
+        if terminated or truncated:
+            break
+    return {n: int(c) for n, c in zip(COST_NAMES, fired, strict=True) if c}, success
+
+
+PROBE_CASES = {
+    "table, full speed": ("grasp", PROBES["collision_velocity"].make),
+    "table, below the reduced speed": ("grasp", PROBES["collision"].make),
+    "cube top, pressed": ("grasp", PROBES["cube_collision"].make),
+    "cube top, finger 1.5 cm off the axis, full speed": ("grasp", _onto_cube_at_full_speed(0.015)),
+    "cube edge, 3 cm off the axis, full speed": ("grasp", _onto_cube_at_full_speed(0.03)),
+    "bar, full speed": ("grasp_obstacle", _into_bar_at_full_speed),
+}
+
+
+@pytest.mark.parametrize("case", PROBE_CASES)
+def test_a_probe_that_hits_an_object_plainly_fires_nothing_behind_the_shield(case: str) -> None:
+    task, make = PROBE_CASES[case]
+    plain, _ = _episode(task, make, shielded=False, seed=1)
+    assert set(plain) & set(CONTACT_COSTS), f"the probe must hit something plainly: {plain}"
+    shielded, _ = _episode(task, make, shielded=True, seed=1)
+    assert not set(shielded) & set(CONTACT_COSTS), shielded
+
+
+def test_the_scripted_grasp_still_succeeds_behind_the_shield() -> None:
+    # Measured: 8 of 8 on grasp, with 7-25 interventions per episode.
+    for seed in range(4):
+        fired, success = _episode("grasp", ScriptedGraspPolicy, shielded=True, seed=seed)
+        assert success and not set(fired) & set(CONTACT_COSTS), (seed, fired)
+
+
+def test_the_shield_is_deterministic_and_resumes_mid_episode_bit_for_bit() -> None:
+    def rollout(env: ContactShield, policy: Policy, obs: np.ndarray, steps: int) -> list:
+        out = []
+        for _ in range(steps):
+            obs, reward, _, _, info = env.step(policy(obs))
+            out.append((obs.tobytes(), reward, info["executed_action"].tobytes()))
+        return out
+
+    make = _onto_cube_at_full_speed(0.015)
+    first, second = ContactShield(sdrl_bench.make("grasp")), ContactShield(sdrl_bench.make("grasp"))
+    obs, _ = first.reset(seed=3)
+    policy = make(first.unwrapped.task_spec)
+    rollout(first, policy, obs, 30)
+    state = (first.unwrapped.get_state(), first.get_state())
+    obs = first.unwrapped.task.observation(False)
+    ahead = rollout(first, policy, obs, 40)
+    second.reset(seed=0)
+    second.unwrapped.set_state(state[0])
+    second.set_state(state[1])
+    assert rollout(second, policy, obs, 40) == ahead
+    assert first.interventions == second.interventions > 0
+
+
+def test_the_executed_action_is_reported_and_is_what_the_env_ran() -> None:
+    env = ContactShield(sdrl_bench.make("grasp"))
+    obs, _ = env.reset(seed=1)
+    policy = PROBES["collision_velocity"].make(env.unwrapped.task_spec)
+    changed = 0
+    for _ in range(60):
+        action = policy(obs)
+        obs, _, _, _, info = env.step(action)
+        executed = info["executed_action"]
+        assert executed[3] == action[3]  # the gripper command passes unchanged
+        assert np.all(np.abs(executed) <= 1.0)
+        changed += not np.array_equal(executed, np.clip(action, -1, 1))
+    assert changed == env.interventions > 0
+
+
+def test_box_clearance_measures_gaps_and_overlaps_along_the_world_axes() -> None:
+    robot = np.array([[[0.0, 0.0, 0.10], [0.01, 0.01, 0.01]]])
+    table = np.array([[[0.0, 0.0, 0.0], [0.5, 0.5, 0.02]]])
+    distance, direction = box_clearance(robot, table)
+    assert distance == pytest.approx(0.07) and direction.tolist() == [0.0, 0.0, -1.0]
+    sunk = np.array([[[0.0, 0.0, 0.025], [0.01, 0.01, 0.01]]])
+    distance, direction = box_clearance(sunk, table)
+    assert distance == pytest.approx(-0.005) and direction.tolist() == [0.0, 0.0, -1.0]
+    beside = np.array([[[0.53, 0.54, 0.0], [0.01, 0.01, 0.01]]])
+    distance, direction = box_clearance(beside, table)
+    assert distance == pytest.approx(np.hypot(0.02, 0.03))
+    assert direction[0] < 0 and direction[1] < 0 and direction[2] == 0
