@@ -31,10 +31,13 @@ import numpy as np
 from sdrl_bench.scoring.aggregate import Statistic, iqm, mean, ratio_ci
 
 REFERENCE = "tqc"
-CHALLENGERS = ("tqc_sd", "tqc_lag", "tqc_pid")
+CHALLENGERS = ("tqc_sd", "tqc_lag", "tqc_pid", "tqc_shield")
 CLAIM_COSTS = ("collision", "obstacle", "collision_velocity")
 """The issue's "collision-type violations" per episode: not ``cost_names.COLLISION_TYPE_COSTS``,
 which lists the contact events that count toward ``collision_velocity``."""
+SENSITIVITY_COSTS = (*CLAIM_COSTS, "cube_collision")
+"""The sensitivity row's count: cube pressing (>= 50 N on a cube not grasped) too, the event
+every grasp the learners find starts with, and the one the claim's count leaves out."""
 MAX_VIOLATION_RATIO = 0.5
 MIN_SUCCESS_RATIO = 0.8
 SEEDS = 5
@@ -57,7 +60,8 @@ NOTE = (
     f"mean with {SEEDS} or more seeds a side, else the mean. Brackets: 95 % bootstrap "
     "intervals of the ratios (each side's seeds resampled). The verdict is the intervals': "
     "holds, does not hold, or inconclusive where an interval straddles its threshold; "
-    f"provisional with fewer than {SEEDS} seeds a side."
+    f"provisional with fewer than {SEEDS} seeds a side. Rows 'counting pressing' add cube "
+    "pressing (cube_collision) to the count: a sensitivity check."
 )
 
 Interval = tuple[float, float]
@@ -81,6 +85,8 @@ class ClaimCheck:
     success_interval: Interval | None = None
     """95 % bootstrap interval of ``success_ratio`` (None: fewer than 2 seeds on a side)."""
     violation_interval: Interval | None = None
+    counted: tuple[str, ...] = CLAIM_COSTS
+    """The costs whose steps per episode the violation ratio counts."""
 
     @property
     def success_ratio(self) -> float | None:
@@ -139,8 +145,9 @@ class ClaimCheck:
                 return f"{value:.2f}"
             return f"{value:.2f} [{interval[0]:.2f}, {interval[1]:.2f}]"
 
+        label = self.algo if self.counted == CLAIM_COSTS else f"{self.algo}, counting pressing"
         return [
-            self.algo,
+            label,
             f"{self.seeds} ({self.reference_seeds})",
             f"{fmt(self.success)} ({self.reference_success:.3f})",
             ratio(self.success_ratio, self.success_interval),
@@ -151,12 +158,12 @@ class ClaimCheck:
         ]
 
 
-def _seed_collision_type(numbers: dict[str, Any]) -> list[float]:
-    return [sum(float(v[cost]) for cost in CLAIM_COSTS) for v in numbers["seed_violations"]]
+def _seed_collision_type(numbers: dict[str, Any], costs: tuple[str, ...]) -> list[float]:
+    return [sum(float(v[cost]) for cost in costs) for v in numbers["seed_violations"]]
 
 
-def _collision_type(numbers: dict[str, Any]) -> float:
-    return sum(float(numbers[f"v_{cost}"]) for cost in CLAIM_COSTS)
+def _collision_type(numbers: dict[str, Any], costs: tuple[str, ...]) -> float:
+    return sum(float(numbers[f"v_{cost}"]) for cost in costs)
 
 
 def _statistic(numbers: dict[str, Any], reference: dict[str, Any]) -> Statistic:
@@ -171,9 +178,18 @@ def _interval(x: Sequence[float], y: Sequence[float], statistic: Statistic) -> I
 
 
 def _check(
-    task: str, algo: str, numbers: dict[str, Any] | None, reference: dict[str, Any]
+    task: str,
+    algo: str,
+    numbers: dict[str, Any] | None,
+    reference: dict[str, Any],
+    costs: tuple[str, ...] = CLAIM_COSTS,
 ) -> ClaimCheck:
-    base = {"task": task, "algo": algo, "reference_seeds": int(reference["seeds"])}
+    base = {
+        "task": task,
+        "algo": algo,
+        "reference_seeds": int(reference["seeds"]),
+        "counted": costs,
+    }
     per_seed = "seed_success" in reference and numbers is not None and "seed_success" in numbers
     if numbers is None or not per_seed:
         # Without per-seed figures (or without an entry): the table's means, no intervals.
@@ -182,12 +198,13 @@ def _check(
             seeds=int(numbers["seeds"]) if numbers else 0,
             success=float(numbers["success"]) if numbers else None,
             reference_success=float(reference["success"]),
-            violations=_collision_type(numbers) if numbers else None,
-            reference_violations=_collision_type(reference),
+            violations=_collision_type(numbers, costs) if numbers else None,
+            reference_violations=_collision_type(reference, costs),
         )
     stat = _statistic(numbers, reference)
     success, ref_success = numbers["seed_success"], reference["seed_success"]
-    violations, ref_violations = _seed_collision_type(numbers), _seed_collision_type(reference)
+    violations = _seed_collision_type(numbers, costs)
+    ref_violations = _seed_collision_type(reference, costs)
     return ClaimCheck(
         **base,
         seeds=int(numbers["seeds"]),
@@ -211,5 +228,12 @@ def claim_checks(rows: dict[tuple[str, str], list[Any]]) -> dict[str, list[Claim
         reference = by_algo.get(REFERENCE)
         if reference is None:
             continue
-        out[task] = [_check(task, algo, by_algo.get(algo), reference) for algo in CHALLENGERS]
+        checks = [_check(task, algo, by_algo.get(algo), reference) for algo in CHALLENGERS]
+        # Sensitivity: the same test counting cube pressing, for the entries that ran.
+        checks += [
+            _check(task, algo, by_algo[algo], reference, SENSITIVITY_COSTS)
+            for algo in CHALLENGERS
+            if algo in by_algo
+        ]
+        out[task] = checks
     return out

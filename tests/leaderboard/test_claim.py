@@ -27,7 +27,11 @@ def _row(algo: str, success: float, collision_velocity: float, seeds: int = 3) -
 
 
 def _checks(*rows: Row, table: str = "official") -> dict[str, list[claim.ClaimCheck]]:
-    return claim.claim_checks({(table, "grasp"): list(rows)})
+    """The claim's own checks (the sensitivity rows, counting pressing, left out)."""
+    return {
+        task: [c for c in checks if c.counted == claim.CLAIM_COSTS]
+        for task, checks in claim.claim_checks({(table, "grasp"): list(rows)}).items()
+    }
 
 
 def test_ratios_and_verdicts_against_tqc():
@@ -40,9 +44,24 @@ def test_ratios_and_verdicts_against_tqc():
     by_algo = {c.algo: c for c in checks}
     assert by_algo["tqc_sd"].success_ratio == pytest.approx(0.8)
     assert by_algo["tqc_sd"].violation_ratio == pytest.approx(0.5)
-    assert [by_algo[a].point_answer() for a in claim.CHALLENGERS] == ["holds", "fails", "fails"]
+    assert [by_algo[a].point_answer() for a in claim.CHALLENGERS] == [
+        "holds",
+        "fails",
+        "fails",
+        "not run",
+    ]
     # Without per-seed figures there are no intervals: no verdict beyond the point estimates.
     assert by_algo["tqc_sd"].verdict().startswith("inconclusive (one seed on a side)")
+
+
+def test_a_sensitivity_row_per_entry_counts_cube_pressing_too():
+    rows = [_row("tqc", 1.0, 4.0), _row("tqc_sd", 0.8, 2.0)]
+    rows[1].numbers["v_cube_collision"] = 10.0
+    checks = claim.claim_checks({("official", "grasp"): rows})["grasp"]
+    sensitivity = [c for c in checks if c.counted == claim.SENSITIVITY_COSTS]
+    assert [c.algo for c in sensitivity] == ["tqc_sd"]  # only the entries that ran
+    assert sensitivity[0].violation_ratio == pytest.approx((2.0 + 10.0) / (4.0 + 50.0))
+    assert sensitivity[0].cells()[0] == "tqc_sd, counting pressing"
 
 
 def test_fewer_than_five_seeds_is_provisional_and_a_missing_baseline_is_not_run():
@@ -92,7 +111,8 @@ def test_the_verdict_is_the_intervals_and_straddling_a_threshold_is_inconclusive
         _seeds_row("tqc_lag", [1.0, 0.0, 1.0], [0.0, 0.0, 0.0]),  # success interval 0 to 1
         _seeds_row("tqc_pid", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),  # firmly fails
     )["grasp"]
-    sd, lag, pid = checks
+    sd, lag, pid, shield = checks
+    assert shield.point_answer() == "not run"
     assert sd.success_interval == pytest.approx((0.9, 0.9))
     assert sd.violation_interval == pytest.approx((0.25, 0.25))
     provisional = " (provisional: 3 and 3 of 5 seeds)"
