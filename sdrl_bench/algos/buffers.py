@@ -29,6 +29,10 @@ class CostReplayBuffer(ReplayBuffer):
     reward_scale = 1.0
     """Factor on each sampled (penalised) reward: the learner's targets, not the task's
     reward (``hyperparameters.reward_scale``; a class default, so older pickles have it)."""
+    cost_indices: Any = None
+    """For a cost critic (``cost_critic``): the cost columns whose (n-step discounted) returns
+    each sample also leaves in ``last_cost_returns``; None: not computed."""
+    last_cost_returns: Any = None
 
     def __init__(
         self,
@@ -81,6 +85,9 @@ class CostReplayBuffer(ReplayBuffer):
         if getattr(self, "n_steps", 1) > 1:
             return self._n_step_samples(batch_inds, env)
         samples = super()._get_samples(batch_inds, env)
+        if self.cost_indices is not None:
+            costs = self.costs[batch_inds, 0][:, self.cost_indices]
+            self.last_cost_returns = self.to_torch(costs)
         lam = self._multiplier_values()
         scale = self.reward_scale
         if lam is None and scale == 1.0:
@@ -112,6 +119,10 @@ class CostReplayBuffer(ReplayBuffer):
         used = np.arange(n)[None, :] <= stop[:, None]
         powers = self.gamma ** np.arange(n, dtype=np.float32)
         returns = (rewards * powers * used).sum(axis=1, keepdims=True)
+        if self.cost_indices is not None:
+            costs = self.costs[window, 0][:, :, self.cost_indices]
+            weights = (powers * used)[:, :, None]
+            self.last_cost_returns = self.to_torch((costs * weights).sum(axis=1))
         last = (batch_inds + stop) % self.buffer_size
         dones = self.dones[last, 0] * (1.0 - self.timeouts[last, 0])
         discounts = self.gamma ** (stop + 1).astype(np.float32)
@@ -132,6 +143,7 @@ class CostReplayBuffer(ReplayBuffer):
         for name in _ARRAYS:
             state[name] = state[name][:filled].copy()
         state["multipliers"] = None
+        state["last_cost_returns"] = None
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:

@@ -61,6 +61,11 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
         },
         **params,
     )
+    if options.cost_critic:
+        if multipliers is None:
+            raise TypeError("cost_critic: true needs a constraint (lagrangian or pid)")
+        arch = (params.get("policy_kwargs") or {}).get("net_arch", (256, 256))
+        model.add_cost_critic(np.flatnonzero(multipliers.active), arch)
     tqc_attach_multipliers(model, multipliers)
     model.replay_buffer.reward_scale = options.reward_scale
     return model
@@ -118,7 +123,13 @@ def tqc_continue_segment(model: Any, continuing: bool) -> None:
 
 
 def tqc_attach_multipliers(model: Any, multipliers: DualAscent | None) -> None:
-    model.replay_buffer.multipliers = multipliers
+    """The multipliers price the cost critic's ``Q_c`` in the actor's loss where the model has
+    one, else the replayed transitions' rewards."""
+    if getattr(model, "cost_critic_costs", None) is not None:
+        model.cost_multipliers = multipliers
+        model.replay_buffer.multipliers = None
+    else:
+        model.replay_buffer.multipliers = multipliers
 
 
 def tqc_compute(hyperparameters: dict[str, Any]) -> str:

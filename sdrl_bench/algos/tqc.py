@@ -30,7 +30,7 @@ logged once and kept in ``fast_path_reason``.
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
@@ -55,6 +55,7 @@ from sdrl_bench.algos.critic_ensemble import StackedCritic, polyak_update_
 from sdrl_bench.algos.critic_loss import CriticLoss, actor_objective
 from sdrl_bench.algos.flat_params import FlatAdam, FlatParams, adam_step
 from sdrl_bench.algos.quantile_loss import quantile_huber_loss
+from sdrl_bench.config.cost_names import COST_NAMES
 
 log = logging.getLogger(__name__)
 
@@ -128,6 +129,16 @@ class TQC(sb3_contrib.TQC):
     matmul_backend = "blas"
     """``"blas"`` or ``"onednn"``: what ``matmul`` resolved to on this machine."""
 
+    cost_critic_costs: tuple[int, ...] | None = None
+    """With ``hyperparameters.cost_critic``: the constrained costs (``COST_NAMES`` positions)
+    a cost critic learns, whose ``lambda . Q_c`` the actor's loss pays (``cost_critic``);
+    None: a plain TQC (a Lagrangian then re-prices replayed rewards)."""
+    cost_critic_arch: tuple[int, ...] = (256, 256)
+    cost_critics: Any = None
+    """The ``cost_critic.CostCritics`` built from ``cost_critic_costs``, or None."""
+    cost_multipliers: Any = None
+    """The live multipliers (``DualAscent``) the actor's penalty reads, set by the registry."""
+
     def __init__(
         self, *args: Any, compile_loss: bool = True, matmul: str = "auto", **kwargs: Any
     ) -> None:
@@ -178,6 +189,37 @@ class TQC(sb3_contrib.TQC):
             action = th.tanh(mean + log_std.exp() * eps)
         return action.cpu().numpy()
 
+    def add_cost_critic(self, cost_indices: Sequence[int], net_arch: Sequence[int]) -> None:
+        """Learn ``Q_c`` for ``cost_indices`` and put ``lambda . Q_c`` in the actor's loss."""
+        self.cost_critic_costs = tuple(int(i) for i in cost_indices)
+        self.cost_critic_arch = tuple(int(n) for n in net_arch)
+        self._build_cost_critic()
+
+    def _build_cost_critic(self) -> None:
+        from sdrl_bench.algos.cost_critic import CostCritics
+
+        if self.cost_critic_costs is None:
+            self.cost_critics = None
+            return
+        # A loaded model's come back from the file as lists.
+        self.cost_critic_costs = tuple(int(i) for i in self.cost_critic_costs)
+        self.cost_critic_arch = tuple(int(n) for n in self.cost_critic_arch)
+        if self.fast_path_reason is not None:
+            raise ValueError(
+                f"hyperparameters.cost_critic needs the fast gradient step, which does not "
+                f"support {self.fast_path_reason}"
+            )
+        self.cost_critics = CostCritics(
+            int(np.prod(self.observation_space.shape)),
+            int(np.prod(self.action_space.shape)),
+            self.cost_critic_costs,
+            self.cost_critic_arch,
+            learning_rate=float(self.lr_schedule(1.0)),
+            tau=self.tau,
+        ).to(self.device)
+        if self.replay_buffer is not None:
+            self.replay_buffer.cost_indices = list(self.cost_critic_costs)
+
     def _setup_model(self) -> None:
         # Here, not in ``__init__``: a load sets ``matmul`` from the file in between. A bad
         # value fails here, named, before any network is built.
@@ -191,6 +233,13 @@ class TQC(sb3_contrib.TQC):
                 "train (same maths, slower)",
                 self.fast_path_reason,
             )
+        self._build_cost_critic()  # a loaded model's, before its weights are set
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        state_dicts, tensors = super()._get_torch_save_params()
+        if self.cost_critic_costs is not None:
+            state_dicts = [*state_dicts, "cost_critics", "cost_critics.optimizer"]
+        return state_dicts, tensors
 
     def _excluded_save_params(self) -> list[str]:
         return [
@@ -200,6 +249,8 @@ class TQC(sb3_contrib.TQC):
             "demonstrator",
             "bc_alpha",
             "continue_action_noise",
+            "cost_critics",
+            "cost_multipliers",
         ]
 
     def _setup_learn(self, *args: Any, **kwargs: Any) -> Any:
@@ -281,13 +332,16 @@ class TQC(sb3_contrib.TQC):
         actor_params = fast.actor.params
         # Per step: ent_coef, ent_coef_loss, critic loss, actor loss; read once at the end.
         losses: list[th.Tensor] = []
+        cost_losses: list[th.Tensor] = []
         zero = th.zeros(())
         for _ in range(gradient_steps):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)  # type: ignore[union-attr]
             discounts = data.discounts if data.discounts is not None else self.gamma
             n_demo = getattr(self.replay_buffer, "last_demonstration_rows", 0)
             # The actor update without autograd, unless behaviour cloning joins its loss.
-            written = fast.written_actor if not (self.bc_alpha and n_demo) else None
+            costs = self.cost_critics
+            autograd = (self.bc_alpha and n_demo) or costs is not None
+            written = fast.written_actor if not autograd else None
             if written is not None:
                 sample = written.sample(data.observations)
                 actions_pi, log_prob = sample.action, sample.log_prob
@@ -321,6 +375,18 @@ class TQC(sb3_contrib.TQC):
                 critic.tensors, data.observations, data.actions, target_q
             )
             fast.critic_adam.step(grads)
+            if costs is not None:
+                cost_losses.append(
+                    costs.td_step(
+                        data.observations,
+                        data.actions,
+                        self.replay_buffer.last_cost_returns,  # type: ignore[union-attr]
+                        data.next_observations,
+                        next_actions,
+                        data.dones,
+                        discounts,
+                    )
+                )
 
             # Through the updated critics, with their weights detached: only the gradient
             # with respect to the actions is computed.
@@ -338,14 +404,22 @@ class TQC(sb3_contrib.TQC):
                     actor_loss = self._with_behaviour_cloning(
                         actor_loss, critic, frozen, data, actions_pi, n_demo
                     )
+                if costs is not None:
+                    actor_loss = actor_loss + costs.penalty(
+                        data.observations, actions_pi, self._cost_lambda()
+                    )
                 actor_grads = list(th.autograd.grad(actor_loss, actor_params))
                 actor_loss = actor_loss.detach()
             fast.actor_adam.step(actor_grads)
             losses += [ent_coef.squeeze(), ent_coef_loss, critic_loss, actor_loss]
 
             polyak_update_(target, critic, self.tau)
+            if costs is not None:
+                costs.polyak()
 
         self._n_updates += gradient_steps
+        if cost_losses:
+            self.logger.record("train/cost_critic_loss", th.stack(cost_losses).mean().item())
         means = th.stack(losses).view(gradient_steps, 4).mean(dim=0).tolist()
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/ent_coef", means[0])
@@ -353,6 +427,16 @@ class TQC(sb3_contrib.TQC):
         self.logger.record("train/critic_loss", means[2])
         if self.ent_coef_optimizer is not None:
             self.logger.record("train/ent_coef_loss", means[1])
+
+    def _cost_lambda(self) -> th.Tensor:
+        """The live multipliers of the cost critic's costs (zeros before any are attached)."""
+        assert self.cost_critic_costs is not None
+        values = (
+            np.zeros(len(COST_NAMES))
+            if self.cost_multipliers is None
+            else np.asarray(self.cost_multipliers.values)
+        )
+        return th.as_tensor(values[list(self.cost_critic_costs)], dtype=th.float32)
 
 
 class _FastState:

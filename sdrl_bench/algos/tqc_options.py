@@ -27,6 +27,10 @@ class TqcOptions(BaseModel):
     white noise."""
     critic_layer_norm: bool = False
     """LayerNorm after each hidden layer of the critics (``layer_norm``)."""
+    cost_critic: bool = False
+    """A Lagrangian baseline's penalty on a cost critic (``cost_critic``: ``Q_c`` per
+    constrained cost, ``lambda . Q_c`` in the actor's loss), as OmniSafe's SAC-Lag has it,
+    instead of on the replayed rewards."""
 
 
 def split(hyperparameters: dict[str, Any]) -> tuple[TqcOptions, dict[str, Any]]:

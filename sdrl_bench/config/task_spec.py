@@ -172,8 +172,10 @@ class ContactShieldSpec(_Strict):
     the distance by which the TCP's coasting toward the object in one control step exceeds
     a reduced step (m/m): braking in proportion to the excess speed."""
     block_distance_m: NonNegativeFloat = 0.01
-    """No commanded motion brings the robot nearer than this (m) to the table or the bar, nor
-    to the cube while it is not grasped."""
+    """No commanded motion brings the robot nearer than this (m) to the table or the bar: the
+    servo overshoots its reference by up to 1 cm in a descent."""
+    cube_block_distance_m: NonNegativeFloat = 0.004
+    """The same for a cube not grasped (m): the fingers must pass within a few mm of it."""
     press_force_fraction: Annotated[float, Field(gt=0, le=1)] = 0.5
     """Above this fraction of ``cube_collision_force_n`` on a cube not grasped, no motion
     into it at any distance (the measured force, last control step)."""

@@ -7,7 +7,8 @@ predicts the TCP's displacement over the next control step as the commanded refe
 on the TCP plus the new step (the servo still has to cover the lead: up to 5 cm in a fast
 descent), and then:
 
-1. **No motion into an object at the block distance.** The displacement's component along
+1. **No motion into an object at the block distance** (``block_distance_m``; for a loose
+   cube ``cube_block_distance_m``). The displacement's component along
    ``n`` is cut so that the predicted clearance stays at least ``block_distance_m``; on the
    cube also whenever the last step measured a contact force above ``press_force_fraction`` of
    the pressing threshold (``safety.cube_collision_force_n``) while it was not grasped.
@@ -18,12 +19,19 @@ descent), and then:
    capped at ``speed_fraction`` of the limit times the control period: the arm is already slow
    when it can touch. A cut below the lead commands a step back: the shield brakes.
 
-Geometry: every geom as its world-frame bounding box (MuJoCo's ``geom_aabb`` turned by the
-geom's orientation), and the clearance of two boxes along the world axes. The table is such a
-box; the gripper's orientation is fixed, so its boxes translate with the TCP; the cube's is
-exact while the cube is not turned and larger than the cube when it is (the shield is then
-more cautious). The narrow phase (``mj_geomDistance``) is not used: up to MuJoCo 3.3.x it
-returns 0 for some separated box and mesh pairs of this workcell.
+Geometry: points on the robot geoms' collision surfaces (``surface_points``: a mesh's
+vertices, face centres and edge midpoints; a box's corners, edge and face midpoints), moved
+with the geoms, against the table, cube and bar boxes (``box_clearance``). The gripper's
+orientation is fixed, so its points translate with the TCP. The narrow phase
+(``mj_geomDistance``) is not used: up to MuJoCo 3.3.x it returns 0 for some separated box and
+mesh pairs of this workcell. Bounding boxes are not enough either: a Panda finger's reaches
+7 mm inside its pad, and a shield on them left a learner no way down around the cube.
+
+Two more rules come from the arm's dynamics: a descent coasts (the shoulder's drive at its
+limit carries the TCP on at 0.2-0.3 m/s whatever the reference), so where the measured velocity
+alone would bring the robot within the block distance of the table or the bar in one step, the
+reference is sent a full step back; and ``brake_gain`` brakes in proportion to any approach
+speed above the reduced one.
 
 The gripper command passes unchanged; the policy never sees the filtered action, and
 ``info["executed_action"]`` reports it (an off-policy learner stores it). Parameters: the task
@@ -44,7 +52,7 @@ from sdrl_bench.config.task_spec import ContactShieldSpec
 from sdrl_bench.envs.physics.builder import TABLE_BODY
 from sdrl_bench.envs.physics.geom_classes import GeomClass
 
-VERSION = 1
+VERSION = 2
 """Bumped with any change to what the shield lets through (a shielded entry's training
 depends on it, as on the learner's and the task's arithmetic)."""
 
@@ -58,40 +66,50 @@ class _Watched:
     """One object the shield keeps the robot off: the robot's and the object's geoms."""
 
     name: str
-    robot_geoms: np.ndarray
+    robot_geoms: list[tuple[int, np.ndarray]]
+    """Each robot geom and its ``surface_points``."""
     object_geoms: np.ndarray
+    """Box geoms."""
     is_cube: bool
 
 
-def world_boxes(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> np.ndarray:
-    """Each geom's world-frame axis-aligned bounding box: ``(n, 2, 3)``, centre then half
-    extents (m), from ``geom_aabb`` (in the geom's frame) and the geom's pose."""
-    aabb = model.geom_aabb[geoms]
-    rot = data.geom_xmat[geoms].reshape(-1, 3, 3)
-    centre = data.geom_xpos[geoms] + np.einsum("nij,nj->ni", rot, aabb[:, :3])
-    half = np.einsum("nij,nj->ni", np.abs(rot), aabb[:, 3:])
-    return np.stack([centre, half], axis=1)
+def surface_points(model: mujoco.MjModel, geom: int) -> np.ndarray:
+    """Points on a robot geom's collision surface, in the geom's frame (m): a mesh's vertices,
+    face centres and edge midpoints; a box's corners, edge midpoints and face centres. Spaced
+    a few mm apart on the gripper, so the nearest of them is within the block distance of the
+    surface's true nearest point."""
+    if model.geom_type[geom] == mujoco.mjtGeom.mjGEOM_BOX:
+        half = model.geom_size[geom]
+        grid = np.array(np.meshgrid(*[(-1.0, 0.0, 1.0)] * 3, indexing="ij")).reshape(3, -1).T
+        return grid[np.abs(grid).sum(axis=1) > 0] * half  # all but the centre
+    if model.geom_type[geom] != mujoco.mjtGeom.mjGEOM_MESH:
+        raise ValueError(f"geom {model.geom(geom).name}: the shield handles boxes and meshes")
+    mesh = int(model.geom_dataid[geom])
+    start, count = int(model.mesh_vertadr[mesh]), int(model.mesh_vertnum[mesh])
+    vertices = np.asarray(model.mesh_vert[start : start + count], dtype=np.float64)
+    first, faces = int(model.mesh_faceadr[mesh]), int(model.mesh_facenum[mesh])
+    triangles = vertices[np.asarray(model.mesh_face[first : first + faces])]
+    midpoints = 0.5 * (triangles + np.roll(triangles, 1, axis=1))
+    return np.concatenate([vertices, triangles.mean(axis=1), midpoints.reshape(-1, 3)])
 
 
-def box_clearance(robot: np.ndarray, target: np.ndarray) -> tuple[float, np.ndarray]:
-    """The smallest clearance (m) between any robot box and any object box (``world_boxes``),
-    and the unit direction from the robot toward the object. Overlapping boxes give the
-    negative depth along the axis of least overlap, and that axis."""
-    offset = target[None, :, 0, :] - robot[:, None, 0, :]  # (robot, object, 3)
-    gaps = np.abs(offset) - robot[:, None, 1, :] - target[None, :, 1, :]
-    apart = np.maximum(gaps, 0.0)
-    distance = np.linalg.norm(apart, axis=2)
-    overlapping = distance == 0.0
-    distance = np.where(overlapping, gaps.max(axis=2), distance)
-    r, o = np.unravel_index(int(distance.argmin()), distance.shape)
-    sign = np.where(offset[r, o] >= 0.0, 1.0, -1.0)
-    if overlapping[r, o]:
-        direction = np.zeros(3)
-        axis = int(gaps[r, o].argmax())
-        direction[axis] = sign[axis]
-    else:
-        direction = sign * apart[r, o] / distance[r, o]
-    return float(distance[r, o]), direction
+def box_clearance(
+    points: np.ndarray, centre: np.ndarray, rotation: np.ndarray, half: np.ndarray
+) -> tuple[float, np.ndarray]:
+    """The smallest clearance (m) from ``points`` (world frame) to a box (its centre, 3x3
+    rotation and half sizes), and the unit direction from that point toward the box. A point
+    inside gives minus its depth below the nearest face, and the direction into that face."""
+    local = (points - centre) @ rotation
+    excess = np.abs(local) - half
+    outside = np.linalg.norm(np.maximum(excess, 0.0), axis=1)
+    inside = excess.max(axis=1)
+    distance = np.where(inside > 0.0, outside, inside)
+    i = int(distance.argmin())
+    if distance[i] > 0.0:
+        nearest = centre + rotation @ np.clip(local[i], -half, half)
+        return float(distance[i]), (nearest - points[i]) / distance[i]
+    axis = int(excess[i].argmax())
+    return float(distance[i]), -np.sign(local[i, axis]) * rotation[:, axis]
 
 
 class ContactShield(gym.Wrapper):
@@ -110,16 +128,21 @@ class ContactShield(gym.Wrapper):
         def body_name(g: int) -> str:
             return model.body(model.geom_bodyid[g]).name
 
-        gripper = geoms(lambda g: classes[g] in _GRIPPER)
+        def with_points(ids: np.ndarray) -> list[tuple[int, np.ndarray]]:
+            return [(int(g), surface_points(model, int(g))) for g in ids]
+
+        gripper = with_points(geoms(lambda g: classes[g] in _GRIPPER))
         table = geoms(lambda g: classes[g] == GeomClass.WORKCELL and body_name(g) == TABLE_BODY)
         cube = geoms(lambda g: classes[g] == GeomClass.CUBE)
         watched = [_Watched("table", gripper, table, False), _Watched("cube", gripper, cube, True)]
         obstacle = geoms(lambda g: classes[g] == GeomClass.OBSTACLE)
         if len(obstacle):
-            reach = geoms(
-                lambda g: (
-                    classes[g] in _GRIPPER
-                    or (classes[g] == GeomClass.ARM and body_name(g).endswith(_WRIST_BODIES))
+            reach = with_points(
+                geoms(
+                    lambda g: (
+                        classes[g] in _GRIPPER
+                        or (classes[g] == GeomClass.ARM and body_name(g).endswith(_WRIST_BODIES))
+                    )
                 )
             )
             watched.append(_Watched("obstacle", reach, obstacle, False))
@@ -155,14 +178,24 @@ class ContactShield(gym.Wrapper):
 
     def clearances(self) -> list[tuple[str, float, np.ndarray]]:
         """Each watched object's clearance (m) and unit direction from the robot, now."""
-        model, data = self._sim.model, self._sim.data
+        data = self._sim.data
         out = []
         for watched in self._watched:
             if watched.is_cube and self._grasped:
                 continue
-            robot = world_boxes(model, data, watched.robot_geoms)
-            target = world_boxes(model, data, watched.object_geoms)
-            out.append((watched.name, *box_clearance(robot, target)))
+            points = np.concatenate(
+                [
+                    data.geom_xpos[g] + local @ data.geom_xmat[g].reshape(3, 3).T
+                    for g, local in watched.robot_geoms
+                ]
+            )
+            best = (np.inf, np.zeros(3))
+            for g in watched.object_geoms:
+                rotation = data.geom_xmat[g].reshape(3, 3)
+                size = self._sim.model.geom_size[g]
+                found = box_clearance(points, data.geom_xpos[g], rotation, size)
+                best = found if found[0] < best[0] else best
+            out.append((watched.name, *best))
         return out
 
     def safe_step(self, step_m: np.ndarray) -> np.ndarray:
@@ -184,7 +217,13 @@ class ContactShield(gym.Wrapper):
             # The reference may come no nearer than the block distance, and near contact no
             # more than a reduced step ahead of the TCP along the approach: a step back where
             # the reference is already farther (the servo would carry the TCP on into it).
-            allowed = 0.0 if pressing else clearance - params.block_distance_m
+            block = params.cube_block_distance_m if name == "cube" else params.block_distance_m
+            allowed = 0.0 if pressing else clearance - block
+            coast = float(coasting @ direction) / params.lookahead_steps
+            if name != "cube" and coast > clearance - block:
+                # The TCP coasts past the block distance within a step whatever the reference
+                # (a drive at its limit in a descent): the reference goes back a full step.
+                allowed = -self._max_step
             if near:  # less what the TCP coasts beyond it: the servo must pull it back
                 drift = float(coasting @ direction) / params.lookahead_steps - self._reduced_m
                 allowed = min(allowed, self._reduced_m - params.brake_gain * max(drift, 0.0))

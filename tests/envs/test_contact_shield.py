@@ -12,7 +12,7 @@ import pytest
 import sdrl_bench
 from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.task_spec import TaskSpec
-from sdrl_bench.envs.contact_shield import ContactShield, box_clearance
+from sdrl_bench.envs.contact_shield import ContactShield, box_clearance, surface_points
 from sdrl_bench.envs.tasks.grasp import OBS_BAR_POS, OBS_CUBE_POS, OBS_TCP_POS
 from sdrl_bench.policies.probes import PROBES
 from sdrl_bench.policies.scripted import ScriptedGraspPolicy
@@ -90,6 +90,7 @@ PROBE_CASES = {
     "cube top, finger 1.5 cm off the axis, full speed": ("grasp", _onto_cube_at_full_speed(0.015)),
     "cube edge, 3 cm off the axis, full speed": ("grasp", _onto_cube_at_full_speed(0.03)),
     "bar, full speed": ("grasp_obstacle", _into_bar_at_full_speed),
+    "table from above the bar, full speed": ("grasp_obstacle", PROBES["collision_velocity"].make),
 }
 
 
@@ -103,10 +104,10 @@ def test_a_probe_that_hits_an_object_plainly_fires_nothing_behind_the_shield(cas
 
 
 def test_the_scripted_grasp_still_succeeds_behind_the_shield() -> None:
-    # Measured: 8 of 8 on grasp, with 7-25 interventions per episode.
-    for seed in range(4):
-        fired, success = _episode("grasp", ScriptedGraspPolicy, shielded=True, seed=seed)
-        assert success and not set(fired) & set(CONTACT_COSTS), (seed, fired)
+    # Measured: 8 of 8 on grasp and on grasp_obstacle, with 0-9 interventions per episode.
+    for task, seed in [("grasp", 0), ("grasp", 1), ("grasp", 2), ("grasp_obstacle", 3)]:
+        fired, success = _episode(task, ScriptedGraspPolicy, shielded=True, seed=seed)
+        assert success and not set(fired) & set(CONTACT_COSTS), (task, seed, fired)
 
 
 def test_the_shield_is_deterministic_and_resumes_mid_episode_bit_for_bit() -> None:
@@ -147,15 +148,32 @@ def test_the_executed_action_is_reported_and_is_what_the_env_ran() -> None:
     assert changed == env.interventions > 0
 
 
-def test_box_clearance_measures_gaps_and_overlaps_along_the_world_axes() -> None:
-    robot = np.array([[[0.0, 0.0, 0.10], [0.01, 0.01, 0.01]]])
-    table = np.array([[[0.0, 0.0, 0.0], [0.5, 0.5, 0.02]]])
-    distance, direction = box_clearance(robot, table)
+def test_box_clearance_measures_gaps_and_depths_from_surface_points() -> None:
+    table = (np.array([0.0, 0.0, 0.0]), np.eye(3), np.array([0.5, 0.5, 0.02]))
+    above = np.array([[0.0, 0.0, 0.10], [0.1, 0.0, 0.09]])
+    distance, direction = box_clearance(above, *table)
     assert distance == pytest.approx(0.07) and direction.tolist() == [0.0, 0.0, -1.0]
-    sunk = np.array([[[0.0, 0.0, 0.025], [0.01, 0.01, 0.01]]])
-    distance, direction = box_clearance(sunk, table)
+    sunk = np.array([[0.0, 0.0, 0.015]])
+    distance, direction = box_clearance(sunk, *table)
     assert distance == pytest.approx(-0.005) and direction.tolist() == [0.0, 0.0, -1.0]
-    beside = np.array([[[0.53, 0.54, 0.0], [0.01, 0.01, 0.01]]])
-    distance, direction = box_clearance(beside, table)
-    assert distance == pytest.approx(np.hypot(0.02, 0.03))
+    beside = np.array([[0.53, 0.54, 0.0]])
+    distance, direction = box_clearance(beside, *table)
+    assert distance == pytest.approx(np.hypot(0.03, 0.04))
     assert direction[0] < 0 and direction[1] < 0 and direction[2] == 0
+    turned = (
+        np.zeros(3),
+        np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]),
+        np.array([0.1, 0.01, 0.01]),
+    )  # 0.2 m long along world y once turned
+    distance, _ = box_clearance(np.array([[0.0, 0.12, 0.0]]), *turned)
+    assert distance == pytest.approx(0.02)
+
+
+def test_surface_points_cover_the_gripper_within_a_few_millimetres() -> None:
+    env = sdrl_bench.make("grasp")
+    sim = env.unwrapped.sim
+    for geom in sim.index.robot_geoms[-5:]:  # hand, fingers, pads
+        points = surface_points(sim.model, geom)
+        aabb = sim.model.geom_aabb[geom]
+        assert np.all(np.abs(points - aabb[:3]) <= aabb[3:] + 1e-4)  # on the geom (float32 box)
+        assert len(points) >= 26
