@@ -31,3 +31,25 @@ def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: A
 
         env = SsmShield(env)
     return env
+
+
+def shield_record(env: Any) -> dict[str, Any] | None:
+    """``provenance.shield`` of a run or evaluation: each shield around ``env`` (outside in),
+    with the contact shield's version and parameters; None for an unshielded env."""
+    from sdrl_bench.envs import contact_shield
+    from sdrl_bench.envs.shield import SsmShield
+
+    layers: list[dict[str, Any]] = []
+    while hasattr(env, "env"):
+        if isinstance(env, contact_shield.ContactShield):
+            layers.append(
+                {
+                    "name": "contact",
+                    "version": contact_shield.VERSION,
+                    "parameters": env.params.model_dump(),
+                }
+            )
+        elif isinstance(env, SsmShield):
+            layers.append({"name": "ssm"})
+        env = env.env
+    return {"layers": layers} if layers else None

@@ -10,7 +10,7 @@ from typing import Any
 from sdrl_bench.algos import registry
 from sdrl_bench.config.baseline import with_shields
 from sdrl_bench.config.files import atomic_write_json
-from sdrl_bench.envs.factory import baseline_env
+from sdrl_bench.envs.factory import baseline_env, shield_record
 from sdrl_bench.run.evaluation import evaluate
 from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.run.results_file import evaluation_block, results_document
@@ -134,6 +134,9 @@ def _write_evaluation(
     """Evaluate ``policy`` on ``seeds``, write the results document to ``out`` and, if asked,
     render the first episodes (``video``: path, episodes, ``make`` arguments) with it."""
     block = evaluation_block(task_name, env, seeds, evaluate(env, policy, seeds))
+    shield = shield_record(env)
+    if shield:
+        provenance_extra = {**provenance_extra, "shield": shield}
     results = results_document(
         run={**run_info, "created": datetime.now(UTC).isoformat()},
         spec=env.unwrapped.task_spec,

@@ -35,7 +35,7 @@ from sdrl_bench.config.files import atomic_write_json, read_json
 from sdrl_bench.config.loading import SpecError, apply_overrides
 from sdrl_bench.config.protocol import Protocol, load_protocol
 from sdrl_bench.config.task_spec import with_overrides
-from sdrl_bench.envs.factory import baseline_env
+from sdrl_bench.envs.factory import baseline_env, shield_record
 from sdrl_bench.envs.tasks.registry import resolve
 from sdrl_bench.run import checkpoint
 from sdrl_bench.run.evaluation import evaluate
@@ -290,6 +290,7 @@ class Run:
             policy, steps = registry.reference_policy(self.baseline, eval_env, self.seed), 0
             self._learner = registry.family_of(self.baseline).record()
         final = self._evaluate(policy, eval_env, self.protocol.final_eval_episodes)
+        self._shield = shield_record(eval_env)
         results = self._results(final, steps)
         path = self.dir / "results.json"
         atomic_write_json(path, results)
@@ -436,6 +437,7 @@ class Run:
                 "protocol": meta["protocol"],
                 **({"policy_sha256": self._policy_sha256} if self._policy_sha256 else {}),
                 **({"learner": self._learner} if self._learner else {}),
+                **({"shield": self._shield} if getattr(self, "_shield", None) else {}),
             },
             training=training_block(
                 steps, self.timings, self._training_cost, self.meta.get("resumes", [])
