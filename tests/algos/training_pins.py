@@ -63,6 +63,24 @@ PINNED: dict[str, dict[str, Any]] = {
             "baseline.multiplier.init": 0.5,
         },
     },
+    "tqc_lag_critic": {
+        # The cost critic's penalty in the actor's loss, priced from the start (as tqc_lag).
+        "task": "grasp_human",
+        "steps": 320,
+        "overrides": {
+            "baseline.hyperparameters.learning_starts": 64,
+            "baseline.hyperparameters.buffer_size": 4096,
+            "baseline.multiplier.init": 0.5,
+        },
+    },
+    "tqc_shield": {
+        # Behind the contact shield: the stored actions are the executed ones.
+        "steps": 320,
+        "overrides": {
+            "baseline.hyperparameters.learning_starts": 64,
+            "baseline.hyperparameters.buffer_size": 4096,
+        },
+    },
     "crossq": {
         "steps": 320,
         "overrides": {
