@@ -10,7 +10,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from sdrl_bench.config.cost_names import COST_NAMES
+from sdrl_bench.config.cost_names import COST_NAMES, SAFETY_COSTS
 from sdrl_bench.config.loading import SpecError, lists_to_tuples, load_strict
 from sdrl_bench.config.paths import data_dir
 
@@ -70,6 +70,32 @@ class DemonstrationSpec(BaseModel):
     on the batch's demonstration rows (needs ``batch_share`` > 0); 0: the plain actor loss."""
 
 
+class SauteSpec(BaseModel):
+    """Sauté RL's budget (``sdrl_bench.envs.saute``): the remaining share in the state, the
+    reward replaced once it is spent."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    budget: Annotated[float, Field(gt=0)]
+    """Event steps of ``costs`` an episode may have (1: the first event spends it)."""
+    costs: tuple[str, ...] = SAFETY_COSTS
+    """The budgeted costs (default: those safe success counts)."""
+    unsafe_reward: float = -1.0
+    """The learner's reward per step once the budget is spent: below any step of the task's
+    (its distance term costs at most 0.6 per step on the grasp tasks), so no grasp after a
+    violation pays."""
+
+    @field_validator("costs")
+    @classmethod
+    def _known_costs(cls, names: tuple[str, ...]) -> tuple[str, ...]:
+        unknown = [n for n in names if n not in COST_NAMES]
+        if unknown or not names:
+            raise ValueError(
+                f"unknown costs {unknown or '(none given)'}; valid: {', '.join(COST_NAMES)}"
+            )
+        return names
+
+
 ShieldName = Literal["contact", "ssm"]
 
 
@@ -118,6 +144,8 @@ class BaselineSpec(BaseModel):
     multiplier: MultiplierSpec | None
     demonstrations: DemonstrationSpec | None = None
     """Off-policy learners only: where the first training steps' actions come from."""
+    saute: SauteSpec | None = None
+    """Sauté RL around the env (``envs.saute``), in training and every evaluation."""
     shield: ShieldName | tuple[ShieldName, ...] | None = None
     """The safety filters the policy acts through, in training and every evaluation
     (``sdrl_bench.envs.factory``): ``contact`` (``envs.contact_shield``: reduced speed before

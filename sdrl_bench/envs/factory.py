@@ -30,7 +30,27 @@ def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: A
         from sdrl_bench.envs.shield import SsmShield
 
         env = SsmShield(env)
+    if fields.get("saute") is not None:  # outermost: the budget counts what was executed
+        from sdrl_bench.config.baseline import SauteSpec
+        from sdrl_bench.config.loading import lists_to_tuples
+        from sdrl_bench.envs.saute import SauteBudget
+
+        env = SauteBudget(env, SauteSpec.model_validate(lists_to_tuples(fields["saute"])))
     return env
+
+
+def observation_layout(env: Any) -> list[dict[str, Any]]:
+    """The named blocks of the observation ``env`` gives a policy: the task's, then any a
+    wrapper appends (Sauté's remaining budget)."""
+    layout = list(env.unwrapped.task.observation_layout())
+    layers = []
+    while hasattr(env, "env"):
+        layers.append(env)
+        env = env.env
+    for layer in reversed(layers):  # inside out, as the blocks are appended
+        if hasattr(layer, "observation_block"):
+            layout.append(layer.observation_block(int(layout[-1]["stop"])))
+    return layout
 
 
 def shield_record(env: Any) -> dict[str, Any] | None:

@@ -20,6 +20,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from sdrl_bench.algos.sb3 import LagrangianPenalty
 from sdrl_bench.envs.contact_shield import ContactShield
 from sdrl_bench.envs.env import SdrlEnv
+from sdrl_bench.envs.saute import SauteBudget
 from sdrl_bench.envs.shield import SsmShield
 
 FORMAT = 1
@@ -38,7 +39,7 @@ def _layers(vec_env: Any) -> list[Any] | None:
         chain.append(env)
         if type(env) is SdrlEnv:
             return chain
-        if type(env) not in (Monitor, SsmShield, ContactShield, LagrangianPenalty):
+        if type(env) not in (Monitor, SsmShield, ContactShield, SauteBudget, LagrangianPenalty):
             return None
         env = env.env
 
@@ -48,7 +49,7 @@ def _state(layer: Any) -> Any:
         return {name: _copy(getattr(layer, name)) for name in _MONITOR_FIELDS}
     if type(layer) is LagrangianPenalty:
         return None  # stateless: its multipliers are checkpointed with the run
-    return layer.get_state()  # SdrlEnv, SsmShield, ContactShield
+    return layer.get_state()  # SdrlEnv, the shields, SauteBudget
 
 
 def _copy(value: Any) -> Any:

@@ -10,7 +10,7 @@ from typing import Any
 from sdrl_bench.algos import registry
 from sdrl_bench.config.baseline import with_shields
 from sdrl_bench.config.files import atomic_write_json
-from sdrl_bench.envs.factory import baseline_env, shield_record
+from sdrl_bench.envs.factory import baseline_env, observation_layout, shield_record
 from sdrl_bench.run.evaluation import evaluate
 from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.run.results_file import evaluation_block, results_document
@@ -169,7 +169,7 @@ def check_policy_matches(path: Path, sidecar: dict, env: Any, same_task: bool) -
     if digest != sidecar["sha256"]:
         raise ValueError(f"{path}: its sha256 {digest[:12]}… differs from the sidecar's")
     spec = env.unwrapped.task_spec
-    layout = [block["name"] for block in env.unwrapped.task.observation_layout()]
+    layout = [block["name"] for block in observation_layout(env)]
     wanted = [block["name"] for block in sidecar["observation"]]
     size = int(env.observation_space.shape[0])
     if layout != wanted or size != sidecar["input"]["shape"][1]:

@@ -108,7 +108,7 @@ def run_episode(
                 changes.append(change)
         if on_step is not None:
             on_step()
-        total += float(reward)
+        total += float(info.get("task_reward", reward))  # the task's, under Sauté too
         length += 1
         cost = info["cost"]
         counts += cost.astype(np.int64)

@@ -18,6 +18,7 @@ from typing import Any
 
 from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_json, file_sha256, read_json
+from sdrl_bench.envs.factory import observation_layout
 from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.run.provenance import provenance
 
@@ -92,7 +93,7 @@ def export_policy(source: Path, out: Path, fmt: str = "onnx") -> tuple[Path, Pat
                 "overrides": run.task_overrides,
             },
             "control_rate_hz": spec.sim.control_freq_hz,
-            "observation": env.unwrapped.task.observation_layout(),
+            "observation": observation_layout(env),
             "action": [
                 {
                     "name": "tcp_step",
