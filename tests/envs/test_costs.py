@@ -162,9 +162,22 @@ def test_fields_added_later_keep_the_published_hashes():
     del data["control"]["action_latency_steps"]
     del data["control"]["gripper_action"]  # and the gripper's action mode, default sign
     del data["reward"]["termination_margin_m"]
+    del data["safety"]["contact_shield"]  # a filter's parameters, never the task's hash
     canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
     assert spec_hash(legacy) == hashlib.sha256(canonical.encode()).hexdigest()
     assert spec_hash(changed) != spec_hash(legacy)
+    tuned = legacy.model_copy(
+        update={
+            "safety": legacy.safety.model_copy(
+                update={
+                    "contact_shield": legacy.safety.contact_shield.model_copy(
+                        update={"block_distance_m": 0.02}
+                    )
+                }
+            )
+        }
+    )
+    assert spec_hash(tuned) == spec_hash(legacy)
 
 
 def test_the_tanh_distance_shape_pays_the_last_centimetres_more():

@@ -61,13 +61,17 @@ def request(algo: str, steps: int = 300, seed: int = 0, **more) -> RunRequest:
     )
 
 
-def test_all_eight_baselines_exist():
-    """The eight baselines, the TQC family once more with the authors' learner size, and the
-    shielded reference of the human-proxy task."""
+def test_every_shipped_baseline_is_known():
+    """The paper's TQC family, once more with the authors' learner size; the safe-RL methods
+    beyond it (shield, cost critics, Sauté); the other learners and the references."""
     tqc_family = {"tqc", "tqc_sd", "tqc_lag", "tqc_pid"}
     assert set(baseline_names()) == {
         *tqc_family,
         *(f"{name}_paper" for name in tqc_family),
+        "tqc_shield",
+        "tqc_lag_critic",
+        "tqc_pid_critic",
+        "tqc_saute",
         "ppo_lag",
         "crossq",
         "scripted",
