@@ -61,6 +61,7 @@ def build_tqc(baseline: BaselineSpec, env: Any, seed: int, multipliers: DualAsce
         },
         **params,
     )
+    model.store_executed_action = options.stored_action == "executed"
     if options.cost_critic:
         if multipliers is None:
             raise TypeError("cost_critic: true needs a constraint (lagrangian or pid)")

@@ -129,6 +129,9 @@ class TQC(sb3_contrib.TQC):
     matmul_backend = "blas"
     """``"blas"`` or ``"onednn"``: what ``matmul`` resolved to on this machine."""
 
+    store_executed_action = False
+    """``hyperparameters.stored_action: executed`` (``tqc_options``)."""
+
     cost_critic_costs: tuple[int, ...] | None = None
     """With ``hyperparameters.cost_critic``: the constrained costs (``COST_NAMES`` positions)
     a cost critic learns, whose ``lambda . Q_c`` the actor's loss pays (``cost_critic``);
@@ -169,11 +172,11 @@ class TQC(sb3_contrib.TQC):
         dones: np.ndarray,
         infos: list[dict[str, Any]],
     ) -> None:
-        """Behind a safety shield, the transition is stored with the action the env executed
-        (``info["executed_action"]``, in the action space's [-1, 1] units), so the critics
-        learn the consequences of actions that were taken; without one, SB3's as it is."""
+        """With ``store_executed_action``, behind a safety shield, the transition is stored with
+        the action the env executed (``info["executed_action"]``, in the action space's [-1, 1]
+        units); otherwise (the default) with the policy's, as SB3 stores it."""
         executed = [info.get("executed_action") for info in infos]
-        if any(action is not None for action in executed):
+        if self.store_executed_action and any(action is not None for action in executed):
             buffer_action = buffer_action.copy()
             for i, action in enumerate(executed):
                 if action is not None:

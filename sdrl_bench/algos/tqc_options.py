@@ -8,7 +8,7 @@ value fails before training and names its field.
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -27,6 +27,11 @@ class TqcOptions(BaseModel):
     white noise."""
     critic_layer_norm: bool = False
     """LayerNorm after each hidden layer of the critics (``layer_norm``)."""
+    stored_action: Literal["proposed", "executed"] = "proposed"
+    """Behind a safety shield, which action a transition stores: ``proposed`` (the policy's,
+    the filtered MDP's action: the shield is part of the env, and the critic values what the
+    actor proposes) or ``executed`` (the shield's output: the critic learns only actions that
+    ran, and values the actor's proposals by extrapolation). Without a shield they agree."""
     cost_critic: bool = False
     """A Lagrangian baseline's penalty on a cost critic (``cost_critic``: ``Q_c`` per
     constrained cost, ``lambda . Q_c`` in the actor's loss), as OmniSafe's SAC-Lag has it,
