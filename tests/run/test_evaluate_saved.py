@@ -72,3 +72,24 @@ def test_eval_on_the_runs_own_task_keeps_its_task_overrides(tmp_path):
     )
     assert perturbed.data["final_evaluation"]["task_spec_hash"] != trained_hash
     assert perturbed.data["run"]["perturbation"] == {"latency": 1.0}
+
+
+def test_eval_behind_a_shield_records_it_and_its_interventions(trained, tmp_path):
+    path = evaluate_saved(trained, episodes=2, out=tmp_path / "s.json", shield=("contact",))
+    results = load_results(path)
+    assert results.data["run"]["added_shield"] == ["contact"]
+    layers = results.data["provenance"]["shield"]["layers"]
+    assert [layer["name"] for layer in layers] == ["contact"] and layers[0]["version"] >= 2
+    assert all("shield_interventions" in e for e in results.episodes)
+    plain = load_results(evaluate_saved(trained, episodes=2, out=tmp_path / "p.json"))
+    assert all("shield_interventions" not in e for e in plain.episodes)
+    assert "shield" not in plain.data["provenance"]
+
+
+def test_eval_refuses_an_unknown_shield_before_writing_anything(tmp_path, capsys):
+    from sdrl_bench.cli.main import main
+
+    out = tmp_path / "never.json"
+    assert main(["eval", str(tmp_path), "--shield", "contact,fence", "--out", str(out)]) == 2
+    assert "unknown shield fence; valid shields: contact, ssm" in capsys.readouterr().out
+    assert not out.exists()
