@@ -49,6 +49,7 @@ def test_ratios_and_verdicts_against_tqc():
         "fails",
         "fails",
         "not run",
+        "not run",
     ]
     # Without per-seed figures there are no intervals: no verdict beyond the point estimates.
     assert by_algo["tqc_sd"].verdict().startswith("inconclusive (one seed on a side)")
@@ -111,8 +112,8 @@ def test_the_verdict_is_the_intervals_and_straddling_a_threshold_is_inconclusive
         _seeds_row("tqc_lag", [1.0, 0.0, 1.0], [0.0, 0.0, 0.0]),  # success interval 0 to 1
         _seeds_row("tqc_pid", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),  # firmly fails
     )["grasp"]
-    sd, lag, pid, shield = checks
-    assert shield.point_answer() == "not run"
+    sd, lag, pid, shield, shield_demo = checks
+    assert shield.point_answer() == shield_demo.point_answer() == "not run"
     assert sd.success_interval == pytest.approx((0.9, 0.9))
     assert sd.violation_interval == pytest.approx((0.25, 0.25))
     provisional = " (provisional: 3 and 3 of 5 seeds)"

@@ -1,10 +1,11 @@
-# Candidate (a probe, not a shipped baseline): tqc_shield whose first 5000 training steps act
-# with the scripted grasp plus Gaussian action noise (sigma 0.3), behind the same shield; the
-# transitions go to the replay buffer as usual. Behind the shield that behaviour grasps 12/12
-# (docs/research/safe-rl.md), and the collapse into the table that undid the same seeding without
-# a shield (docs/research/grasp.md, round 5) cannot happen.
+# tqc_shield whose first 5000 training steps (of the budget) act with the scripted grasp plus
+# Gaussian action noise (sigma 0.3), behind the same shield; the transitions go to the replay
+# buffer as usual, and from step 5000 the policy acts. Behind the shield that behaviour grasps
+# 12/12 (docs/research/safe-rl.md), and the collapse into the table that undid the same seeding
+# without a shield (docs/research/grasp.md, round 5) cannot happen. Found as a probe: tqc_shield
+# alone does not find the grasp within 100k env steps.
 name: tqc_shield_demo
-description: tqc_shield with its first 5000 steps acted by the noisy scripted grasp (a probe).
+description: tqc_shield whose first 5000 env steps are acted by the noisy scripted grasp.
 algo: tqc
 reward: base
 constraint: none
