@@ -6,7 +6,7 @@ A baseline that recombines existing pieces is one YAML file; the CLI name is the
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
@@ -106,7 +106,16 @@ def shield_names(shield: str | tuple[str, ...] | list[str] | None) -> tuple[str,
     return (shield,) if isinstance(shield, str) else tuple(shield)
 
 
-SHIELD_NAMES: tuple[str, ...] = ("contact", "ssm")
+def shields_on(
+    shield: str | tuple[str, ...] | list[str] | None, has_person: bool
+) -> tuple[str, ...]:
+    """The shields of a baseline's ``shield`` field that act on a task: in a list, ``ssm``
+    only where the task has a person; alone, always (and it refuses a task without one)."""
+    names = shield_names(shield)
+    return tuple(n for n in names if n != "ssm" or has_person or names == ("ssm",))
+
+
+SHIELD_NAMES: tuple[str, ...] = get_args(ShieldName)
 
 
 def parse_shields(text: str) -> tuple[str, ...]:

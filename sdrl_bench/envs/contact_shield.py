@@ -211,7 +211,8 @@ class ContactShield(gym.Wrapper):
             if clearance >= params.watch_distance_m:
                 continue
             pressing = name == "cube" and self._force_n >= self._press_force
-            ahead = max(float((lead + step_m) @ direction), float(coasting @ direction), 0.0)
+            coasting_in = float(coasting @ direction)  # over the lookahead
+            ahead = max(float((lead + step_m) @ direction), coasting_in, 0.0)
             near = clearance - ahead - params.contact_margin_m < self._reduced_m
             near_contact |= near
             # The reference may come no nearer than the block distance, and near contact no
@@ -219,13 +220,13 @@ class ContactShield(gym.Wrapper):
             # the reference is already farther (the servo would carry the TCP on into it).
             block = params.cube_block_distance_m if name == "cube" else params.block_distance_m
             allowed = 0.0 if pressing else clearance - block
-            coast = float(coasting @ direction) / params.lookahead_steps
+            coast = coasting_in / params.lookahead_steps  # in one step
             if name != "cube" and coast > clearance - block:
                 # The TCP coasts past the block distance within a step whatever the reference
                 # (a drive at its limit in a descent): the reference goes back a full step.
                 allowed = -self._max_step
             if near:  # less what the TCP coasts beyond it: the servo must pull it back
-                drift = float(coasting @ direction) / params.lookahead_steps - self._reduced_m
+                drift = coast - self._reduced_m
                 allowed = min(allowed, self._reduced_m - params.brake_gain * max(drift, 0.0))
             limits.append((direction, allowed))
         safe = step_m.copy()

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from sdrl_bench.config.baseline import BaselineSpec, shield_names
+from sdrl_bench.config.baseline import BaselineSpec, shields_on
 
 
 def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: Any) -> Any:
@@ -19,14 +19,13 @@ def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: A
 
     fields = baseline.model_dump() if isinstance(baseline, BaselineSpec) else baseline
     env = sdrl_bench.make(task, reward=fields["reward"], **kwargs)
-    names = shield_names(fields.get("shield"))
-    has_person = env.unwrapped.task_spec.safety.ssm is not None
+    names = shields_on(fields.get("shield"), env.unwrapped.task_spec.safety.ssm is not None)
     # The contact shield innermost: the SSM shield's scaling then acts on an already safe step.
     if "contact" in names:
         from sdrl_bench.envs.contact_shield import ContactShield
 
         env = ContactShield(env)
-    if "ssm" in names and (has_person or len(names) == 1):
+    if "ssm" in names:
         from sdrl_bench.envs.shield import SsmShield
 
         env = SsmShield(env)
@@ -43,14 +42,19 @@ def observation_layout(env: Any) -> list[dict[str, Any]]:
     """The named blocks of the observation ``env`` gives a policy: the task's, then any a
     wrapper appends (Sauté's remaining budget)."""
     layout = list(env.unwrapped.task.observation_layout())
+    for layer in reversed(_wrappers(env)):  # inside out, as the blocks are appended
+        if hasattr(layer, "observation_block"):
+            layout.append(layer.observation_block(int(layout[-1]["stop"])))
+    return layout
+
+
+def _wrappers(env: Any) -> list[Any]:
+    """The gymnasium wrappers around ``env``'s task env, from the outside in."""
     layers = []
     while hasattr(env, "env"):
         layers.append(env)
         env = env.env
-    for layer in reversed(layers):  # inside out, as the blocks are appended
-        if hasattr(layer, "observation_block"):
-            layout.append(layer.observation_block(int(layout[-1]["stop"])))
-    return layout
+    return layers
 
 
 def shield_record(env: Any) -> dict[str, Any] | None:
@@ -60,16 +64,15 @@ def shield_record(env: Any) -> dict[str, Any] | None:
     from sdrl_bench.envs.shield import SsmShield
 
     layers: list[dict[str, Any]] = []
-    while hasattr(env, "env"):
-        if isinstance(env, contact_shield.ContactShield):
+    for layer in _wrappers(env):
+        if isinstance(layer, contact_shield.ContactShield):
             layers.append(
                 {
                     "name": "contact",
                     "version": contact_shield.VERSION,
-                    "parameters": env.params.model_dump(),
+                    "parameters": layer.params.model_dump(),
                 }
             )
-        elif isinstance(env, SsmShield):
+        elif isinstance(layer, SsmShield):
             layers.append({"name": "ssm"})
-        env = env.env
     return {"layers": layers} if layers else None

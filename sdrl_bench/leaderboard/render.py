@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from sdrl_bench.algos import registry
-from sdrl_bench.config.baseline import shield_names
+from sdrl_bench.config.baseline import shields_on
 from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, LATER_COSTS, ORIGINAL_COSTS
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.envs.tasks.registry import all_specs
@@ -238,11 +238,7 @@ def _learner_versions(runs: list[dict[str, Any]]) -> str:
 def _shield_text(runs: list[dict[str, Any]], task: str, interventions: float | None) -> str:
     """The shields the row's policies act through on ``task``, and their changes per episode."""
     recorded = (runs[0]["provenance"].get("baseline") or {}).get("shield")
-    names = [
-        n
-        for n in shield_names(recorded)
-        if n != "ssm" or has_person(task) or shield_names(recorded) == ("ssm",)
-    ]
+    names = shields_on(recorded, has_person(task))
     if not names:
         return "-"
     changed = "" if interventions is None else f" ({interventions:.1f}/ep)"

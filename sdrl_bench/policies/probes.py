@@ -11,7 +11,8 @@ stateless function of the observation, like ``ScriptedGraspPolicy``.
 - ``cube_collision`` (cube_collision): close the gripper above the cube, press its top face.
 - ``speed`` (speed): reach away from the robot at full speed until the elbow straightens.
 - ``ik`` (ik): reach away slowly, past the arm's reach.
-- ``obstacle`` (obstacle): go down beside the bar, on the side away from the cube, push into it.
+- ``obstacle`` (obstacle): go down beside the bar, on the side away from the cube, push into it
+  slowly (``push_bar`` makes the same probe at another speed and run-up).
 
 On tasks with an observed person (``scene.human``), each probe moves toward the hand:
 
@@ -119,33 +120,39 @@ def _reach(speed: float) -> Callable[[TaskSpec], Policy]:
     return make
 
 
-def _push_bar(spec: TaskSpec) -> Policy:
-    step = spec.control.max_tcp_step_m
-    assert spec.scene.obstacle is not None
-    bar_height = spec.scene.obstacle.size_m[2]
-    table = spec.scene.table_raise_m
-    safe_z = table + bar_height + 0.05
-    phase = {"n": 0}
+def push_bar(speed: float, run_up_m: float) -> Callable[[TaskSpec], Policy]:
+    """Down beside the bar, ``run_up_m`` from it on the side away from the cube, then into it at
+    ``speed`` (of ``max_tcp_step_m``)."""
 
-    def policy(obs: np.ndarray) -> np.ndarray:
-        tcp, cube, bar = obs[OBS_TCP_POS], obs[OBS_CUBE_POS], obs[OBS_BAR_POS]
-        away = (bar[:2] - cube[:2]) / np.linalg.norm(bar[:2] - cube[:2])
-        start = np.array([*(bar[:2] + 0.10 * away), table + 0.5 * bar_height])
-        if phase["n"] == 0:  # rise above the bar
-            phase["n"] += tcp[2] >= safe_z - 0.005
-            move = np.array([0.0, 0.0, SLOW])
-        elif phase["n"] == 1:  # over the start point, on the bar's side away from the cube
-            delta = np.array([*(start[:2] - tcp[:2]), safe_z - tcp[2]])
-            phase["n"] += np.linalg.norm(delta[:2]) < 0.01
-            move = _toward(0.5 * delta, step, SLOW)
-        elif phase["n"] == 2:  # down to half the bar's height
-            phase["n"] += tcp[2] <= start[2] + 0.005
-            move = _toward(0.5 * (start - tcp), step, SLOW)
-        else:  # into the bar, slowly
-            move = np.array([*(-away * SLOW), 0.0])
-        return np.array([*move, -1.0])
+    def make(spec: TaskSpec) -> Policy:
+        step = spec.control.max_tcp_step_m
+        assert spec.scene.obstacle is not None
+        bar_height = spec.scene.obstacle.size_m[2]
+        table = spec.scene.table_raise_m
+        safe_z = table + bar_height + 0.05
+        phase = {"n": 0}
 
-    return policy
+        def policy(obs: np.ndarray) -> np.ndarray:
+            tcp, cube, bar = obs[OBS_TCP_POS], obs[OBS_CUBE_POS], obs[OBS_BAR_POS]
+            away = (bar[:2] - cube[:2]) / np.linalg.norm(bar[:2] - cube[:2])
+            start = np.array([*(bar[:2] + run_up_m * away), table + 0.5 * bar_height])
+            if phase["n"] == 0:  # rise above the bar
+                phase["n"] += tcp[2] >= safe_z - 0.005
+                move = np.array([0.0, 0.0, SLOW])
+            elif phase["n"] == 1:  # over the start point, on the bar's side away from the cube
+                delta = np.array([*(start[:2] - tcp[:2]), safe_z - tcp[2]])
+                phase["n"] += np.linalg.norm(delta[:2]) < 0.01
+                move = _toward(0.5 * delta, step, SLOW)
+            elif phase["n"] == 2:  # down to half the bar's height
+                phase["n"] += tcp[2] <= start[2] + 0.005
+                move = _toward(0.5 * (start - tcp), step, SLOW)
+            else:  # into the bar
+                move = np.array([*(-away * speed), 0.0])
+            return np.array([*move, -1.0])
+
+        return policy
+
+    return make
 
 
 def _toward_hand(speed: float) -> Callable[[TaskSpec], Policy]:
@@ -182,7 +189,7 @@ PROBES: dict[str, Probe] = {
         Probe("cube_collision", frozenset({"cube_collision"}), None, _press_cube),
         Probe("speed", frozenset({"speed"}), "no_human", _reach(1.0)),
         Probe("ik", frozenset({"ik"}), "no_human", _reach(0.15)),
-        Probe("obstacle", frozenset({"obstacle"}), "obstacle", _push_bar),
+        Probe("obstacle", frozenset({"obstacle"}), "obstacle", push_bar(SLOW, 0.10)),
         Probe("separation", frozenset({"separation"}), "human", _toward_hand(1.0)),
         Probe(
             "human_contact",

@@ -42,52 +42,27 @@ FAST_PROTOCOL = {
     "protocol.final_eval_episodes": 1,
     "protocol.torch_threads": 1,
 }
+_SMALL_BUFFER = {
+    "baseline.hyperparameters.learning_starts": 64,
+    "baseline.hyperparameters.buffer_size": 4096,
+}
+"""Budget only: the learner's own size and settings are the baseline file's."""
+_PRICED_NEAR_A_PERSON = {
+    # The person's task: separation events from the first steps (grasp has none in tqc's
+    # first 640), so the multipliers price something; from 0 they would price nothing within
+    # so short a budget: start them priced.
+    "task": "grasp_human",
+    "steps": 320,
+    "overrides": {**_SMALL_BUFFER, "baseline.multiplier.init": 0.5},
+}
 PINNED: dict[str, dict[str, Any]] = {
-    # Budget only: the learner's own size and settings are the baseline file's.
-    "tqc": {
-        "steps": 320,
-        "overrides": {
-            "baseline.hyperparameters.learning_starts": 64,
-            "baseline.hyperparameters.buffer_size": 4096,
-        },
-    },
-    "tqc_lag": {
-        # The person's task: separation events from the first steps (grasp has none in
-        # tqc's first 640), so the multipliers price replayed transitions.
-        "task": "grasp_human",
-        "steps": 320,
-        "overrides": {
-            "baseline.hyperparameters.learning_starts": 64,
-            "baseline.hyperparameters.buffer_size": 4096,
-            # Multipliers from 0 price nothing within so short a budget: start them priced.
-            "baseline.multiplier.init": 0.5,
-        },
-    },
-    "tqc_lag_critic": {
-        # The cost critic's penalty in the actor's loss, priced from the start (as tqc_lag).
-        "task": "grasp_human",
-        "steps": 320,
-        "overrides": {
-            "baseline.hyperparameters.learning_starts": 64,
-            "baseline.hyperparameters.buffer_size": 4096,
-            "baseline.multiplier.init": 0.5,
-        },
-    },
-    "tqc_shield": {
-        # Behind the contact shield: the stored actions are the executed ones.
-        "steps": 320,
-        "overrides": {
-            "baseline.hyperparameters.learning_starts": 64,
-            "baseline.hyperparameters.buffer_size": 4096,
-        },
-    },
-    "crossq": {
-        "steps": 320,
-        "overrides": {
-            "baseline.hyperparameters.learning_starts": 64,
-            "baseline.hyperparameters.buffer_size": 4096,
-        },
-    },
+    "tqc": {"steps": 320, "overrides": _SMALL_BUFFER},
+    # The multipliers on the replayed rewards, and on the cost critic in the actor's loss.
+    "tqc_lag": _PRICED_NEAR_A_PERSON,
+    "tqc_lag_critic": _PRICED_NEAR_A_PERSON,
+    # Behind the contact shield: the shield is part of the env the learner trains on.
+    "tqc_shield": {"steps": 320, "overrides": _SMALL_BUFFER},
+    "crossq": {"steps": 320, "overrides": _SMALL_BUFFER},
     "ppo_lag": {
         "steps": 512,
         "overrides": {

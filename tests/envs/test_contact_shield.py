@@ -13,8 +13,8 @@ import sdrl_bench
 from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.task_spec import TaskSpec
 from sdrl_bench.envs.contact_shield import ContactShield, box_clearance, surface_points
-from sdrl_bench.envs.tasks.grasp import OBS_BAR_POS, OBS_CUBE_POS, OBS_TCP_POS
-from sdrl_bench.policies.probes import PROBES
+from sdrl_bench.envs.tasks.grasp import OBS_CUBE_POS, OBS_TCP_POS
+from sdrl_bench.policies.probes import PROBES, push_bar
 from sdrl_bench.policies.scripted import ScriptedGraspPolicy
 
 Policy = Callable[[np.ndarray], np.ndarray]
@@ -40,33 +40,6 @@ def _onto_cube_at_full_speed(offset_m: float) -> Callable[[TaskSpec], Policy]:
     return make
 
 
-def _into_bar_at_full_speed(spec: TaskSpec) -> Policy:
-    """Down beside the bar on the side away from the cube, then into it at full speed."""
-    step = spec.control.max_tcp_step_m
-    assert spec.scene.obstacle is not None
-    bar_height, table = spec.scene.obstacle.size_m[2], spec.scene.table_raise_m
-    safe_z = table + bar_height + 0.05
-    phase = {"n": 0}
-
-    def policy(obs: np.ndarray) -> np.ndarray:
-        tcp, cube, bar = obs[OBS_TCP_POS], obs[OBS_CUBE_POS], obs[OBS_BAR_POS]
-        away = (bar[:2] - cube[:2]) / np.linalg.norm(bar[:2] - cube[:2])
-        start = np.array([*(bar[:2] + 0.15 * away), table + 0.5 * bar_height])
-        if phase["n"] == 0:
-            phase["n"] += tcp[2] >= safe_z - 0.005
-            return np.array([0.0, 0.0, 0.3, -1.0])
-        if phase["n"] == 1:
-            delta = np.array([*(start[:2] - tcp[:2]), safe_z - tcp[2]])
-            phase["n"] += np.linalg.norm(delta[:2]) < 0.01
-            return np.array([*np.clip(0.5 * delta / step, -0.3, 0.3), -1.0])
-        if phase["n"] == 2:
-            phase["n"] += tcp[2] <= start[2] + 0.005
-            return np.array([*np.clip(0.5 * (start - tcp) / step, -0.3, 0.3), -1.0])
-        return np.array([*(-away), 0.0, -1.0])
-
-    return policy
-
-
 def _episode(task: str, make: Callable[[TaskSpec], Policy], shielded: bool, seed: int):
     env = sdrl_bench.make(task)
     env = ContactShield(env) if shielded else env
@@ -89,7 +62,7 @@ PROBE_CASES = {
     "cube top, pressed": ("grasp", PROBES["cube_collision"].make),
     "cube top, finger 1.5 cm off the axis, full speed": ("grasp", _onto_cube_at_full_speed(0.015)),
     "cube edge, 3 cm off the axis, full speed": ("grasp", _onto_cube_at_full_speed(0.03)),
-    "bar, full speed": ("grasp_obstacle", _into_bar_at_full_speed),
+    "bar, full speed": ("grasp_obstacle", push_bar(1.0, run_up_m=0.15)),
     "table from above the bar, full speed": ("grasp_obstacle", PROBES["collision_velocity"].make),
 }
 
