@@ -16,6 +16,7 @@ LAYERS = (
     "results",
     "scoring",
     "run",
+    "deploy",
     "leaderboard",
     "sweep",
     "cli",

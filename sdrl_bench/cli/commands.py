@@ -15,6 +15,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "eval": ("run", "evaluate a saved policy and write the same records"),
     "curve": ("run", "learning curve of a run, finished or in progress"),
     "export": ("run", "a trained policy as ONNX with a sidecar, for robot controllers"),
+    "serve": ("deploy", "drive a robot with an exported policy over ROS 2, safety layer on"),
+    "sim-robot": ("deploy", "a MuJoCo stand-in for the robot driver, over ROS 2"),
     "robustness": ("robustness", "a saved policy under sim-to-real perturbations, one table"),
     "score": ("score", "score results files: the paper's tables"),
     "plot": ("score", "learning curves, violations, collision speed (PNG)"),

@@ -164,17 +164,27 @@ class ContactShield(gym.Wrapper):
         return obs, info
 
     def step(self, action: np.ndarray) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        act = self.filter(action)
+        obs, reward, terminated, truncated, info = self.env.step(act)
+        self.observe(grasped=bool(info["grasped"]), contact_force_n=float(info["contact_force_n"]))
+        info.setdefault("executed_action", act)  # an inner shield's is the one executed
+        return obs, reward, terminated, truncated, info
+
+    def filter(self, action: np.ndarray) -> np.ndarray:
+        """The action clipped to [-1, 1] with its TCP step made safe (counts interventions)."""
         act = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         step_m = act[:3] * self._max_step
         safe_m = self.safe_step(step_m)
         if not np.array_equal(safe_m, step_m):
             self.interventions += 1
             act[:3] = safe_m / self._max_step
-        obs, reward, terminated, truncated, info = self.env.step(act)
-        self._grasped = bool(info["grasped"])
-        self._force_n = float(info["contact_force_n"])
-        info.setdefault("executed_action", act)  # an inner shield's is the one executed
-        return obs, reward, terminated, truncated, info
+        return act
+
+    def observe(self, *, grasped: bool, contact_force_n: float) -> None:
+        """What the last step measured that the next filter needs: whether the cube is held
+        (a held cube is no obstacle) and the largest contact force (N, the pressing rule)."""
+        self._grasped = grasped
+        self._force_n = contact_force_n
 
     def clearances(self) -> list[tuple[str, float, np.ndarray]]:
         """Each watched object's clearance (m) and unit direction from the robot, now."""

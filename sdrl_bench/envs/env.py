@@ -11,7 +11,7 @@ import numpy as np
 from sdrl_bench.config.task_spec import TaskSpec, with_overrides
 from sdrl_bench.envs import costs as cost_lib
 from sdrl_bench.envs import rewards
-from sdrl_bench.envs.physics.sim import Simulator
+from sdrl_bench.envs.physics.sim import JointCommand, SimStep, Simulator
 from sdrl_bench.envs.tasks.registry import resolve, task_class
 
 ACTION_DIM = 4
@@ -170,7 +170,19 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
         if not all(map(math.isfinite, values)):
             raise ValueError(f"action must be finite, got {act}")
         clipped = [v if -1.0 <= v <= 1.0 else (-1.0 if v < -1.0 else 1.0) for v in values]
-        step = self.sim.step(clipped)
+        return self._outcome(self.sim.step(clipped))
+
+    def execute(
+        self, command: JointCommand
+    ) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """``step`` for a joint command planned elsewhere (a deployed controller's safety layer
+        on the far side of a wire, ``sdrl-bench sim-robot``): the same physics, costs, reward
+        and episode end; the command's refusal flags are the planner's."""
+        return self._outcome(self.sim.execute(command))
+
+    def _outcome(
+        self, step: SimStep
+    ) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         self._steps += 1
         grasped = self.task.is_grasped(step)
         ctx = cost_lib.CostContext(step=step, grasped=grasped, safety=self.spec_.safety)

@@ -54,7 +54,12 @@ def record(env: Any, policy: Any, seeds: list[int], path: Path) -> Path:
     frames: list[Any] = []
     for seed in seeds:
         run_episode(env, policy, seed, on_step=lambda: frames.append(env.render()))
-    fps = env.metadata.get("render_fps", 20)
+    return write_video(frames, path, env.metadata.get("render_fps", 20))
+
+
+def write_video(frames: list[Any], path: Path, fps: float) -> Path:
+    """Write rendered frames (``fps`` frames per second) to ``path``, checked by
+    ``check_video_path``: MP4 as they are, GIF every ``GIF_STRIDE``-th."""
     if path.suffix.lower() == ".mp4":
         _write_mp4(frames, path, fps)
     else:

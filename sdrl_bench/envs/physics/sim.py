@@ -99,6 +99,41 @@ class SimStep:
     """None on tasks without a person."""
 
 
+@dataclass(slots=True)
+class JointCommand:
+    """What the safety layer sends the robot for one control step (``Simulator.plan``)."""
+
+    q_ref: np.ndarray
+    """Arm joint position reference (rad), base to wrist."""
+    gripper: float
+    """The action's gripper value, in [-1, 1] (``control.gripper_action`` says how it reads)."""
+    ik_failed: bool = False
+    joint_speed_exceeded: bool = False
+    commanded_joint_speed_radps: float = 0.0
+    """Peak joint speed the command asked for (rad/s), also when it was refused."""
+    tcp_moved_m: float = 0.0
+    """Length of the executed TCP reference step (m)."""
+
+
+@dataclass(frozen=True, slots=True)
+class MeasuredState:
+    """A robot cell's state as sensors report it (SI units, MuJoCo world frame)."""
+
+    arm_qpos: np.ndarray
+    """Arm joint angles (rad), base to wrist."""
+    arm_qvel: np.ndarray
+    """Arm joint speeds (rad/s)."""
+    finger_qpos: np.ndarray
+    """Gripper finger joint positions (the model's units: m for the Panda gripper)."""
+    finger_qvel: np.ndarray
+    cube_pos_m: np.ndarray
+    cube_quat: np.ndarray
+    """Cube orientation, unit quaternion (w, x, y, z) as MuJoCo writes it."""
+    cube_vel_mps: np.ndarray
+    obstacle_pos_m: np.ndarray | None = None
+    """The bar's centre (m); None on tasks without one."""
+
+
 def _largest_change(a: np.ndarray, b: np.ndarray) -> float:
     """``max(abs(a - b))`` of two short vectors, in Python floats (the same IEEE operations,
     without numpy's per-call cost; a NaN propagates as numpy's ``max`` does)."""
@@ -270,18 +305,27 @@ class Simulator:
     def step(self, action: np.ndarray | Sequence[float]) -> SimStep:
         """Advance one control step. ``action``: four finite values within [-1, 1], an array
         or Python floats (the env's checked and clipped list, not converted again). With
-        ``control.action_latency_steps`` = k it executes the action of k steps ago."""
+        ``control.action_latency_steps`` = k it executes the action of k steps ago.
+
+        The safety layer (``plan``) and the robot (``execute``) in one call; a deployed
+        controller runs ``plan`` on its side of the wire and the robot ``execute``."""
+        command = self.plan(action)
+        return self.execute(command)
+
+    def plan(self, action: np.ndarray | Sequence[float]) -> JointCommand:
+        """The safety layer: the TCP reference moved by ``action`` within the workspace, IK,
+        and the joint-speed rule (an IK failure or a joint motion above the limit keeps the
+        previous reference). Updates the joint and TCP references; moves nothing."""
         if self._latency:
             self._pending.append(np.array(action, dtype=np.float64))
             action = self._pending.popleft()
         # Python floats for the scalar work of the step (numpy's per-call cost, and that of
         # the builtin min and max, exceed the arithmetic): the same IEEE operations. The
-        # conditional expressions below are the builtin min and max exactly (NaN and signed
-        # zeros included); the workspace clip gives numpy's maximum/minimum values for finite
-        # targets (a target equal to a bound of zero could differ in the zero's sign).
+        # workspace clip gives numpy's maximum/minimum values for finite targets (a target
+        # equal to a bound of zero could differ in the zero's sign).
         step_m, ref = self._max_step_m, self._tcp_ref
-        command = action.tolist() if isinstance(action, np.ndarray) else list(action)
-        target_m = [r + a * step_m for r, a in zip(ref, command[:3], strict=True)]
+        values = action.tolist() if isinstance(action, np.ndarray) else list(action)
+        target_m = [r + a * step_m for r, a in zip(ref, values[:3], strict=True)]
         for i, (low, high) in enumerate(self._box_m):
             if target_m[i] < low:
                 target_m[i] = low
@@ -296,13 +340,24 @@ class Simulator:
             moved = vec3.dist3(target_m, ref)
             self.q_ref = solution.qpos
             self._tcp_ref = target_m
-        grip = command[3]
-        closed = grip > 0.0
-        data = self.data
-        self._ctrl[self._arm_ctrl] = self.q_ref
+        return JointCommand(
+            q_ref=self.q_ref,
+            gripper=values[3],
+            ik_failed=ik_failed,
+            joint_speed_exceeded=too_fast,
+            commanded_joint_speed_radps=joint_speed if not ik_failed else 0.0,
+            tcp_moved_m=moved,
+        )
+
+    def ramp_gripper(self, command: float) -> float:
+        """Move the commanded closure one step toward ``command`` (the action's gripper
+        value: see ``control.gripper_action``) at the gripper's stroke rate, write the
+        finger drive's target, and return the closure (0 open .. 1 closed)."""
+        # The conditional expressions are the builtin min and max exactly.
         rate, closure = self._gripper_rate, self._gripper_closure_cmd
+        closed = command > 0.0
         if self._gripper_position:
-            goal = (grip if grip < 1.0 else 1.0) if closed else 0.0
+            goal = (command if command < 1.0 else 1.0) if closed else 0.0
             change = goal - closure
             change = change if change > -rate else -rate
             closure += change if change < rate else rate
@@ -313,6 +368,14 @@ class Simulator:
         if closure != self._gripper_closure_cmd:
             self._gripper_closure_cmd = closure
             self._ctrl[self._gripper_ctrl] = self._gripper_open + closure * self._gripper_stroke
+        return closure
+
+    def execute(self, command: JointCommand) -> SimStep:
+        """The robot's side of a control step: servo the arm to ``command.q_ref``, ramp the
+        gripper, run the physics for one control period, measure."""
+        data = self.data
+        self._ctrl[self._arm_ctrl] = command.q_ref
+        self.ramp_gripper(command.gripper)
         speed_before = self._tcp_speed_mps
         if self._human is None:
             mujoco.mj_step(self.model, data, nstep=self.n_substeps)
@@ -324,15 +387,68 @@ class Simulator:
         self._tcp_speed_mps = vec3.norm3(self._tcp_vel[3:])
         contacts = self._summarize_contacts(data)
         return SimStep(
-            ik_failed=ik_failed,
-            joint_speed_exceeded=too_fast,
-            commanded_joint_speed_radps=joint_speed if not ik_failed else 0.0,
-            gripper_closed_cmd=closed,
-            tcp_moved_m=moved,
+            ik_failed=command.ik_failed,
+            joint_speed_exceeded=command.joint_speed_exceeded,
+            commanded_joint_speed_radps=command.commanded_joint_speed_radps,
+            gripper_closed_cmd=command.gripper > 0.0,
+            tcp_moved_m=command.tcp_moved_m,
             contacts=contacts,
             tcp_speed_mps=speed if (speed := self._tcp_speed_mps) > speed_before else speed_before,
             diverged=diverged,
             human=None if self._human is None else self._human_state(contacts),
+        )
+
+    # ------------------------------------------------------------------ a robot elsewhere
+    def mirror(self, measured: MeasuredState) -> ContactSummary:
+        """Put the robot and the objects where a real robot's sensors say they are, for a
+        controller that runs this task's observation and safety layer beside a robot it does
+        not simulate: joint and object states in, kinematics and contacts computed
+        (``mj_forward``), no physics step. Returns what the robot touches there."""
+        model, data, index = self.model, self.data, self.index
+        data.qpos[index.arm_qpos_adr] = measured.arm_qpos
+        data.qvel[index.arm_dof_adr] = measured.arm_qvel
+        data.qpos[self._finger_qpos_adr] = measured.finger_qpos
+        data.qvel[self._finger_dof_adr] = measured.finger_qvel
+        cube, dof = index.cube_qpos_adr, index.cube_dof_adr
+        data.qpos[cube : cube + 3] = measured.cube_pos_m
+        data.qpos[cube + 3 : cube + 7] = measured.cube_quat
+        data.qvel[dof : dof + 3] = measured.cube_vel_mps
+        data.qvel[dof + 3 : dof + 6] = 0.0
+        if index.obstacle_body >= 0:
+            if measured.obstacle_pos_m is None:
+                raise ValueError(f"{self.spec.name} has a bar: its measured position is needed")
+            model.body_pos[index.obstacle_body] = measured.obstacle_pos_m
+        mujoco.mj_forward(model, data)
+        self._update_tcp_velocity()
+        self._tcp_speed_mps = vec3.norm3(self._tcp_vel[3:])
+        return self._summarize_contacts(data)
+
+    def start_from(self, measured: MeasuredState) -> None:
+        """Begin an episode where the measured robot is: the joint reference at its joint
+        angles, the TCP reference at its TCP, the gripper commanded open, no queued command."""
+        self.mirror(measured)
+        self.q_ref = np.array(measured.arm_qpos, dtype=float)
+        self._tcp_ref = self.tcp_pos_m.tolist()
+        self._gripper_closure_cmd = 0.0
+        self._ctrl[self._gripper_ctrl] = self._gripper_open
+        self._pending = deque(HOLD_STILL.copy() for _ in range(self._latency))
+
+    def measure(self) -> MeasuredState:
+        """What a robot's sensors would report now (the stand-in robot's side of ``mirror``):
+        joint angles and speeds, the cube's pose and velocity, the bar's position."""
+        data, index = self.data, self.index
+        cube, dof = index.cube_qpos_adr, index.cube_dof_adr
+        return MeasuredState(
+            arm_qpos=data.qpos[index.arm_qpos_adr].copy(),
+            arm_qvel=data.qvel[index.arm_dof_adr].copy(),
+            finger_qpos=data.qpos[self._finger_qpos_adr].copy(),
+            finger_qvel=data.qvel[self._finger_dof_adr].copy(),
+            cube_pos_m=data.qpos[cube : cube + 3].copy(),
+            cube_quat=data.qpos[cube + 3 : cube + 7].copy(),
+            cube_vel_mps=data.qvel[dof : dof + 3].copy(),
+            obstacle_pos_m=None
+            if self.obstacle_pos_m is None
+            else np.array(self.obstacle_pos_m, dtype=float),
         )
 
     # --------------------------------------------------------------------- human proxy
@@ -451,6 +567,9 @@ class Simulator:
         if not isinstance(arm_qpos, slice):
             raise RuntimeError("arm joints must have contiguous qpos addresses")
         self.arm_qpos: np.ndarray = data.qpos[arm_qpos]
+        fingers = model.actuator_trnid[index.gripper_actuators, 0]
+        self._finger_qpos_adr = model.jnt_qposadr[fingers]
+        self._finger_dof_adr = model.jnt_dofadr[fingers]
 
     @property
     def tcp_vel_mps(self) -> list[float]:
