@@ -27,12 +27,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pydantic import ValidationError
 
 from sdrl_bench.algos import demonstrations, registry
 from sdrl_bench.algos.callbacks import ConstraintCallback
-from sdrl_bench.config.baseline import BaselineSpec, load_baseline
+from sdrl_bench.config.baseline import BaselineSpec, load_baseline, recorded_baseline
 from sdrl_bench.config.files import atomic_write_json, read_json
-from sdrl_bench.config.loading import SpecError, apply_overrides
+from sdrl_bench.config.loading import SpecError, apply_overrides, lists_to_tuples
 from sdrl_bench.config.protocol import Protocol, load_protocol
 from sdrl_bench.config.task_spec import with_overrides
 from sdrl_bench.envs.factory import baseline_env, shield_record
@@ -107,6 +108,35 @@ def resolve_request(req: RunRequest) -> dict[str, Any]:
     }
 
 
+def _recorded_request(run_dir: Path, run_json: dict[str, Any]) -> dict[str, Any]:
+    """A started run's request as ``run.json`` recorded it: the baseline and protocol it began
+    with (overrides and ``--steps`` applied), not what their files say now, so that editing,
+    moving or deleting a baseline file a run was started from (``--algo PATH``) changes
+    nothing in the run, its resume or its export. The task comes from its registry and must
+    still hash as recorded."""
+    req = run_json["request"]
+    try:
+        baseline = recorded_baseline(run_json["baseline"])
+        protocol = Protocol.model_validate(lists_to_tuples(run_json["protocol"]))
+    except ValidationError as err:
+        raise SpecError(
+            f"{run_dir}/run.json: the recorded baseline or protocol no longer validates "
+            f"({err.error_count()} errors; first: {err.errors()[0]['loc']}); start a new run"
+        ) from None
+    registry.family_of(baseline)
+    groups = _split_overrides(req["overrides"])
+    task = resolve(req["task"])
+    if groups["task"]:
+        task = with_overrides(task, groups["task"])
+    return {
+        "baseline": baseline,
+        "protocol": protocol,
+        "task": task,
+        "seed": req["seed"],
+        "task_overrides": groups["task"],
+    }
+
+
 def _new_run_json(req: RunRequest, resolved: dict[str, Any]) -> dict[str, Any]:
     return {
         "request": {
@@ -154,11 +184,7 @@ class Run:
         self.meta = run_json
         self.reporter = reporter
         req = run_json["request"]
-        resolved = resolve_request(
-            RunRequest(
-                req["algo"], req["task"], req["seed"], req["config"], req["steps"], req["overrides"]
-            )
-        )
+        resolved = _recorded_request(run_dir, run_json)
         if resolved["task"].spec_hash != run_json["task_spec_hash"]:
             raise SpecError(
                 f"{run_dir}: the task spec changed since the run started "

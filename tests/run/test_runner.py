@@ -310,3 +310,30 @@ def test_provenance_names_the_commit_the_run_started_with(tmp_path, monkeypatch)
     results = read_json(run(request("random", steps=150), tmp_path / "run"))
     assert results["provenance"]["git"] == started
     assert read_json(tmp_path / "run" / "run.json")["git"] == started
+
+
+def test_a_run_keeps_the_baseline_it_started_with_when_its_file_goes(tmp_path):
+    """``--algo PATH``: the run resumes (and exports) from the spec run.json recorded, so a
+    baseline file edited, moved or deleted after the start changes nothing in the run."""
+    import shutil
+
+    from sdrl_bench.config.paths import data_dir
+
+    path = tmp_path / "tqc.yaml"
+    shutil.copy(data_dir("baselines") / "tqc.yaml", path)
+    out = tmp_path / "run"
+    Run.start(request(str(path), **SMALL_TQC), out)
+    started = Run.resume(out)
+    path.unlink()
+    resumed = Run.resume(out)
+    assert resumed.baseline == started.baseline
+    assert resumed.protocol == started.protocol
+    assert resumed.baseline.hyperparameters["policy_kwargs"]["net_arch"] == (32, 32)
+
+
+@pytest.mark.parametrize("name", baseline_names())
+def test_a_recorded_baseline_reads_back_as_the_spec(name):
+    from sdrl_bench.config.baseline import recorded_baseline
+
+    spec = load_baseline(name)
+    assert recorded_baseline(spec.model_dump(mode="json")) == spec
