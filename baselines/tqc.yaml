@@ -1,5 +1,6 @@
 # The paper's DRL baseline: SB3-contrib TQC on the base reward (paper eq. 1). Hyperparameters
-# are the authors' (SPEC.md section 1) except the learner size and the three departures below.
+# are the authors' (the paper, "Algorithm and Hyperparameters")
+# except the learner size and the three departures below.
 name: tqc
 description: TQC on the base reward (the paper's DRL).
 algo: tqc

@@ -3,7 +3,7 @@
 # (benchmarks/train_speed.py; README, Speed), about 2.5 h and 5 h per 100k env steps:
 # GPU-scale. For the paper's comparison (configs/sweeps/paper_grid.yaml).
 # The paper's DRL baseline: SB3-contrib TQC on the base reward (paper eq. 1). Hyperparameters
-# are the authors' (SPEC.md section 1): 3x512 nets, 5 critics x 25 quantiles, drop 2 per net.
+# are the authors' (the paper's "Algorithm and Hyperparameters", Sec. III-B): 3x512 nets, 5 critics x 25 quantiles, drop 2 per net.
 name: tqc_paper
 description: TQC on the base reward (the paper's DRL), with the authors' learner (3x512, 5 critics).
 algo: tqc

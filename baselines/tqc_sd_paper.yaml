@@ -3,7 +3,7 @@
 # (benchmarks/train_speed.py; README, Speed), about 2.5 h and 5 h per 100k env steps:
 # GPU-scale. For the paper's comparison (configs/sweeps/paper_grid.yaml).
 # The paper's SD-DRL: TQC on the safety-shaped reward (paper eq. 2), same hyperparameters
-# as tqc (the authors': 3x512 nets, 5 critics x 25 quantiles, drop 2 per net; SPEC.md section 1).
+# as tqc (the authors': 3x512 nets, 5 critics x 25 quantiles, drop 2 per net; the paper's Sec. III-B).
 name: tqc_sd_paper
 description: TQC on the safety-driven reward (the paper's SD-DRL, eq. 2), with the authors' learner (3x512, 5 critics).
 algo: tqc

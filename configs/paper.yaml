@@ -1,4 +1,4 @@
-# The authors' budget for the normal scenario (about 790k env steps for SD-DRL; SPEC.md section 1).
+# The authors' budget for the normal scenario (about 790k env steps for SD-DRL in their training logs).
 name: paper
 description: The authors' training budget (800k env steps), evaluation as in the paper.
 total_env_steps: 800000

@@ -1,5 +1,5 @@
 # The paper's DRL baseline: SB3-contrib TQC on the base reward (paper eq. 1). Hyperparameters
-# are the authors' (SPEC.md section 1) except the learner size (see policy_kwargs).
+# are the authors' (the paper's "Algorithm and Hyperparameters", Sec. III-B) except the learner size (see policy_kwargs).
 name: tqc_demo
 description: TQC on the base reward, exploring with the noisy scripted grasp for its first 5000 steps.
 algo: tqc
