@@ -258,8 +258,10 @@ class Run:
             *meta.get("extended", []),
             {"from_steps": old, "to_steps": steps, "at": datetime.now(UTC).isoformat()},
         ]
+        # The run's own protocol (run.json's, not its file's) with the larger budget; its
+        # evaluation interval stays, so the curve keeps its grid.
+        meta["protocol"] = {**run.protocol.model_dump(mode="json"), "total_env_steps": steps}
         extended = cls(run.dir, meta, reporter)
-        meta["protocol"] = extended.protocol.model_dump(mode="json")
         finished = run.dir / "results.json"
         if finished.is_file():
             os.replace(finished, run.dir / f"results-{old}.json")
