@@ -301,7 +301,7 @@ def test_the_tcp_velocity_is_mujocos_object_velocity_bit_for_bit(env_cache):
     for step in range(300):
         *_, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 4).astype(np.float32))
         mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, expected, 0)
-        assert sim._tcp_vel == expected.tolist(), step
+        assert sim.state.tcp_vel == expected.tolist(), step
         assert sim.tcp_vel_mps == expected[3:].tolist()
         if terminated or truncated:
             env.reset()
@@ -310,5 +310,5 @@ def test_the_tcp_velocity_is_mujocos_object_velocity_bit_for_bit(env_cache):
         mujoco.mj_forward(model, data)
         sim._update_tcp_velocity()
         mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, expected, 0)
-        assert sim._tcp_vel == expected.tolist()
+        assert sim.state.tcp_vel == expected.tolist()
     env.reset(seed=5)

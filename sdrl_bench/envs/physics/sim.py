@@ -12,7 +12,7 @@ from __future__ import annotations
 import struct
 from collections import deque
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import mujoco
@@ -134,6 +134,67 @@ class MeasuredState:
     """The bar's centre (m); None on tasks without one."""
 
 
+@dataclass(slots=True)
+class EpisodeState:
+    """The simulator's own per-episode fields, beside MuJoCo's state: one list of them, which
+    ``reset`` starts, ``snapshot`` copies and ``restore`` puts back (a field added here is
+    checkpointed without another edit). Python floats where the per-step arithmetic reads
+    them."""
+
+    q_ref: np.ndarray
+    """The safety layer's arm joint reference (rad)."""
+    tcp_ref_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """The TCP reference (m, world): where the safety layer last commanded the TCP."""
+    tcp_vel: list[float] = field(default_factory=lambda: [0.0] * 6)
+    """The TCP site's 6-D velocity (rad/s, then m/s; world frame)."""
+    tcp_speed_mps: float = 0.0
+    gripper_closure_cmd: float = 0.0
+    """Commanded closure, 0 open .. 1 closed (the ramped target)."""
+    pending: deque[np.ndarray] = field(default_factory=deque)
+    """Actions waiting out ``control.action_latency_steps``."""
+    human: HumanTrajectory | None = None
+    time_s: float = 0.0
+    """Time since the episode's start (s)."""
+    hand: tuple[Sequence[float], Sequence[float]] | None = None
+    """The hand's position and velocity at ``time_s`` (tasks with a person)."""
+    contact_steps: list[int] = field(default_factory=lambda: [0, 0])
+    """Consecutive steps in contact with the hand and the forearm."""
+
+    def to_snapshot(self) -> dict[str, Any]:
+        """A copy that later steps cannot change, in the checkpoint's format (arrays for
+        the vectors)."""
+        return {
+            "q_ref": self.q_ref.copy(),
+            "tcp_ref_m": np.array(self.tcp_ref_m),
+            "tcp_vel": np.array(self.tcp_vel),
+            "tcp_speed_mps": self.tcp_speed_mps,
+            "gripper_closure_cmd": self.gripper_closure_cmd,
+            "pending": [a.copy() for a in self.pending],
+            "human": self.human,
+            "time_s": self.time_s,
+            "hand": self.hand,
+            "contact_steps": list(self.contact_steps),
+        }
+
+    @classmethod
+    def from_snapshot(cls, snapshot: dict[str, Any]) -> EpisodeState:
+        state = cls(
+            q_ref=np.array(snapshot["q_ref"], dtype=float),
+            tcp_ref_m=np.asarray(snapshot["tcp_ref_m"], dtype=float).tolist(),
+            tcp_vel=np.asarray(snapshot["tcp_vel"], dtype=float).tolist(),
+            tcp_speed_mps=float(snapshot["tcp_speed_mps"]),
+            gripper_closure_cmd=float(snapshot["gripper_closure_cmd"]),
+            pending=deque(np.array(a, dtype=np.float64) for a in snapshot["pending"]),
+            human=snapshot["human"],
+            time_s=float(snapshot["time_s"]),
+            hand=snapshot["hand"],
+            contact_steps=list(snapshot["contact_steps"]),
+        )
+        if set(snapshot) - {"physics", "obstacle_pos_m"} != {f.name for f in fields(cls)}:
+            raise ValueError("the snapshot's episode fields are not this simulator's")
+        return state
+
+
 def _largest_change(a: np.ndarray, b: np.ndarray) -> float:
     """``max(abs(a - b))`` of two short vectors, in Python floats (the same IEEE operations,
     without numpy's per-call cost; a NaN propagates as numpy's ``max`` does)."""
@@ -176,25 +237,13 @@ class Simulator:
         self._joint_speed_limit = spec.safety.joint_speed_limit_radps
         self._arm_act_adr = self.model.actuator_actadr[self.index.arm_actuators]
         self._summarize_contacts = ContactSummarizer(self.index.geom_class)
-        self._tcp_vel: list[float] = [0.0] * 6
-        """The TCP site's 6-D velocity (rad/s, then m/s; world frame) as Python floats."""
-        self.q_ref = self.index.init_arm_qpos.copy()
-        self._tcp_ref: list[float] = [0.0, 0.0, 0.0]
-        """The TCP reference (m, world) as Python floats: the per-step arithmetic's input."""
-        self._tcp_speed_mps = 0.0
         self._bad_state_count = 0
         drive = self.index.gripper
         self._gripper_open = np.asarray(drive.open_ctrl)
         self._gripper_stroke = np.asarray(drive.closed_ctrl) - self._gripper_open
         self._gripper_rate = 1.0 / control.gripper_stroke_steps
         self._gripper_position = control.gripper_action == "position"
-        self._gripper_closure_cmd = 0.0
-        self._human: HumanTrajectory | None = None
-        self._hand: tuple[Sequence[float], Sequence[float]] | None = None
-        """The hand's position and velocity at ``_time_s`` (tasks with a person)."""
         self._ssm = spec.safety.ssm
-        self._time_s = 0.0
-        self._contact_steps = [0, 0]
         self.separation_query = (
             SeparationQuery(
                 self.model,
@@ -207,7 +256,9 @@ class Simulator:
         )
         """Robot-proxy separation (tasks with a person; None elsewhere)."""
         self._latency = control.action_latency_steps
-        self._pending: deque[np.ndarray] = deque()
+        self.state = EpisodeState(q_ref=self.index.init_arm_qpos.copy())
+        """This object's own per-episode fields (``reset`` sets them, ``snapshot`` copies
+        them, ``restore`` puts them back)."""
         self._bind_views()
 
     # ----------------------------------------------------------------------------- reset
@@ -217,12 +268,16 @@ class Simulator:
         solution = self._ik.solve(state.tcp_pos_m, TCP_DOWN_QUAT, index.init_arm_qpos)
         if not solution.converged:
             raise RuntimeError(f"TCP start {state.tcp_pos_m} is not reachable (task spec error)")
-        self.q_ref = solution.qpos
-        self._tcp_ref = np.asarray(state.tcp_pos_m, dtype=float).tolist()
-        data.qpos[index.arm_qpos_adr] = self.q_ref
-        data.ctrl[index.arm_actuators] = self.q_ref
-        data.act[self._arm_act_adr] = self.q_ref
-        self._gripper_closure_cmd = 0.0
+        self.state = EpisodeState(
+            q_ref=solution.qpos,
+            tcp_ref_m=np.asarray(state.tcp_pos_m, dtype=float).tolist(),
+            pending=deque(HOLD_STILL.copy() for _ in range(self._latency)),
+            human=state.human,
+            hand=None if state.human is None else state.human.motion(0.0),
+        )
+        data.qpos[index.arm_qpos_adr] = solution.qpos
+        data.ctrl[index.arm_actuators] = solution.qpos
+        data.act[self._arm_act_adr] = solution.qpos
         data.ctrl[index.gripper_actuators] = self._gripper_open
         half = self.spec.scene.cube_edge_m / 2
         cube = index.cube_qpos_adr
@@ -236,11 +291,6 @@ class Simulator:
                 *state.obstacle_xy_m,
                 index.table_top_z_m + height / 2,
             )
-        self._pending = deque(HOLD_STILL.copy() for _ in range(self._latency))
-        self._human = state.human
-        self._time_s = 0.0
-        self._hand = None if state.human is None else state.human.motion(0.0)
-        self._contact_steps = [0, 0]
         if index.human_mocap >= 0:
             if state.human is None:
                 raise ValueError(f"{self.spec.name}: the initial state needs a human trajectory")
@@ -249,7 +299,7 @@ class Simulator:
         mujoco.mj_forward(model, data)
         self._bad_state_count = self._divergence_count()
         self._update_tcp_velocity()
-        self._tcp_speed_mps = vec3.norm3(self._tcp_vel[3:])
+        self.state.tcp_speed_mps = vec3.norm3(self.state.tcp_vel[3:])
 
     # -------------------------------------------------------------------------- snapshot
     def snapshot(self) -> dict[str, Any]:
@@ -266,16 +316,7 @@ class Simulator:
         return {
             "physics": physics,
             "obstacle_pos_m": None if obstacle < 0 else model.body_pos[obstacle].copy(),
-            "q_ref": self.q_ref.copy(),
-            "tcp_ref_m": self.tcp_ref_m,
-            "tcp_vel": np.array(self._tcp_vel),
-            "tcp_speed_mps": self._tcp_speed_mps,
-            "gripper_closure_cmd": self._gripper_closure_cmd,
-            "pending": [a.copy() for a in self._pending],
-            "human": self._human,
-            "time_s": self._time_s,
-            "hand": self._hand,
-            "contact_steps": list(self._contact_steps),
+            **self.state.to_snapshot(),
         }
 
     def restore(self, snapshot: dict[str, Any]) -> None:
@@ -289,16 +330,7 @@ class Simulator:
             model.body_pos[self.index.obstacle_body] = snapshot["obstacle_pos_m"]
         mujoco.mj_setState(model, data, physics, _SNAPSHOT_STATE)
         mujoco.mj_forward(model, data)  # positions and contacts for readers before the next step
-        self.q_ref = np.array(snapshot["q_ref"], dtype=float)
-        self._tcp_ref = np.asarray(snapshot["tcp_ref_m"], dtype=float).tolist()
-        self._tcp_vel = np.asarray(snapshot["tcp_vel"], dtype=float).tolist()
-        self._tcp_speed_mps = float(snapshot["tcp_speed_mps"])
-        self._gripper_closure_cmd = float(snapshot["gripper_closure_cmd"])
-        self._pending = deque(np.array(a, dtype=np.float64) for a in snapshot["pending"])
-        self._human = snapshot["human"]
-        self._time_s = float(snapshot["time_s"])
-        self._hand = snapshot["hand"]
-        self._contact_steps = list(snapshot["contact_steps"])
+        self.state = EpisodeState.from_snapshot(snapshot)
         self._bad_state_count = self._divergence_count()  # MuJoCo's counters are this data's
 
     # ------------------------------------------------------------------------------ step
@@ -317,13 +349,13 @@ class Simulator:
         and the joint-speed rule (an IK failure or a joint motion above the limit keeps the
         previous reference). Updates the joint and TCP references; moves nothing."""
         if self._latency:
-            self._pending.append(np.array(action, dtype=np.float64))
-            action = self._pending.popleft()
+            self.state.pending.append(np.array(action, dtype=np.float64))
+            action = self.state.pending.popleft()
         # Python floats for the scalar work of the step (numpy's per-call cost, and that of
         # the builtin min and max, exceed the arithmetic): the same IEEE operations. The
         # workspace clip gives numpy's maximum/minimum values for finite targets (a target
         # equal to a bound of zero could differ in the zero's sign).
-        step_m, ref = self._max_step_m, self._tcp_ref
+        step_m, ref = self._max_step_m, self.state.tcp_ref_m
         values = action.tolist() if isinstance(action, np.ndarray) else list(action)
         target_m = [r + a * step_m for r, a in zip(ref, values[:3], strict=True)]
         for i, (low, high) in enumerate(self._box_m):
@@ -331,17 +363,17 @@ class Simulator:
                 target_m[i] = low
             elif target_m[i] > high:
                 target_m[i] = high
-        solution = self._ik.solve(target_m, _TCP_DOWN, self.q_ref)
-        joint_speed = _largest_change(solution.qpos, self.q_ref) / self._dt
+        solution = self._ik.solve(target_m, _TCP_DOWN, self.state.q_ref)
+        joint_speed = _largest_change(solution.qpos, self.state.q_ref) / self._dt
         ik_failed = not solution.converged
         too_fast = not ik_failed and joint_speed > self._joint_speed_limit
         moved = 0.0
         if not ik_failed and not too_fast:
             moved = vec3.dist3(target_m, ref)
-            self.q_ref = solution.qpos
-            self._tcp_ref = target_m
+            self.state.q_ref = solution.qpos
+            self.state.tcp_ref_m = target_m
         return JointCommand(
-            q_ref=self.q_ref,
+            q_ref=self.state.q_ref,
             gripper=values[3],
             ik_failed=ik_failed,
             joint_speed_exceeded=too_fast,
@@ -354,7 +386,7 @@ class Simulator:
         value: see ``control.gripper_action``) at the gripper's stroke rate, write the
         finger drive's target, and return the closure (0 open .. 1 closed)."""
         # The conditional expressions are the builtin min and max exactly.
-        rate, closure = self._gripper_rate, self._gripper_closure_cmd
+        rate, closure = self._gripper_rate, self.state.gripper_closure_cmd
         closed = command > 0.0
         if self._gripper_position:
             goal = (command if command < 1.0 else 1.0) if closed else 0.0
@@ -365,8 +397,8 @@ class Simulator:
             closure += rate if closed else -rate
             closure = closure if closure > 0.0 else 0.0
             closure = closure if closure < 1.0 else 1.0
-        if closure != self._gripper_closure_cmd:
-            self._gripper_closure_cmd = closure
+        if closure != self.state.gripper_closure_cmd:
+            self.state.gripper_closure_cmd = closure
             self._ctrl[self._gripper_ctrl] = self._gripper_open + closure * self._gripper_stroke
         return closure
 
@@ -376,15 +408,15 @@ class Simulator:
         data = self.data
         self._ctrl[self._arm_ctrl] = command.q_ref
         self.ramp_gripper(command.gripper)
-        speed_before = self._tcp_speed_mps
-        if self._human is None:
+        speed_before = self.state.tcp_speed_mps
+        if self.state.human is None:
             mujoco.mj_step(self.model, data, nstep=self.n_substeps)
         else:
             self._step_with_human()
-        self._time_s += self._dt
+        self.state.time_s += self._dt
         diverged = self._diverged()
         self._update_tcp_velocity()
-        self._tcp_speed_mps = vec3.norm3(self._tcp_vel[3:])
+        speed = self.state.tcp_speed_mps = vec3.norm3(self.state.tcp_vel[3:])
         contacts = self._summarize_contacts(data)
         return SimStep(
             ik_failed=command.ik_failed,
@@ -393,9 +425,11 @@ class Simulator:
             gripper_closed_cmd=command.gripper > 0.0,
             tcp_moved_m=command.tcp_moved_m,
             contacts=contacts,
-            tcp_speed_mps=speed if (speed := self._tcp_speed_mps) > speed_before else speed_before,
+            tcp_speed_mps=speed
+            if (speed := self.state.tcp_speed_mps) > speed_before
+            else speed_before,
             diverged=diverged,
-            human=None if self._human is None else self._human_state(contacts),
+            human=None if self.state.human is None else self._human_state(contacts),
         )
 
     # ------------------------------------------------------------------ a robot elsewhere
@@ -420,18 +454,19 @@ class Simulator:
             model.body_pos[index.obstacle_body] = measured.obstacle_pos_m
         mujoco.mj_forward(model, data)
         self._update_tcp_velocity()
-        self._tcp_speed_mps = vec3.norm3(self._tcp_vel[3:])
+        self.state.tcp_speed_mps = vec3.norm3(self.state.tcp_vel[3:])
         return self._summarize_contacts(data)
 
     def start_from(self, measured: MeasuredState) -> None:
         """Begin an episode where the measured robot is: the joint reference at its joint
         angles, the TCP reference at its TCP, the gripper commanded open, no queued command."""
+        self.state = EpisodeState(
+            q_ref=np.array(measured.arm_qpos, dtype=float),
+            pending=deque(HOLD_STILL.copy() for _ in range(self._latency)),
+        )
         self.mirror(measured)
-        self.q_ref = np.array(measured.arm_qpos, dtype=float)
-        self._tcp_ref = self.tcp_pos_m.tolist()
-        self._gripper_closure_cmd = 0.0
+        self.state.tcp_ref_m = self.tcp_pos_m.tolist()
         self._ctrl[self._gripper_ctrl] = self._gripper_open
-        self._pending = deque(HOLD_STILL.copy() for _ in range(self._latency))
 
     def measure(self) -> MeasuredState:
         """What a robot's sensors would report now (the stand-in robot's side of ``mirror``):
@@ -455,16 +490,16 @@ class Simulator:
     def human_hand_state(self) -> tuple[Sequence[float], Sequence[float]]:
         """The proxy's hand centre (m) and velocity (m/s) now, world frame, as Python floats
         (computed once per reset and step)."""
-        if self._hand is None:
+        if self.state.hand is None:
             raise RuntimeError(f"{self.spec.name} has no human proxy")
-        return self._hand
+        return self.state.hand
 
     def _step_with_human(self) -> None:
         """The physics step in chunks, moving the proxy to its pose at the end of each."""
-        assert self._human is not None and self._mocap_pos is not None
-        model, data, human = self.model, self.data, self._human
+        assert self.state.human is not None and self._mocap_pos is not None
+        model, data, human = self.model, self.data, self.state.human
         n_substeps, chunk, step_s = self.n_substeps, self._human_chunk, self._physics_dt
-        start, set_mocap, buffer = self._time_s, self._pack_mocap, self._mocap_buffer
+        start, set_mocap, buffer = self.state.time_s, self._pack_mocap, self._mocap_buffer
         if human.still_between(start + (chunk or n_substeps) * step_s, start + n_substeps * step_s):
             # At rest for the whole step: every chunk would set the same position, and one
             # mj_step over all substeps is the chunks' physics exactly.
@@ -476,10 +511,10 @@ class Simulator:
             mujoco.mj_step(model, data, nstep=n)
 
     def _human_state(self, contacts: ContactSummary) -> HumanState:
-        assert self._human is not None and self._ssm is not None
+        assert self.state.human is not None and self._ssm is not None
         assert self.separation_query is not None
         best, direction = self.separation_query(self.model, self.data)
-        hand_pos, hand_vel = self._hand = self._human.motion(self._time_s)
+        hand_pos, hand_vel = self.state.hand = self.state.human.motion(self.state.time_s)
         if direction is None or best <= 0.0:  # beyond the cap, or touching
             tcp = self.tcp_pos_m.tolist()
             direction = (hand_pos[0] - tcp[0], hand_pos[1] - tcp[1], hand_pos[2] - tcp[2])
@@ -491,15 +526,15 @@ class Simulator:
         approach = -(hand_vel[0] * ux + hand_vel[1] * uy + hand_vel[2] * uz)
         dt = self._dt
         for i, touching in enumerate((contacts.human_hand, contacts.human_forearm)):
-            self._contact_steps[i] = self._contact_steps[i] + 1 if touching else 0
+            self.state.contact_steps[i] = self.state.contact_steps[i] + 1 if touching else 0
         return HumanState(
             separation_m=0.0 if (separation := float(best)) < 0.0 else separation,
-            robot_speed_mps=self._tcp_speed_mps,
+            robot_speed_mps=self.state.tcp_speed_mps,
             human_speed_mps=approach if approach > 0.0 else 0.0,
             hand_pos_m=hand_pos,
             hand_vel_mps=hand_vel,
-            hand_contact_s=self._contact_steps[0] * dt,
-            forearm_contact_s=self._contact_steps[1] * dt,
+            hand_contact_s=self.state.contact_steps[0] * dt,
+            forearm_contact_s=self.state.contact_steps[1] * dt,
         )
 
     def _update_tcp_velocity(self) -> None:
@@ -512,7 +547,7 @@ class Simulator:
         p0, p1, p2 = self.tcp_pos_m.tolist()
         c0, c1, c2 = self._root_com.tolist()
         d0, d1, d2 = p0 - c0, p1 - c1, p2 - c2
-        self._tcp_vel = [
+        self.state.tcp_vel = [
             w0,
             w1,
             w2,
@@ -572,16 +607,21 @@ class Simulator:
         self._finger_dof_adr = model.jnt_dofadr[fingers]
 
     @property
+    def q_ref(self) -> np.ndarray:
+        """The safety layer's arm joint reference (rad): what the servos are commanded."""
+        return self.state.q_ref
+
+    @property
     def tcp_vel_mps(self) -> list[float]:
         """The TCP's linear velocity (m/s, world frame) at the end of the step, Python floats."""
-        return self._tcp_vel[3:]
+        return self.state.tcp_vel[3:]
 
     @property
     def tcp_ref_m(self) -> np.ndarray:
         """The TCP reference (m, world): where the safety layer last commanded the TCP."""
-        return np.array(self._tcp_ref)
+        return np.array(self.state.tcp_ref_m)
 
     @property
     def gripper_closure(self) -> float:
         """Commanded closure, 0 = open .. 1 = closed (the ramped gripper target)."""
-        return self._gripper_closure_cmd
+        return self.state.gripper_closure_cmd
