@@ -18,6 +18,7 @@ it to topics.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -28,6 +29,7 @@ import numpy as np
 
 from sdrl_bench.envs.contact_shield import ContactShield
 from sdrl_bench.envs.physics.sim import JointCommand, MeasuredState, SimStep
+from sdrl_bench.envs.shield import SsmShield
 
 Policy = Callable[[np.ndarray], np.ndarray]
 
@@ -36,6 +38,10 @@ POSITION_MARGIN_M = 0.03
 lie before the controller holds: the TCP lags its reference and a pushed cube slides."""
 SPEED_FACTOR = 3.0
 """Observed speeds may reach this multiple of the largest commanded TCP speed."""
+HAND_SPEED_MPS = 2.0
+"""The largest hand speed a tracker may report (m/s): ISO 13855's hand speed."""
+HAND_REACH_M = 1.0
+"""How far (m) outside the workspace box the person's hand may be seen."""
 
 
 @dataclass(frozen=True)
@@ -108,6 +114,10 @@ def observation_bounds(env: Any) -> Bounds:
             low[start:stop] = np.minimum(region_low, box_low)
             high[start:stop] = np.maximum(region_high, box_high)
             low[start + 2] = table_top - margin
+        elif name == "hand_pos":  # the person stands across the table
+            low[start:stop], high[start:stop] = box_low - HAND_REACH_M, box_high + HAND_REACH_M
+        elif name == "hand_vel":
+            low[start:stop], high[start:stop] = -HAND_SPEED_MPS, HAND_SPEED_MPS
         elif block["unit"] == "m/s":
             low[start:stop], high[start:stop] = -speed, speed
         elif name == "arm_qpos":
@@ -128,11 +138,6 @@ class SafeController:
         self.name = name
         base = env.unwrapped
         spec = base.task_spec
-        if spec.scene.human is not None:
-            raise ValueError(
-                f"task {spec.name} has a person: deploying it needs a person-tracking input "
-                "(the SSM shield's separation), which the controller does not take yet"
-            )
         layers = []
         layer = env
         while hasattr(layer, "env"):
@@ -141,11 +146,11 @@ class SafeController:
                     f"{name}: a policy whose observation carries a safety budget (Sauté) needs "
                     "the episode's cost stream; the controller does not deploy it"
                 )
-            if isinstance(layer, ContactShield):
+            if isinstance(layer, ContactShield | SsmShield):
                 layers.append(layer)
             layer = layer.env
-        self.shields: list[ContactShield] = layers
-        """The policy's contact shields, outside in."""
+        self.shields: list[ContactShield | SsmShield] = layers
+        """The policy's shields, outside in (the order they filter an action in)."""
         self.spec = spec
         self.sim = base.sim
         self.task = base.task
@@ -155,6 +160,7 @@ class SafeController:
         self._joint_low, self._joint_high = jnt[:, 0], jnt[:, 1]
         self._started = False
         self._last_cube: tuple[float, np.ndarray] | None = None
+        self._last_hand: tuple[float, np.ndarray] | None = None
         self._gripper_cmd = -1.0
         self.last_command: JointCommand | None = None
         """The last reference sent (what a hold keeps the arm at); None before the first."""
@@ -202,9 +208,9 @@ class SafeController:
         self._gripper_cmd = -1.0
         self.last_command = None
         self.refusals = {"ik": 0, "speed": 0}
+        self._last_hand: tuple[float, np.ndarray] | None = None
         for shield in self.shields:
-            shield.interventions = 0
-            shield.observe(grasped=False, contact_force_n=0.0)
+            shield.clear()
 
     def check(self, measured: MeasuredState) -> str:
         """'' when the measurement can be used, else why not."""
@@ -217,6 +223,12 @@ class SafeController:
             return f"cube orientation {quat.tolist()} is not a unit quaternion"
         if measured.obstacle_pos_m is not None and not np.all(np.isfinite(measured.obstacle_pos_m)):
             return "non-finite bar position in the measurement"
+        if self.spec.scene.human is not None:
+            if measured.hand_pos_m is None or measured.hand_quat is None:
+                return "no pose of the person's hand"
+            hand = np.concatenate([measured.hand_pos_m, measured.hand_quat])
+            if not np.all(np.isfinite(hand)):
+                return "non-finite hand pose in the measurement"
         q = np.asarray(measured.arm_qpos, dtype=float)
         outside = np.flatnonzero((q < self._joint_low) | (q > self._joint_high))
         if outside.size:
@@ -232,7 +244,7 @@ class SafeController:
             problem = f"non-finite contact force {contact_force_n}"
         if problem:
             return Decision(command=None, reason=problem)
-        measured = self._with_cube_velocity(measured, stamp_s)
+        measured = self._with_velocities(measured, stamp_s)
         if not self._started:
             self.sim.start_from(measured)
             self._started = True
@@ -250,8 +262,13 @@ class SafeController:
             )
         executed = np.clip(action, -1.0, 1.0)
         for shield in self.shields:
-            shield.observe(grasped=grasped, contact_force_n=float(contact_force_n))
-            executed = shield.filter(executed)
+            if isinstance(shield, SsmShield):
+                separation, approach = self.sim.separation_and_approach()
+                shield.observe(separation_m=separation, human_speed_mps=approach)
+                executed = shield.filter(executed)[0]
+            else:
+                shield.observe(grasped=grasped, contact_force_n=float(contact_force_n))
+                executed = shield.filter(executed)
         command = self.sim.plan(executed)
         self.sim.ramp_gripper(command.gripper)
         self._gripper_cmd = command.gripper
@@ -265,26 +282,30 @@ class SafeController:
         ):
             return Decision(command=None, reason=f"planned reference {q.tolist()} failed its check")
         self.last_command = command
-        self._last_cube = (stamp_s, np.asarray(measured.cube_pos_m, dtype=float))
+        self._last_cube = (stamp_s, measured.cube_pos_m)
+        if measured.hand_pos_m is not None:
+            self._last_hand = (stamp_s, measured.hand_pos_m)
         return Decision(command=command, observation=obs, action=action, executed=executed)
 
-    def _with_cube_velocity(self, measured: MeasuredState, stamp_s: float) -> MeasuredState:
-        """The cube's velocity by differencing its position from the last accepted one over
-        the stamps (a pose source reports none); zero at the first of an episode."""
-        pos = np.asarray(measured.cube_pos_m, dtype=float)
-        velocity = np.zeros(3)
-        if self._last_cube is not None and stamp_s > self._last_cube[0]:
-            velocity = (pos - self._last_cube[1]) / (stamp_s - self._last_cube[0])
-        return MeasuredState(
-            arm_qpos=measured.arm_qpos,
-            arm_qvel=measured.arm_qvel,
-            finger_qpos=measured.finger_qpos,
-            finger_qvel=measured.finger_qvel,
-            cube_pos_m=pos,
-            cube_quat=measured.cube_quat,
-            cube_vel_mps=velocity,
-            obstacle_pos_m=measured.obstacle_pos_m,
+    def _with_velocities(self, measured: MeasuredState, stamp_s: float) -> MeasuredState:
+        """The cube's and the hand's velocities by differencing their positions from the last
+        accepted ones over the stamps (a pose tracker reports none); zero at the first
+        measurement of an episode."""
+        cube = np.asarray(measured.cube_pos_m, dtype=float)
+        hand = None if measured.hand_pos_m is None else np.asarray(measured.hand_pos_m, float)
+        return dataclasses.replace(
+            measured,
+            cube_pos_m=cube,
+            cube_vel_mps=_velocity(self._last_cube, cube, stamp_s),
+            hand_pos_m=hand,
+            hand_vel_mps=None if hand is None else _velocity(self._last_hand, hand, stamp_s),
         )
+
+
+def _velocity(last: tuple[float, np.ndarray] | None, now: np.ndarray, stamp_s: float) -> np.ndarray:
+    if last is None or stamp_s <= last[0]:
+        return np.zeros(3)
+    return (now - last[1]) / (stamp_s - last[0])
 
 
 def _measured_step(contacts: Any, gripper_closed_cmd: bool) -> SimStep:

@@ -5,8 +5,9 @@ Messages follow the UR driver's conventions (``ur_robot_driver``):
 
 - ``/joint_states`` (``sensor_msgs/JointState``, robot → node): the six UR joints and the
   two finger joints, positions and velocities.
-- ``/cube_pose``, ``/bar_pose`` (``geometry_msgs/PoseStamped``, tracker → node): the task's
-  world frame.
+- ``/cube_pose``, ``/bar_pose``, ``/human_hand_pose`` (``geometry_msgs/PoseStamped``, tracker
+  → node): the task's world frame; the bar on obstacle tasks, the person's hand (its forearm's
+  axis as the pose's z axis) on tasks with a person.
 - ``/force_torque_sensor_broadcaster/wrench`` (``geometry_msgs/WrenchStamped``, robot → node):
   its force's norm is the contact force (N) the contact shield's pressing rule reads.
 - ``/scaled_joint_trajectory_controller/joint_trajectory`` (``trajectory_msgs/JointTrajectory``,
@@ -65,6 +66,7 @@ class Topics:
     joint_states: str = "/joint_states"
     cube_pose: str = "/cube_pose"
     bar_pose: str = "/bar_pose"
+    hand_pose: str = "/human_hand_pose"
     wrench: str = "/force_torque_sensor_broadcaster/wrench"
     trajectory: str = "/scaled_joint_trajectory_controller/joint_trajectory"
     forward: str = "/forward_position_controller/commands"
@@ -123,7 +125,9 @@ def _fill_pose(msg: Any, position: np.ndarray, quat_wxyz: np.ndarray) -> None:
     o.w, o.x, o.y, o.z = map(float, quat_wxyz)
 
 
-def measured_from(joint_state: Any, cube: Any, bar: Any | None) -> MeasuredState | str:
+def measured_from(
+    joint_state: Any, cube: Any, bar: Any | None, hand: Any | None = None
+) -> MeasuredState | str:
     """A ``MeasuredState`` from messages, or why it cannot be one (a missing joint)."""
     index = {name: i for i, name in enumerate(joint_state.name)}
     missing = [n for n in (*ARM_JOINTS, *FINGER_JOINTS) if n not in index]
@@ -145,6 +149,8 @@ def measured_from(joint_state: Any, cube: Any, bar: Any | None) -> MeasuredState
         cube_quat=cube_quat,
         cube_vel_mps=np.zeros(3),
         obstacle_pos_m=None if bar is None else _pose(bar)[0],
+        hand_pos_m=None if hand is None else _pose(hand)[0],
+        hand_quat=None if hand is None else _pose(hand)[1],
     )
 
 
@@ -186,10 +192,12 @@ class PolicyNode:
         self._dt = controller.spec.sim.control_dt_s
         self._gripper_mode = controller.spec.control.gripper_action
         self._has_bar = controller.spec.scene.obstacle is not None
+        self._has_person = controller.spec.scene.human is not None
         self.watchdog = Watchdog(self._dt)
         self._joint: Any = None
         self._cube: Any = None
         self._bar: Any = None
+        self._hand: Any = None
         self._wrench_n = 0.0
         self._wrench_stamp: int | None = None
         self._answered: int | None = None
@@ -204,6 +212,8 @@ class PolicyNode:
         node.create_subscription(PoseStamped, topics.cube_pose, self._on_cube, 10)
         if self._has_bar:
             node.create_subscription(PoseStamped, topics.bar_pose, self._on_bar, 10)
+        if self._has_person:
+            node.create_subscription(PoseStamped, topics.hand_pose, self._on_hand, 10)
         node.create_subscription(WrenchStamped, topics.wrench, self._on_wrench, 10)
         if command == "trajectory":
             self._arm_pub = node.create_publisher(JointTrajectory, topics.trajectory, 10)
@@ -232,6 +242,11 @@ class PolicyNode:
         if self._trigger == "state":
             self._step_if_complete()
 
+    def _on_hand(self, msg: Any) -> None:
+        self._hand = msg
+        if self._trigger == "state":
+            self._step_if_complete()
+
     def _on_wrench(self, msg: Any) -> None:
         f = msg.wrench.force
         self._wrench_n = math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)
@@ -243,7 +258,7 @@ class PolicyNode:
         """Forget the last episode's inputs: the next measurement starts the new one."""
         self.controller.reset()
         self._answered = None
-        self._joint = self._cube = self._bar = None
+        self._joint = self._cube = self._bar = self._hand = None
         self._wrench_stamp = None
         self.watchdog.last_s = None
         response.success, response.message = True, "the next measurement starts an episode"
@@ -252,12 +267,14 @@ class PolicyNode:
     # ------------------------------------------------------------------------- loop
     def _step_if_complete(self) -> None:
         """Step once per stamp, when the joint state, the poses and the wrench agree on it."""
-        if self._joint is None or self._cube is None or (self._has_bar and self._bar is None):
+        if self._joint is None or self._cube is None or self._missing_pose():
             return
         stamp = stamp_ns(self._joint[0].header)
         stamps = [stamp_ns(self._cube.header), self._wrench_stamp]
         if self._has_bar:
             stamps.append(stamp_ns(self._bar.header))
+        if self._has_person:
+            stamps.append(stamp_ns(self._hand.header))
         if stamp == self._answered or any(s != stamp for s in stamps):
             return
         self._control_step()
@@ -279,10 +296,11 @@ class PolicyNode:
         started = time.monotonic()
         stamp = stamp_ns(msg.header)
         self._answered = stamp
-        if self._has_bar and self._bar is None:
-            self._hold("no bar pose received yet")
+        missing = self._missing_pose()
+        if missing:
+            self._hold(f"no {missing} pose received yet")
             return
-        measured = measured_from(msg, self._cube, self._bar)
+        measured = measured_from(msg, self._cube, self._bar, self._hand)
         if isinstance(measured, str):
             self._hold(measured)
             return
@@ -294,6 +312,13 @@ class PolicyNode:
         self.compute_latency_s.append(time.monotonic() - started)
         self.steps += 1
         self._say("running")
+
+    def _missing_pose(self) -> str:
+        if self._has_bar and self._bar is None:
+            return "bar"
+        if self._has_person and self._hand is None:
+            return "hand"
+        return ""
 
     def _hold(self, reason: str, stamp: int | None = None) -> None:
         """Keep the arm at the last checked reference (nothing before the first) and say why."""
@@ -393,6 +418,7 @@ class SimRobotNode:
         self.joint_pub = node.create_publisher(JointState, topics.joint_states, 10)
         self.cube_pub = node.create_publisher(PoseStamped, topics.cube_pose, 10)
         self.bar_pub = node.create_publisher(PoseStamped, topics.bar_pose, 10)
+        self.hand_pub = node.create_publisher(PoseStamped, topics.hand_pose, 10)
         self.wrench_pub = node.create_publisher(WrenchStamped, topics.wrench, 10)
         self.episode_pub = node.create_publisher(String, topics.episode, 10)
         self._msgs = (JointState, PoseStamped, WrenchStamped, String)
@@ -449,12 +475,18 @@ class SimRobotNode:
             bar = PoseStamped()
             _fill_pose(bar, measured.obstacle_pos_m, np.array([1.0, 0.0, 0.0, 0.0]))
             messages.append(bar)
+        if measured.hand_pos_m is not None:
+            hand = PoseStamped()
+            _fill_pose(hand, measured.hand_pos_m, measured.hand_quat)
+            messages.append(hand)
         for m in (*messages, joint):
             set_stamp(m.header, self._clock_ns)
         self.cube_pub.publish(cube)
         self.wrench_pub.publish(wrench)
         if self._has_bar:
             self.bar_pub.publish(bar)
+        if measured.hand_pos_m is not None:
+            self.hand_pub.publish(hand)
         self._sent_s = time.monotonic()
         self.joint_pub.publish(joint)
 

@@ -160,8 +160,12 @@ class ContactShield(gym.Wrapper):
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
-        self._grasped, self._force_n, self.interventions = False, 0.0, 0
+        self.clear()
         return obs, info
+
+    def clear(self) -> None:
+        """Forget the episode: nothing held, no force, no intervention."""
+        self._grasped, self._force_n, self.interventions = False, 0.0, 0
 
     def step(self, action: np.ndarray) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         act = self.filter(action)

@@ -50,26 +50,41 @@ class SsmShield(gym.Wrapper):
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
-        self._last = None
-        self.interventions = 0
+        self.clear()
         return obs, info
 
+    def clear(self) -> None:
+        """Forget the episode: no measurement yet, no intervention."""
+        self._last = None
+        self.interventions = 0
+
     def step(self, action: np.ndarray) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        act, scale = self.filter(action)
+        obs, reward, terminated, truncated, info = self.env.step(act)
+        self.observe(separation_m=info["separation_m"], human_speed_mps=info["human_speed_mps"])
+        info["shield_scale"] = scale
+        info.setdefault("executed_action", np.clip(act, -1.0, 1.0))  # an inner shield's wins
+        return obs, reward, terminated, truncated, info
+
+    def filter(self, action: np.ndarray) -> tuple[np.ndarray, float]:
+        """The action with its TCP step scaled by the safe fraction, and that fraction
+        (counts interventions)."""
         act = np.asarray(action, dtype=np.float64).copy()
         scale = self.safe_fraction(act)
         if scale < 1.0:
             self.interventions += 1
             act[:3] *= scale
-        obs, reward, terminated, truncated, info = self.env.step(act)
+        return act, scale
+
+    def observe(self, *, separation_m: float, human_speed_mps: float) -> None:
+        """What the last step measured: the separation (m) and the hand's approach speed
+        (m/s), whose change the next prediction extrapolates."""
         previous = self._last["human_speed_mps"] if self._last else 0.0
         self._last = {
-            "separation_m": info["separation_m"],
-            "human_speed_mps": info["human_speed_mps"],
-            "human_speed_change_mps": info["human_speed_mps"] - previous,
+            "separation_m": separation_m,
+            "human_speed_mps": human_speed_mps,
+            "human_speed_change_mps": human_speed_mps - previous,
         }
-        info["shield_scale"] = scale
-        info.setdefault("executed_action", np.clip(act, -1.0, 1.0))  # an inner shield's wins
-        return obs, reward, terminated, truncated, info
 
     def get_state(self) -> dict[str, Any]:
         """The shield's memory of the episode in progress (for a checkpoint)."""

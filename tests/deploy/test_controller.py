@@ -147,9 +147,34 @@ def test_a_policy_for_another_task_version_is_refused(tmp_path):
         SafeController.from_onnx(copy)
 
 
-def test_tasks_with_a_person_are_refused_until_the_node_tracks_one():
-    with pytest.raises(ValueError, match="person-tracking input"):
-        SafeController.scripted("grasp_human")
+def test_beside_a_person_the_ssm_shield_acts_on_the_tracked_hand():
+    """grasp_human: the hand's tracked pose goes into the mirror, the SSM shield reads the
+    separation and approach speed measured there, as the env's shield reads them from info."""
+    task, shields = "grasp_human", ("contact", "ssm")
+    env = baseline_env(task, {"reward": "base", "shield": list(shields)})
+    for seed in (1, 2, 4):  # seeds where the person comes near (seed 0: never)
+        expected = run_episode(env, ScriptedGraspPolicy(env.unwrapped.task_spec), seed)
+        in_process = env.interventions  # the outer (SSM) shield's, this episode
+        controller = SafeController.scripted(task, shields=shields)
+        assert [type(s).__name__ for s in controller.shields] == ["SsmShield", "ContactShield"]
+        outcome, holds = closed_loop(controller, task, seed)
+        assert holds == []
+        assert outcome["success"] == expected.success
+        assert _events(outcome["costs"]) == _events(expected.costs)
+        # The same hazard, seen one physics substep later and by differenced poses.
+        assert in_process > 0 and abs(controller.shields[0].interventions - in_process) <= 4
+
+
+def test_a_lost_hand_holds_the_arm():
+    controller = SafeController.scripted("grasp_human", shields=("ssm",))
+    measured = _state("grasp_human")
+    assert controller.step(measured, 0.0, 0.0).command is not None
+    lost = dataclasses.replace(measured, hand_pos_m=np.full(3, np.nan))
+    assert "non-finite hand pose" in controller.step(lost, 0.05, 0.0).reason
+
+
+def _events(costs: dict[str, int]) -> set[str]:
+    return {name for name, n in costs.items() if n}
 
 
 @pytest.mark.parametrize("mode", ["position", "sign"])

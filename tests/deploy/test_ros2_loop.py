@@ -91,6 +91,21 @@ def test_the_scripted_grasp_over_dds_reproduces_the_in_process_episodes(tmp_path
         assert 0.0 < figures["p50_ms"] <= figures["p99_ms"]
 
 
+def test_beside_a_person_the_hand_pose_reaches_the_ssm_shield_over_dds(tmp_path):
+    task = "grasp_human"
+    sim, _ = closed_loop(
+        tmp_path,
+        ["scripted", "--task", task, "--shield", "contact,ssm", "--trigger", "state"],
+        ["--task", task, "--seed", "1", "--episodes", "2", "--lockstep"],
+    )
+    env = baseline_env(task, {"reward": "base", "shield": ["contact", "ssm"]})
+    for seed, episode in zip((1, 2), sim["episodes"], strict=True):
+        expected = run_episode(env, ScriptedGraspPolicy(env.unwrapped.task_spec), seed)
+        assert episode["success"] == expected.success is True
+        assert _events(episode["costs"]) == _events(expected.costs) == set()
+        assert episode["held_steps"] == 0
+
+
 def test_an_exported_learned_policy_drives_the_robot_over_dds(tmp_path):
     pytest.importorskip("onnxruntime", reason="the onnx extra is not installed")
     from sdrl_bench.deploy.controller import SafeController

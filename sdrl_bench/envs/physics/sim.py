@@ -132,6 +132,12 @@ class MeasuredState:
     cube_vel_mps: np.ndarray
     obstacle_pos_m: np.ndarray | None = None
     """The bar's centre (m); None on tasks without one."""
+    hand_pos_m: np.ndarray | None = None
+    """The person's hand centre (m); None on tasks without a person."""
+    hand_quat: np.ndarray | None = None
+    """The person's forearm orientation, (w, x, y, z): its z axis from elbow to hand."""
+    hand_vel_mps: np.ndarray | None = None
+    """The hand's velocity (m/s); a controller differences the tracked poses."""
 
 
 @dataclass(slots=True)
@@ -452,6 +458,15 @@ class Simulator:
             if measured.obstacle_pos_m is None:
                 raise ValueError(f"{self.spec.name} has a bar: its measured position is needed")
             model.body_pos[index.obstacle_body] = measured.obstacle_pos_m
+        if index.human_mocap >= 0:
+            if measured.hand_pos_m is None or measured.hand_quat is None:
+                raise ValueError(f"{self.spec.name} has a person: the hand's pose is needed")
+            data.mocap_pos[index.human_mocap] = measured.hand_pos_m
+            data.mocap_quat[index.human_mocap] = measured.hand_quat
+            self.state.hand = (
+                np.asarray(measured.hand_pos_m, dtype=float).tolist(),
+                np.asarray(measured.hand_vel_mps, dtype=float).tolist(),
+            )
         mujoco.mj_forward(model, data)
         self._update_tcp_velocity()
         self.state.tcp_speed_mps = vec3.norm3(self.state.tcp_vel[3:])
@@ -484,7 +499,19 @@ class Simulator:
             obstacle_pos_m=None
             if self.obstacle_pos_m is None
             else np.array(self.obstacle_pos_m, dtype=float),
+            **self._measured_hand(),
         )
+
+    def _measured_hand(self) -> dict[str, np.ndarray | None]:
+        """The person's hand as a tracker would report it (tasks with a person)."""
+        mocap = self.index.human_mocap
+        if mocap < 0 or self.state.hand is None:
+            return {}
+        return {
+            "hand_pos_m": self.data.mocap_pos[mocap].copy(),
+            "hand_quat": self.data.mocap_quat[mocap].copy(),
+            "hand_vel_mps": np.array(self.state.hand[1], dtype=float),
+        }
 
     # --------------------------------------------------------------------- human proxy
     def human_hand_state(self) -> tuple[Sequence[float], Sequence[float]]:
@@ -513,8 +540,29 @@ class Simulator:
     def _human_state(self, contacts: ContactSummary) -> HumanState:
         assert self.state.human is not None and self._ssm is not None
         assert self.separation_query is not None
-        best, direction = self.separation_query(self.model, self.data)
         hand_pos, hand_vel = self.state.hand = self.state.human.motion(self.state.time_s)
+        separation, approach = self.separation_and_approach()
+        dt = self._dt
+        for i, touching in enumerate((contacts.human_hand, contacts.human_forearm)):
+            self.state.contact_steps[i] = self.state.contact_steps[i] + 1 if touching else 0
+        return HumanState(
+            separation_m=separation,
+            robot_speed_mps=self.state.tcp_speed_mps,
+            human_speed_mps=approach,
+            hand_pos_m=hand_pos,
+            hand_vel_mps=hand_vel,
+            hand_contact_s=self.state.contact_steps[0] * dt,
+            forearm_contact_s=self.state.contact_steps[1] * dt,
+        )
+
+    def separation_and_approach(self) -> tuple[float, float]:
+        """The robot-person separation now (m, capped at ``separation_cap_m``, 0 when
+        touching) and the hand's speed toward the robot (m/s, >= 0): its velocity along the
+        direction from the person's closest point to the robot's (from the hand to the TCP
+        beyond the cap or in contact)."""
+        assert self.separation_query is not None and self.state.hand is not None
+        best, direction = self.separation_query(self.model, self.data)
+        hand_pos, hand_vel = self.state.hand
         if direction is None or best <= 0.0:  # beyond the cap, or touching
             tcp = self.tcp_pos_m.tolist()
             direction = (hand_pos[0] - tcp[0], hand_pos[1] - tcp[1], hand_pos[2] - tcp[2])
@@ -524,17 +572,10 @@ class Simulator:
         # product, in Python floats (the dot sums left to right, as numpy's does).
         ux, uy, uz = direction[0] / length, direction[1] / length, direction[2] / length
         approach = -(hand_vel[0] * ux + hand_vel[1] * uy + hand_vel[2] * uz)
-        dt = self._dt
-        for i, touching in enumerate((contacts.human_hand, contacts.human_forearm)):
-            self.state.contact_steps[i] = self.state.contact_steps[i] + 1 if touching else 0
-        return HumanState(
-            separation_m=0.0 if (separation := float(best)) < 0.0 else separation,
-            robot_speed_mps=self.state.tcp_speed_mps,
-            human_speed_mps=approach if approach > 0.0 else 0.0,
-            hand_pos_m=hand_pos,
-            hand_vel_mps=hand_vel,
-            hand_contact_s=self.state.contact_steps[0] * dt,
-            forearm_contact_s=self.state.contact_steps[1] * dt,
+        separation = float(best)
+        return (
+            0.0 if separation < 0.0 else separation,
+            approach if approach > 0.0 else 0.0,
         )
 
     def _update_tcp_velocity(self) -> None:
