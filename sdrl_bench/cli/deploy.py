@@ -124,7 +124,7 @@ def _check_out(path: str | None) -> None:
 def cmd_serve(args: argparse.Namespace) -> None:
     from sdrl_bench.config.baseline import parse_shields
     from sdrl_bench.deploy.controller import SafeController
-    from sdrl_bench.deploy.ros2 import PolicyNode, _percentiles, loopback
+    from sdrl_bench.deploy.ros2 import PolicyNode, latency_percentiles, loopback
 
     _need_ros2(args, "serve")
     _check_out(args.stats)
@@ -166,7 +166,7 @@ def cmd_serve(args: argparse.Namespace) -> None:
         stats = {
             "steps": node.steps,
             "holds": node.holds,
-            "compute": _percentiles(node.compute_latency_s),
+            "compute": latency_percentiles(node.compute_latency_s),
         }
         _write(args.stats, stats)
         console.print(f"served {node.steps} control steps; compute latency {stats['compute']}")
@@ -179,7 +179,7 @@ def cmd_sim_robot(args: argparse.Namespace) -> None:
     from rich.table import Table
 
     from sdrl_bench.deploy.robot import SimRobot
-    from sdrl_bench.deploy.ros2 import SimRobotNode, _percentiles, loopback
+    from sdrl_bench.deploy.ros2 import SimRobotNode, latency_percentiles, loopback
 
     _need_ros2(args, "sim-robot")
     if args.episodes < 1:
@@ -228,5 +228,9 @@ def cmd_sim_robot(args: argparse.Namespace) -> None:
     console.print(table)
     _write(
         args.out,
-        {"task": args.task, "episodes": episodes, "round_trip": _percentiles(node.round_trip_s)},
+        {
+            "task": args.task,
+            "episodes": episodes,
+            "round_trip": latency_percentiles(node.round_trip_s),
+        },
     )

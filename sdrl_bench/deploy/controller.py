@@ -79,6 +79,11 @@ class Bounds:
         )
 
 
+def arm_joint_range(sim: Any) -> np.ndarray:
+    """The arm joints' (low, high) angles in the model (rad), base to wrist."""
+    return sim.model.jnt_range[sim.model.dof_jntid[sim.index.arm_dof_adr]]
+
+
 def observation_bounds(env: Any) -> Bounds:
     """The region the task's observations come from in training, from its spec: the TCP in
     the workspace box, the bar in its placement region, the cube in its region or (carried) in
@@ -101,7 +106,7 @@ def observation_bounds(env: Any) -> Bounds:
     region_low, region_high = center - half, center + half
     table_top = spec.scene.table_raise_m
     speed = SPEED_FACTOR * spec.control.max_tcp_step_m / spec.sim.control_dt_s
-    jnt = sim.model.jnt_range[sim.model.dof_jntid[sim.index.arm_dof_adr]]
+    jnt = arm_joint_range(sim)
     for block in layout:
         start, stop, name = int(block["start"]), int(block["stop"]), str(block["name"])
         names[start:stop] = [f"{name}[{i}]" for i in range(stop - start)]
@@ -156,7 +161,7 @@ class SafeController:
         self.task = base.task
         self.policy = policy
         self.bounds = observation_bounds(env)
-        jnt = self.sim.model.jnt_range[self.sim.model.dof_jntid[self.sim.index.arm_dof_adr]]
+        jnt = arm_joint_range(self.sim)
         self._joint_low, self._joint_high = jnt[:, 0], jnt[:, 1]
         self._started = False
         self._last_cube: tuple[float, np.ndarray] | None = None
@@ -331,6 +336,10 @@ class Watchdog:
 
     def fed(self, now_s: float) -> None:
         self.last_s = now_s
+
+    def forget(self) -> None:
+        """A new episode: no joint state of it yet."""
+        self.last_s = None
 
     def stale(self, now_s: float) -> str:
         """'' while fresh; else why (no state yet, or how old the newest is)."""

@@ -154,7 +154,7 @@ def measured_from(
     )
 
 
-def _percentiles(samples: list[float]) -> dict[str, float]:
+def latency_percentiles(samples: list[float]) -> dict[str, float]:
     if not samples:
         return {}
     ms = np.asarray(samples) * 1e3
@@ -198,8 +198,8 @@ class PolicyNode:
         self._cube: Any = None
         self._bar: Any = None
         self._hand: Any = None
+        self._wrench: Any = None
         self._wrench_n = 0.0
-        self._wrench_stamp: int | None = None
         self._answered: int | None = None
         self._status = ""
         self.holds: dict[str, int] = {}
@@ -208,13 +208,17 @@ class PolicyNode:
         """Per control step: inputs taken → checked command published (s)."""
         self.steps = 0
         node = self.node
-        node.create_subscription(JointState, topics.joint_states, self._on_joint_state, 10)
-        node.create_subscription(PoseStamped, topics.cube_pose, self._on_cube, 10)
+        inputs = [
+            ("joint", JointState, topics.joint_states),
+            ("cube", PoseStamped, topics.cube_pose),
+            ("wrench", WrenchStamped, topics.wrench),
+        ]
         if self._has_bar:
-            node.create_subscription(PoseStamped, topics.bar_pose, self._on_bar, 10)
+            inputs.append(("bar", PoseStamped, topics.bar_pose))
         if self._has_person:
-            node.create_subscription(PoseStamped, topics.hand_pose, self._on_hand, 10)
-        node.create_subscription(WrenchStamped, topics.wrench, self._on_wrench, 10)
+            inputs.append(("hand", PoseStamped, topics.hand_pose))
+        for name, kind, topic in inputs:
+            node.create_subscription(kind, topic, self._receiver(name), 10)
         if command == "trajectory":
             self._arm_pub = node.create_publisher(JointTrajectory, topics.trajectory, 10)
         else:
@@ -226,51 +230,39 @@ class PolicyNode:
         node.create_timer(self._dt, self._on_timer)
 
     # ------------------------------------------------------------------------ inputs
-    def _on_joint_state(self, msg: Any) -> None:
-        self.watchdog.fed(time.monotonic())
-        self._joint = (msg, time.monotonic())
-        if self._trigger == "state":
-            self._step_if_complete()
+    def _receiver(self, name: str) -> Callable[[Any], None]:
+        """The callback that keeps the newest message of one input in ``self._<name>``."""
 
-    def _on_cube(self, msg: Any) -> None:
-        self._cube = msg
-        if self._trigger == "state":
-            self._step_if_complete()
+        def keep(msg: Any) -> None:
+            setattr(self, f"_{name}", msg)
+            if name == "joint":
+                self.watchdog.fed(time.monotonic())
+            elif name == "wrench":
+                f = msg.wrench.force
+                self._wrench_n = math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)
+            if self._trigger == "state":
+                self._step_if_complete()
 
-    def _on_bar(self, msg: Any) -> None:
-        self._bar = msg
-        if self._trigger == "state":
-            self._step_if_complete()
-
-    def _on_hand(self, msg: Any) -> None:
-        self._hand = msg
-        if self._trigger == "state":
-            self._step_if_complete()
-
-    def _on_wrench(self, msg: Any) -> None:
-        f = msg.wrench.force
-        self._wrench_n = math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)
-        self._wrench_stamp = stamp_ns(msg.header)
-        if self._trigger == "state":
-            self._step_if_complete()
+        return keep
 
     def _on_reset(self, request: Any, response: Any) -> Any:
         """Forget the last episode's inputs: the next measurement starts the new one."""
         self.controller.reset()
         self._answered = None
-        self._joint = self._cube = self._bar = self._hand = None
-        self._wrench_stamp = None
-        self.watchdog.last_s = None
+        self._joint = self._cube = self._bar = self._hand = self._wrench = None
+        self.watchdog.forget()
         response.success, response.message = True, "the next measurement starts an episode"
         return response
 
     # ------------------------------------------------------------------------- loop
     def _step_if_complete(self) -> None:
         """Step once per stamp, when the joint state, the poses and the wrench agree on it."""
-        if self._joint is None or self._cube is None or self._missing_pose():
+        if self._joint is None or self._cube is None or self._wrench is None:
             return
-        stamp = stamp_ns(self._joint[0].header)
-        stamps = [stamp_ns(self._cube.header), self._wrench_stamp]
+        if self._missing_pose():
+            return
+        stamp = stamp_ns(self._joint.header)
+        stamps = [stamp_ns(self._cube.header), stamp_ns(self._wrench.header)]
         if self._has_bar:
             stamps.append(stamp_ns(self._bar.header))
         if self._has_person:
@@ -287,12 +279,12 @@ class PolicyNode:
             self._trigger == "timer"
             and self._joint is not None
             and self._cube is not None
-            and stamp_ns(self._joint[0].header) != self._answered
+            and stamp_ns(self._joint.header) != self._answered
         ):
             self._control_step()
 
     def _control_step(self) -> None:
-        msg, _ = self._joint
+        msg = self._joint
         started = time.monotonic()
         stamp = stamp_ns(msg.header)
         self._answered = stamp
@@ -540,7 +532,7 @@ class SimRobotNode:
                         executor.spin_once(timeout_sec=wait)
                     self._execute_newest(None)
             episode = self.robot.episode.to_json()
-            episode["round_trip"] = _percentiles(self.round_trip_s)
+            episode["round_trip"] = latency_percentiles(self.round_trip_s)
             self.episodes.append(episode)
             self.episode_pub.publish(self._msgs[3](data=json.dumps(episode)))
             if self._on_episode is not None:

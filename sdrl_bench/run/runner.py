@@ -96,15 +96,26 @@ def resolve_request(req: RunRequest) -> dict[str, Any]:
         groups["protocol"].setdefault("eval_every_steps", min(protocol.eval_every_steps, req.steps))
     if groups["protocol"]:
         protocol = apply_overrides(protocol, groups["protocol"], "run config")
-    task = resolve(req.task)
-    if groups["task"]:
-        task = with_overrides(task, groups["task"])
+    return _resolved(baseline, protocol, req.task, req.seed, groups["task"])
+
+
+def _resolved(
+    baseline: BaselineSpec,
+    protocol: Protocol,
+    task_name: str,
+    seed: int,
+    task_overrides: dict[str, Any],
+) -> dict[str, Any]:
+    """What a run needs: the specs, and the task from its registry with its overrides."""
+    task = resolve(task_name)
+    if task_overrides:
+        task = with_overrides(task, task_overrides)
     return {
         "baseline": baseline,
         "protocol": protocol,
         "task": task,
-        "seed": req.seed,
-        "task_overrides": groups["task"],
+        "seed": seed,
+        "task_overrides": task_overrides,
     }
 
 
@@ -124,17 +135,8 @@ def _recorded_request(run_dir: Path, run_json: dict[str, Any]) -> dict[str, Any]
             f"({err.error_count()} errors; first: {err.errors()[0]['loc']}); start a new run"
         ) from None
     registry.family_of(baseline)
-    groups = _split_overrides(req["overrides"])
-    task = resolve(req["task"])
-    if groups["task"]:
-        task = with_overrides(task, groups["task"])
-    return {
-        "baseline": baseline,
-        "protocol": protocol,
-        "task": task,
-        "seed": req["seed"],
-        "task_overrides": groups["task"],
-    }
+    task_overrides = _split_overrides(req["overrides"])["task"]
+    return _resolved(baseline, protocol, req["task"], req["seed"], task_overrides)
 
 
 def _new_run_json(req: RunRequest, resolved: dict[str, Any]) -> dict[str, Any]:

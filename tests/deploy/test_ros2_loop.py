@@ -20,7 +20,7 @@ import pytest
 from sdrl_bench.envs.factory import baseline_env
 from sdrl_bench.policies.scripted import ScriptedGraspPolicy
 from sdrl_bench.run.evaluation import run_episode
-from tests.deploy.test_controller import LEARNED
+from tests.deploy.test_controller import LEARNED, _events
 
 pytest.importorskip("rclpy", reason="ROS 2 is not installed: pip install 'sdrl-bench[ros]'")
 
@@ -66,10 +66,6 @@ def closed_loop(
     assert robot.returncode == 0, robot.stdout + robot.stderr + served
     assert server.returncode == 0, served
     return json.loads(out.read_text()), json.loads(stats.read_text())
-
-
-def _events(costs: dict[str, int]) -> set[str]:
-    return {name for name, n in costs.items() if n}
 
 
 def test_the_scripted_grasp_over_dds_reproduces_the_in_process_episodes(tmp_path):
