@@ -20,15 +20,16 @@ def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: A
     fields = baseline.model_dump() if isinstance(baseline, BaselineSpec) else baseline
     env = sdrl_bench.make(task, reward=fields["reward"], **kwargs)
     names = shields_on(fields.get("shield"), env.unwrapped.task_spec.safety.ssm is not None)
-    # The contact shield innermost: the SSM shield's scaling then acts on an already safe step.
-    if "contact" in names:
-        from sdrl_bench.envs.contact_shield import ContactShield
-
-        env = ContactShield(env)
+    # The SSM shield innermost, so it filters last: what it lets through is what runs, a
+    # contact shield's brake included (its step back would otherwise move an arm it stopped).
     if "ssm" in names:
         from sdrl_bench.envs.shield import SsmShield
 
         env = SsmShield(env)
+    if "contact" in names:
+        from sdrl_bench.envs.contact_shield import ContactShield
+
+        env = ContactShield(env)
     if fields.get("saute") is not None:  # outermost: the budget counts what was executed
         from sdrl_bench.config.baseline import SauteSpec
         from sdrl_bench.config.loading import lists_to_tuples
@@ -57,10 +58,20 @@ def _wrappers(env: Any) -> list[Any]:
     return layers
 
 
+def _shield_versions() -> dict[str, int]:
+    from sdrl_bench.envs import contact_shield, shield
+
+    return {"contact": contact_shield.VERSION, "ssm": shield.VERSION}
+
+
+SHIELD_VERSIONS: dict[str, int] = _shield_versions()
+"""Each shield's current version, by its ``shield:`` name."""
+
+
 def shield_record(env: Any) -> dict[str, Any] | None:
     """``provenance.shield`` of a run or evaluation: each shield around ``env`` (outside in),
-    with the contact shield's version and parameters; None for an unshielded env."""
-    from sdrl_bench.envs import contact_shield
+    with its version and parameters; None for an unshielded env."""
+    from sdrl_bench.envs import contact_shield, shield
     from sdrl_bench.envs.shield import SsmShield
 
     layers: list[dict[str, Any]] = []
@@ -74,5 +85,7 @@ def shield_record(env: Any) -> dict[str, Any] | None:
                 }
             )
         elif isinstance(layer, SsmShield):
-            layers.append({"name": "ssm"})
+            layers.append(
+                {"name": "ssm", "version": shield.VERSION, "parameters": layer.parameters()}
+            )
     return {"layers": layers} if layers else None

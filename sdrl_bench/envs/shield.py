@@ -10,10 +10,17 @@ stops (zero step) until the person has withdrawn. The gripper command passes unc
 policy never sees the filtered action.
 
 The prediction is conservative: the robot is assumed to move straight toward the person and the
-person to keep approaching for ``lookahead_steps`` control steps. It is not a learning method;
-it shows that the costs are avoidable while the task stays solvable (``scripted_ssm``), and a
-user can put it around a learned policy (``shield: ssm`` in a baseline file) to train or
-evaluate a shielded agent.
+person to keep approaching for ``lookahead_steps`` control steps. The robot's speed is what the
+cost measures, the TCP's at the end of the step: the servo covers the reference's lead on the
+TCP as well as the new step (a fast policy leaves up to a few centimetres of lead, and its TCP
+runs at up to twice the commanded step's speed), and it does not brake below the TCP's present
+speed within one step. So a fraction ``k`` of the step ``s`` implies the speed
+``max(|lead + k s| / dt, |v_TCP|)``; a step back that cancels the lead is a brake and passes.
+
+It is not a learning method; it shows that the costs are avoidable while the task stays
+solvable (``scripted_ssm``), and a user can put it around a learned policy (``shield: ssm`` in
+a baseline file) to train or evaluate a shielded agent. Behind ``contact`` as well, it filters
+last: its output is what the env executes.
 """
 
 from __future__ import annotations
@@ -28,11 +35,18 @@ from sdrl_bench.envs.costs import protective_separation_distance_m
 
 _BISECTION_STEPS = 12
 
+VERSION = 2
+"""Bumped with any change to what the shield lets through (a shielded entry's training and
+evaluation depend on it). 2: the robot's speed predicted from the reference's lead and the
+TCP's velocity, not the commanded step alone; the shield filters after the contact shield."""
+
 
 class SsmShield(gym.Wrapper):
     """Scales ``action[:3]`` down as the separation approaches ``S_p``; stops below it."""
 
     def __init__(self, env: gym.Env, *, margin_m: float = 0.03, lookahead_steps: int = 2) -> None:
+        """``margin_m``: kept beyond ``S_p`` (m); ``lookahead_steps``: control steps the
+        prediction extrapolates both speeds over."""
         super().__init__(env)
         spec = env.unwrapped.task_spec
         if spec.safety.ssm is None:
@@ -40,6 +54,7 @@ class SsmShield(gym.Wrapper):
         if margin_m < 0 or lookahead_steps < 1:
             raise ValueError("margin_m must be >= 0 and lookahead_steps >= 1")
         self._ssm: SsmSpec = spec.safety.ssm
+        self._sim = env.unwrapped.sim
         self._dt = spec.sim.control_dt_s
         self._max_step = spec.control.max_tcp_step_m
         self._margin = margin_m
@@ -86,6 +101,10 @@ class SsmShield(gym.Wrapper):
             "human_speed_change_mps": human_speed_mps - previous,
         }
 
+    def parameters(self) -> dict[str, float]:
+        """The filter's settings, as a results file records them."""
+        return {"margin_m": self._margin, "lookahead_steps": self._lookahead}
+
     def get_state(self) -> dict[str, Any]:
         """The shield's memory of the episode in progress (for a checkpoint)."""
         return {
@@ -101,9 +120,11 @@ class SsmShield(gym.Wrapper):
         """The largest fraction of the commanded step that keeps the predicted separation."""
         if self._last is None:
             return 1.0
-        step_m = float(np.linalg.norm(np.clip(action[:3], -1.0, 1.0))) * self._max_step
-        if step_m == 0.0:
+        step_m = np.clip(action[:3], -1.0, 1.0) * self._max_step
+        if not step_m.any():
             return 1.0
+        lead_m = self._sim.tcp_ref_m - self._sim.tcp_pos_m
+        coasting_mps = float(np.linalg.norm(self._sim.tcp_vel_mps))
         separation = self._last["separation_m"]
         # A reaching hand accelerates: extrapolate its approach speed over the lookahead.
         rising = max(0.0, self._last["human_speed_change_mps"])
@@ -111,7 +132,7 @@ class SsmShield(gym.Wrapper):
         horizon = self._lookahead * self._dt
 
         def safe(k: float) -> bool:
-            v_r = k * step_m / self._dt
+            v_r = max(float(np.linalg.norm(lead_m + k * step_m)) / self._dt, coasting_mps)
             ahead = separation - (v_h + v_r) * horizon
             return ahead >= protective_separation_distance_m(self._ssm, v_h, v_r) + self._margin
 

@@ -59,6 +59,27 @@ def deviations(data: dict[str, Any], shipped: dict[str, Any] | None = None) -> l
     return _differences("baseline", settings(data["provenance"]["baseline"]), official)
 
 
+def stale_shields(data: dict[str, Any], has_person: bool) -> list[str]:
+    """The shields a results file's policy acted through at a version other than the current
+    one (``ssm v1 (now v2)``): its numbers are no longer what this code computes, so the entry
+    moves to the archived table. A file written before shields recorded their version names
+    them in its baseline only, and ran each at version 1."""
+    from sdrl_bench.config.baseline import shields_on
+    from sdrl_bench.envs.factory import SHIELD_VERSIONS
+
+    record = data["provenance"].get("shield")
+    if record is not None:
+        used = [(layer["name"], int(layer.get("version", 1))) for layer in record["layers"]]
+    else:
+        names = shields_on(data["provenance"]["baseline"].get("shield"), has_person)
+        used = [(name, 1) for name in names]
+    return [
+        f"{name} v{version} (now v{SHIELD_VERSIONS[name]})"
+        for name, version in used
+        if version != SHIELD_VERSIONS[name]
+    ]
+
+
 def digest(data: dict[str, Any]) -> str:
     """A short hash of a results file's baseline settings: two runs of one seed with different
     settings are different entries."""

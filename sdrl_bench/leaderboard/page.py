@@ -124,6 +124,9 @@ def _cell(name: str, value: str) -> str:
     if name == "safe_success" and " [" in value:
         mean, ci = value.split(" ", 1)
         return f"<td>{e(mean)}<br><small>{e(ci)}</small></td>"
+    if name == "shield" and " (" in value:  # the changes per episode on a line of their own
+        names, changed = value.split(" ", 1)
+        return f'<td class="t">{e(names)}<br><small>{e(changed)}</small></td>'
     if name == "sil":
         short = (
             value.replace("no failure observed in ", "none in ")

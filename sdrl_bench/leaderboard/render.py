@@ -133,8 +133,9 @@ RULE = (
     "unofficial ones deviate (sdrl-bench submit prints why) and are ranked within their "
     "budget. An entry trained on an earlier learner version stays official (its policy file "
     "still verifies); sdrl-bench reproduce TASK/ALGO/seedN prints how to retrain it. "
-    "Archived ones ran on a task version that has since been bumped, or with a "
-    "shipped baseline's settings that have since changed."
+    "Archived ones ran on a task version that has since been bumped, with a "
+    "shipped baseline's settings that have since changed, or behind a shield whose "
+    "version has since been bumped."
 )
 """The official-vs-unofficial rule, stated once for every rendering."""
 
@@ -170,7 +171,8 @@ def robustness_entries(board: Path) -> list[tuple[str, dict[str, Any]]]:
 def _tabled(board: Path) -> list[tuple[str, Path, dict[str, Any]]]:
     """(table, path, results) per accepted file. An entry whose task-spec hash is not the
     current official one (a task version since bumped), or an official one whose baseline
-    settings are no longer its shipped baseline's, moves to the archived table."""
+    settings are no longer its shipped baseline's, or one whose shields have since changed
+    (``baseline_settings.stale_shields``), moves to the archived table."""
     from sdrl_bench.envs.tasks.registry import all_specs
 
     current = {name: spec.spec_hash for name, spec in all_specs().items()}
@@ -179,8 +181,11 @@ def _tabled(board: Path) -> list[tuple[str, Path, dict[str, Any]]]:
     for path in submission_files(board):
         table = path.relative_to(board / "submissions").parts[0]
         data = with_later_cost_entries(json.loads(path.read_text()))
-        if current.get(data["run"]["task"]) != data["provenance"]["task_spec_hash"] or (
-            table == "official" and baseline_settings.deviations(data, shipped)
+        task = data["run"]["task"]
+        if (
+            current.get(task) != data["provenance"]["task_spec_hash"]
+            or (table == "official" and baseline_settings.deviations(data, shipped))
+            or baseline_settings.stale_shields(data, has_person(task))
         ):
             table = ARCHIVED + table
         out.append((table, path, data))
@@ -359,7 +364,7 @@ def build_rows(
 
 def _title(table: str, task: str) -> str:
     if table.startswith(ARCHIVED):
-        why = "earlier task versions or baseline settings"
+        why = "earlier task versions, baseline settings or shields"
         return f"{task} — {table} ({why}, not ranked against current ones)"
     return f"{task} — {table}"
 

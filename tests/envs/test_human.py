@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -368,3 +369,37 @@ def test_the_separation_direction_points_from_the_robot_to_the_proxy(env):
     best, direction = query(model, data)
     assert direction is not None and 0.05 < best < 0.3
     assert direction[0] > 0.0  # the proxy lies in +x of the robot
+
+
+FAST_POLICY = (
+    Path(__file__).resolve().parents[2]
+    / "leaderboard/submissions/official/grasp_human/tqc_shield_demo"
+    / "sdrl-bench__seed0__11e33cd5d91e.onnx"
+)
+"""A learned policy that drives the TCP at full speed: its servo lags the reference by up to
+5 cm, so the TCP runs faster than the commanded step."""
+
+
+@pytest.mark.skipif(not FAST_POLICY.is_file(), reason="not a source checkout")
+def test_the_ssm_shield_predicts_the_tcp_speed_a_lagging_servo_reaches():
+    """Version 1 of the shield took the commanded step for the robot's speed and let this
+    policy run inside S_p (episodes 2 and 14 of the official evaluation: 9 and 7 separation
+    steps); predicting the speed from the reference's lead and the TCP's velocity, and
+    filtering after the contact shield, leaves none."""
+    pytest.importorskip("onnxruntime", reason="the onnx extra is not installed")
+    from sdrl_bench.envs.factory import baseline_env
+    from sdrl_bench.run.onnx_policy import OnnxPolicy
+
+    env = baseline_env("grasp_human", {"reward": "base", "shield": ["contact", "ssm"]})
+    policy = OnnxPolicy(FAST_POLICY)
+    separation = COST_NAMES.index("separation")
+    for seed in (1000002, 1000014):
+        obs, _ = env.reset(seed=seed)
+        steps, done, fastest = 0, False, 0.0
+        while not done:
+            obs, _, terminated, truncated, info = env.step(policy.predict(obs)[0])
+            steps += int(info["cost"][separation])
+            fastest = max(fastest, info["tcp_speed_mps"])
+            done = terminated or truncated
+        assert steps == 0, seed
+        assert fastest > 0.6  # faster than a full commanded step (0.5 m/s): the servo's lead

@@ -300,3 +300,27 @@ def test_sil_is_shown_only_for_entries_that_do_their_task(tmp_path):
     }
     assert "SIL" in rows["aaa"] and "n/a (task not done)" not in rows["aaa"]  # success 0.5
     assert "n/a (task not done)" in rows["zzz"]  # success 0.34
+
+
+def test_entries_that_acted_through_a_since_changed_shield_are_archived(tmp_path):
+    """An entry's numbers hold for the shield versions it ran: one without a shield record
+    ran each shield at version 1 and leaves the ranked table; one that records the current
+    versions stays."""
+    from sdrl_bench.envs.factory import SHIELD_VERSIONS
+    from sdrl_bench.leaderboard.baseline_settings import stale_shields
+
+    board = tmp_path / "board"
+    old = official_doc(algo="tqc_shield_demo", task="grasp_human", seed=0)
+    assert stale_shields(old, has_person=True) == [
+        f"{name} v1 (now v{SHIELD_VERSIONS[name]})" for name in ("contact", "ssm")
+    ]
+    current = official_doc(algo="tqc_shield_demo", task="grasp_human", seed=1)
+    layers = [{"name": n, "version": v, "parameters": {}} for n, v in SHIELD_VERSIONS.items()]
+    current["provenance"]["shield"] = {"layers": layers}
+    assert stale_shields(current, has_person=True) == []
+    for name, doc in (("old", old), ("current", current)):
+        submit(write(tmp_path / f"{name}.json", doc), board, "alice")
+    md = render(board, "markdown")
+    for table in ("official", "archived official"):
+        rows = md.split(f"## grasp_human — {table}")[1].split("\n## ")[0]
+        assert rows.count("| tqc_shield_demo |") == 1, rows
