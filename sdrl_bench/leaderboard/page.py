@@ -74,7 +74,7 @@ color:#222;line-height:1.4}
 h1{margin:.2em 0}h2{margin:1.6em 0 .4em}h3{margin:1em 0 .3em;font-size:1em}
 table.board{border-collapse:collapse;margin:.4em 0 1.2em;font-size:12.5px;
 font-variant-numeric:tabular-nums}
-table.board th,table.board td{border:1px solid #ccc;padding:.2em .35em;white-space:nowrap;
+table.board th,table.board td{border:1px solid #ccc;padding:.2em .25em;white-space:nowrap;
 text-align:right}
 table.board th{white-space:normal;vertical-align:bottom}
 table.board:not(.static) thead tr.cols th{max-width:6em}
