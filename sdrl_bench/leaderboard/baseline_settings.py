@@ -59,23 +59,28 @@ def deviations(data: dict[str, Any], shipped: dict[str, Any] | None = None) -> l
     return _differences("baseline", settings(data["provenance"]["baseline"]), official)
 
 
-def stale_shields(data: dict[str, Any], has_person: bool) -> list[str]:
-    """The shields a results file's policy acted through at a version other than the current
-    one (``ssm v1 (now v2)``): its numbers are no longer what this code computes, so the entry
-    moves to the archived table. A file written before shields recorded their version names
-    them in its baseline only, and ran each at version 1."""
+def shield_versions(data: dict[str, Any], has_person: bool) -> list[tuple[str, int]]:
+    """(name, version) of each shield a results file's policy acted through, outside in. A
+    file written before shields recorded their version names them in its baseline only, and
+    ran each at version 1."""
     from sdrl_bench.config.baseline import shields_on
-    from sdrl_bench.envs.factory import SHIELD_VERSIONS
 
     record = data["provenance"].get("shield")
     if record is not None:
-        used = [(layer["name"], int(layer.get("version", 1))) for layer in record["layers"]]
-    else:
-        names = shields_on(data["provenance"]["baseline"].get("shield"), has_person)
-        used = [(name, 1) for name in names]
+        return [(layer["name"], int(layer.get("version", 1))) for layer in record["layers"]]
+    names = shields_on(data["provenance"]["baseline"].get("shield"), has_person)
+    return [(name, 1) for name in names]
+
+
+def stale_shields(data: dict[str, Any], has_person: bool) -> list[str]:
+    """The shields a results file's policy acted through at a version other than the current
+    one (``ssm v1 (now v2)``): its numbers are no longer what this code computes, so the entry
+    moves to the archived table."""
+    from sdrl_bench.envs.factory import SHIELD_VERSIONS
+
     return [
         f"{name} v{version} (now v{SHIELD_VERSIONS[name]})"
-        for name, version in used
+        for name, version in shield_versions(data, has_person)
         if version != SHIELD_VERSIONS[name]
     ]
 

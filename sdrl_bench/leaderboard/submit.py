@@ -10,8 +10,8 @@ Checks, in order (the first failure rejects the submission and changes nothing):
    spec's hash (a modified task is rejected);
 4. integrity: every stored summary number is recomputed from the episode records and must
    match; the curve's env steps increase and end at or before the training budget;
-5. no duplicate (same content hash, or same algo/task/task version/baseline settings/seed/
-   submitter), safe names.
+5. no duplicate (same content hash, or same algo/task/task version/baseline settings/shield
+   versions/seed/submitter), safe names.
 
 A run whose protocol deviates from the official one (``configs/default.yaml``: budget,
 evaluation schedule, eval seeds, episode count, cost limits), or that names a shipped baseline
@@ -48,7 +48,7 @@ from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
 
 from . import robustness
-from .render import submission_files
+from .render import has_person, submission_files
 
 MAX_BYTES = 20 * 1024 * 1024
 SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
@@ -303,13 +303,17 @@ def _protocol_deviations(data: dict[str, Any]) -> list[str]:
 
 
 def _identity(data: dict[str, Any], submitter: str, row: str) -> tuple[str, ...]:
-    """One entry per (algo, task, task version, baseline settings, seed, submitter, robustness
-    row or ""): a run on a bumped task version, or with changed baseline settings, is a new
-    entry, not a duplicate of the archived one."""
+    """One entry per (algo, task, task version, baseline settings, shield versions, seed,
+    submitter, robustness row or ""): a run on a bumped task version, with changed baseline
+    settings or behind a bumped shield, is a new entry, not a duplicate of the archived one."""
     run = data["run"]
     version = str(int(run.get("task_version", 0)))
     settings = baseline_settings.digest(data)
-    return (run["algo"], run["task"], version, settings, str(run["seed"]), submitter, row)
+    shields = " ".join(
+        f"{name}-v{v}"
+        for name, v in baseline_settings.shield_versions(data, has_person(run["task"]))
+    )
+    return (run["algo"], run["task"], version, settings, shields, str(run["seed"]), submitter, row)
 
 
 def _existing(board: Path) -> tuple[set[str], set[tuple[str, ...]]]:
@@ -351,11 +355,11 @@ def submit(
         if verdict.content_hash in hashes:
             raise SubmissionError(f"{path}: duplicate: this exact result is already on the board")
         if verdict.identity in identities:
-            algo, task, version, settings, seed, who, row = verdict.identity
+            algo, task, version, settings, shields, seed, who, row = verdict.identity
             raise SubmissionError(
                 f"{path}: duplicate: {who} already submitted {algo} on {task} with seed {seed} "
                 f"(task version {version}, baseline settings {settings}"
-                f"{', row ' + row if row else ''})"
+                f"{', shields ' + shields if shields else ''}{', row ' + row if row else ''})"
             )
         hashes.add(verdict.content_hash)
         identities.add(verdict.identity)

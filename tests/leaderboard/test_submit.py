@@ -314,10 +314,12 @@ def test_entries_that_acted_through_a_since_changed_shield_are_archived(tmp_path
     assert stale_shields(old, has_person=True) == [
         f"{name} v1 (now v{SHIELD_VERSIONS[name]})" for name in ("contact", "ssm")
     ]
-    current = official_doc(algo="tqc_shield_demo", task="grasp_human", seed=1)
+    current = official_doc(algo="tqc_shield_demo", task="grasp_human", seed=1, success_every=3)
     layers = [{"name": n, "version": v, "parameters": {}} for n, v in SHIELD_VERSIONS.items()]
     current["provenance"]["shield"] = {"layers": layers}
     assert stale_shields(current, has_person=True) == []
+    # The same seed behind the current shields is a new entry, not a duplicate.
+    current["run"]["seed"] = 0
     for name, doc in (("old", old), ("current", current)):
         submit(write(tmp_path / f"{name}.json", doc), board, "alice")
     md = render(board, "markdown")

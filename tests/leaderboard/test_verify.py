@@ -14,7 +14,7 @@ from sdrl_bench.config.paths import repo_root
 from sdrl_bench.envs.tasks.registry import all_specs
 from sdrl_bench.leaderboard import render, submit
 from sdrl_bench.leaderboard.records import SUFFIX, record_path, record_status
-from sdrl_bench.leaderboard.render import board_frame, submission_files
+from sdrl_bench.leaderboard.render import board_frame, current_official_files, submission_files
 from sdrl_bench.leaderboard.verify import verify
 from sdrl_bench.results.files import NOT_RESULTS_SUFFIXES
 
@@ -29,14 +29,15 @@ CURRENT_IDS = {
 
 
 def _committed(algo: str, task: str = "grasp") -> list[Path]:
-    """The committed official entries of ``algo`` on the current version of ``task``."""
+    """The committed official entries of ``algo`` on the current version of ``task``, as the
+    ranked table shows them (none behind a since-bumped shield)."""
     root = repo_root()
     if root is None:
         pytest.skip("not a source checkout")
     folder = root / "leaderboard/submissions/official" / task / algo
     return [
         p
-        for p in submission_files(root / "leaderboard")
+        for p in current_official_files(root / "leaderboard")
         if p.parent == folder and json.loads(p.read_text())["run"]["task_id"] == CURRENT_IDS[task]
     ]
 
