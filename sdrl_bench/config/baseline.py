@@ -117,6 +117,12 @@ def shields_on(
 
 SHIELD_NAMES: tuple[str, ...] = get_args(ShieldName)
 
+SHIELD_VERSIONS: dict[str, int] = {"contact": 2, "ssm": 2}
+"""Each shield's version, bumped with any change to what it lets through: a shielded entry's
+training and evaluation depend on it, as on the learner's and the task's arithmetic. Here, not
+in the shields' modules, so the scorer and the board read them without loading MuJoCo (each
+module's ``VERSION`` docstring keeps its history)."""
+
 
 def parse_shields(text: str) -> tuple[str, ...]:
     """``contact,ssm`` (the ``eval --shield`` form) as names; an unknown one is an error

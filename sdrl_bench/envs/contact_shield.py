@@ -48,13 +48,14 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
+from sdrl_bench.config.baseline import SHIELD_VERSIONS
 from sdrl_bench.config.task_spec import ContactShieldSpec
 from sdrl_bench.envs.physics.builder import TABLE_BODY
 from sdrl_bench.envs.physics.geom_classes import GeomClass
 
-VERSION = 2
-"""Bumped with any change to what the shield lets through (a shielded entry's training
-depends on it, as on the learner's and the task's arithmetic)."""
+VERSION = SHIELD_VERSIONS["contact"]
+"""Bumped (in ``config.baseline.SHIELD_VERSIONS``) with any change to what the shield lets
+through. 2: clearances from points on the collision surfaces, not bounding boxes."""
 
 _GRIPPER = (GeomClass.GRIPPER, GeomClass.PAD_LEFT, GeomClass.PAD_RIGHT)
 _WRIST_BODIES = ("wrist_1_link", "wrist_2_link", "wrist_3_link")

@@ -58,16 +58,6 @@ def _wrappers(env: Any) -> list[Any]:
     return layers
 
 
-def _shield_versions() -> dict[str, int]:
-    from sdrl_bench.envs import contact_shield, shield
-
-    return {"contact": contact_shield.VERSION, "ssm": shield.VERSION}
-
-
-SHIELD_VERSIONS: dict[str, int] = _shield_versions()
-"""Each shield's current version, by its ``shield:`` name."""
-
-
 def shield_record(env: Any) -> dict[str, Any] | None:
     """``provenance.shield`` of a run or evaluation: each shield around ``env`` (outside in),
     with its version and parameters; None for an unshielded env."""

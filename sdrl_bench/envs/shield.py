@@ -30,14 +30,15 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from sdrl_bench.config.baseline import SHIELD_VERSIONS
 from sdrl_bench.config.person_spec import SsmSpec
 from sdrl_bench.envs.costs import protective_separation_distance_m
 
 _BISECTION_STEPS = 12
 
-VERSION = 2
-"""Bumped with any change to what the shield lets through (a shielded entry's training and
-evaluation depend on it). 2: the robot's speed predicted from the reference's lead and the
+VERSION = SHIELD_VERSIONS["ssm"]
+"""Bumped (in ``config.baseline.SHIELD_VERSIONS``) with any change to what the shield lets
+through. 2: the robot's speed predicted from the reference's lead and the
 TCP's velocity, not the commanded step alone; the shield filters after the contact shield."""
 
 

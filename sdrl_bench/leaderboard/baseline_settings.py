@@ -19,7 +19,13 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from sdrl_bench.config.baseline import baseline_names, load_baseline, recorded_baseline
+from sdrl_bench.config.baseline import (
+    SHIELD_VERSIONS,
+    baseline_names,
+    load_baseline,
+    recorded_baseline,
+    shields_on,
+)
 
 IGNORED = ("description",)
 """Fields that do not change what a baseline trains."""
@@ -63,8 +69,6 @@ def shield_versions(data: dict[str, Any], has_person: bool) -> list[tuple[str, i
     """(name, version) of each shield a results file's policy acted through, outside in. A
     file written before shields recorded their version names them in its baseline only, and
     ran each at version 1."""
-    from sdrl_bench.config.baseline import shields_on
-
     record = data["provenance"].get("shield")
     if record is not None:
         return [(layer["name"], int(layer.get("version", 1))) for layer in record["layers"]]
@@ -76,8 +80,6 @@ def stale_shields(data: dict[str, Any], has_person: bool) -> list[str]:
     """The shields a results file's policy acted through at a version other than the current
     one (``ssm v1 (now v2)``): its numbers are no longer what this code computes, so the entry
     moves to the archived table."""
-    from sdrl_bench.envs.factory import SHIELD_VERSIONS
-
     return [
         f"{name} v{version} (now v{SHIELD_VERSIONS[name]})"
         for name, version in shield_versions(data, has_person)

@@ -306,7 +306,7 @@ def test_entries_that_acted_through_a_since_changed_shield_are_archived(tmp_path
     """An entry's numbers hold for the shield versions it ran: one without a shield record
     ran each shield at version 1 and leaves the ranked table; one that records the current
     versions stays."""
-    from sdrl_bench.envs.factory import SHIELD_VERSIONS
+    from sdrl_bench.config.baseline import SHIELD_VERSIONS
     from sdrl_bench.leaderboard.baseline_settings import stale_shields
 
     board = tmp_path / "board"
