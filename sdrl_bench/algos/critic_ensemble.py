@@ -172,9 +172,9 @@ class StackedCritic:
         """``forward`` for critics with LayerNorms, in the batch-major layout ``(C, B, features)``:
         the normalisation then runs over the contiguous last dimension, where ATen's fused
         ``layer_norm`` kernel (and its backward) applies. Feature-major, it is a strided
-        ``var_mean`` plus five elementwise ops and made the whole critic's forward and backward
-        1.6-2.3 times slower (measured: 15-24 ms against 10 ms at [256, 256] x 2 critics,
-        batch 256, one core). The weights are read transposed (a BLAS flag, no copy)."""
+        ``var_mean`` plus five elementwise ops, and the whole critic's forward and backward ran
+        well over half as slow again (docs/performance.md). The weights are read transposed (a
+        BLAS flag, no copy)."""
         c, hidden, n_in = stacks[0].shape
         h = torch.addmm(stacks[1].reshape(1, -1), x, stacks[0].reshape(c * hidden, n_in).t())
         h = h.view(x.shape[0], c, hidden).transpose(0, 1)

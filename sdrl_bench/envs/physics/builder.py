@@ -19,7 +19,7 @@ reward or cost logic. The edits, made on the ``MjSpec`` before compiling:
   never changes the dynamics, only how much may be allocated;
 * robosuite's sensors (the gripper's wrist force-torque pair) are removed: nothing reads them,
   and MuJoCo computed them in every physics step (a recursive Newton-Euler pass for the
-  constraint forces, 3-5 % of a step's time). The dynamics are the same bit for bit;
+  constraint forces, a few per cent of a step's time). The dynamics are the same bit for bit;
 * the human proxy (tasks with ``scene.human``) is a mocap body with two capsules, forearm and
   hand, in a collision class of its own: it touches the robot (whose geoms get the class in
   their ``conaffinity``) and nothing else, so it never moves the cube.
