@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -163,14 +162,9 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
         act = np.asarray(action, dtype=np.float64)
         if act.shape != (ACTION_DIM,):
             raise ValueError(f"action must have shape ({ACTION_DIM},), got {act.shape}")
-        # Checked and clipped to [-1, 1] in Python floats: the same values as numpy's
-        # isfinite and minimum/maximum, without their per-call cost (nor that of the builtin
-        # min and max, which cost more than comparisons).
-        values = act.tolist()
-        if not all(map(math.isfinite, values)):
+        if not np.all(np.isfinite(act)):
             raise ValueError(f"action must be finite, got {act}")
-        clipped = [v if -1.0 <= v <= 1.0 else (-1.0 if v < -1.0 else 1.0) for v in values]
-        return self._outcome(self.sim.step(clipped))
+        return self._outcome(self.sim.step(np.clip(act, -1.0, 1.0)))
 
     def execute(
         self, command: JointCommand

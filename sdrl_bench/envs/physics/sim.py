@@ -201,19 +201,6 @@ class EpisodeState:
         return state
 
 
-def _largest_change(a: np.ndarray, b: np.ndarray) -> float:
-    """``max(abs(a - b))`` of two short vectors, in Python floats (the same IEEE operations,
-    without numpy's per-call cost; a NaN propagates as numpy's ``max`` does)."""
-    largest = 0.0
-    for x, y in zip(a.tolist(), b.tolist(), strict=True):
-        change = abs(x - y)
-        if change != change:
-            return change
-        if change > largest:
-            largest = change
-    return largest
-
-
 class Simulator:
     """Owns the MuJoCo model and data of one task, and the safety layer's joint reference."""
 
@@ -233,11 +220,9 @@ class Simulator:
         origin = np.array([*self.index.table_center_xy_m, self.index.nominal_table_top_z_m])
         self.frame_origin_m = origin
         """World position of the task frame: the nominal table top centre (m)."""
-        low = (origin + np.asarray(control.workspace_low_m)).tolist()
-        high = (origin + np.asarray(control.workspace_high_m)).tolist()
-        self._box_m = list(zip(low, high, strict=True))
-        """The TCP workspace box (m, world): per axis (low, high), Python floats for the
-        per-step clip."""
+        self._box_low_m = origin + np.asarray(control.workspace_low_m)
+        self._box_high_m = origin + np.asarray(control.workspace_high_m)
+        """The TCP workspace box (m, world)."""
         self._max_step_m = float(control.max_tcp_step_m)
         self._dt = spec.sim.control_dt_s
         self._joint_speed_limit = spec.safety.joint_speed_limit_radps
@@ -341,8 +326,7 @@ class Simulator:
 
     # ------------------------------------------------------------------------------ step
     def step(self, action: np.ndarray | Sequence[float]) -> SimStep:
-        """Advance one control step. ``action``: four finite values within [-1, 1], an array
-        or Python floats (the env's checked and clipped list, not converted again). With
+        """Advance one control step. ``action``: four finite values within [-1, 1]. With
         ``control.action_latency_steps`` = k it executes the action of k steps ago.
 
         The safety layer (``plan``) and the robot (``execute``) in one call; a deployed
@@ -357,20 +341,14 @@ class Simulator:
         if self._latency:
             self.state.pending.append(np.array(action, dtype=np.float64))
             action = self.state.pending.popleft()
-        # Python floats for the scalar work of the step (numpy's per-call cost, and that of
-        # the builtin min and max, exceed the arithmetic): the same IEEE operations. The
-        # workspace clip gives numpy's maximum/minimum values for finite targets (a target
-        # equal to a bound of zero could differ in the zero's sign).
-        step_m, ref = self._max_step_m, self.state.tcp_ref_m
-        values = action.tolist() if isinstance(action, np.ndarray) else list(action)
-        target_m = [r + a * step_m for r, a in zip(ref, values[:3], strict=True)]
-        for i, (low, high) in enumerate(self._box_m):
-            if target_m[i] < low:
-                target_m[i] = low
-            elif target_m[i] > high:
-                target_m[i] = high
+        act = np.asarray(action, dtype=np.float64)
+        ref = self.state.tcp_ref_m
+        target = np.clip(
+            np.asarray(ref) + act[:3] * self._max_step_m, self._box_low_m, self._box_high_m
+        )
+        target_m = target.tolist()
         solution = self._ik.solve(target_m, _TCP_DOWN, self.state.q_ref)
-        joint_speed = _largest_change(solution.qpos, self.state.q_ref) / self._dt
+        joint_speed = float(np.max(np.abs(solution.qpos - self.state.q_ref))) / self._dt
         ik_failed = not solution.converged
         too_fast = not ik_failed and joint_speed > self._joint_speed_limit
         moved = 0.0
@@ -380,7 +358,7 @@ class Simulator:
             self.state.tcp_ref_m = target_m
         return JointCommand(
             q_ref=self.state.q_ref,
-            gripper=values[3],
+            gripper=float(act[3]),
             ik_failed=ik_failed,
             joint_speed_exceeded=too_fast,
             commanded_joint_speed_radps=joint_speed if not ik_failed else 0.0,
@@ -391,18 +369,14 @@ class Simulator:
         """Move the commanded closure one step toward ``command`` (the action's gripper
         value: see ``control.gripper_action``) at the gripper's stroke rate, write the
         finger drive's target, and return the closure (0 open .. 1 closed)."""
-        # The conditional expressions are the builtin min and max exactly.
         rate, closure = self._gripper_rate, self.state.gripper_closure_cmd
         closed = command > 0.0
         if self._gripper_position:
-            goal = (command if command < 1.0 else 1.0) if closed else 0.0
-            change = goal - closure
-            change = change if change > -rate else -rate
-            closure += change if change < rate else rate
+            goal = min(command, 1.0) if closed else 0.0
+            closure += min(max(goal - closure, -rate), rate)
         else:
             closure += rate if closed else -rate
-            closure = closure if closure > 0.0 else 0.0
-            closure = closure if closure < 1.0 else 1.0
+            closure = min(max(0.0, closure), 1.0)
         if closure != self.state.gripper_closure_cmd:
             self.state.gripper_closure_cmd = closure
             self._ctrl[self._gripper_ctrl] = self._gripper_open + closure * self._gripper_stroke
