@@ -38,8 +38,8 @@ _BISECTION_STEPS = 12
 
 VERSION = SHIELD_VERSIONS["ssm"]
 """Bumped (in ``config.baseline.SHIELD_VERSIONS``) with any change to what the shield lets
-through. 2: the robot's speed predicted from the reference's lead and the
-TCP's velocity, not the commanded step alone; the shield filters after the contact shield."""
+through. 2: the robot's speed predicted from the reference's lead and the TCP's velocity, not
+the commanded step alone; the shield filters after the contact shield."""
 
 
 class SsmShield(gym.Wrapper):
