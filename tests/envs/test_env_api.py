@@ -287,28 +287,30 @@ def test_every_observation_block_holds_what_its_layout_says(env_cache, task):
         assert np.array_equal(part, np.asarray(expected[block["name"]], dtype=np.float32)), block
 
 
-def test_the_tcp_velocity_is_mujocos_object_velocity_bit_for_bit(env_cache):
-    """The simulator's TCP velocity (Python floats) equals ``mj_objectVelocity`` of the TCP
-    site after every step of random episodes, and at arbitrary joint velocities."""
+def test_the_tcp_velocity_is_the_tcp_sites_world_velocity(env_cache):
+    """The TCP velocity the simulator computes (angular, then linear; world frame) is the TCP
+    site's Jacobian times the joint velocities (``mj_jacSite``, an independent path through
+    MuJoCo), at poses of a random episode with arbitrary joint velocities."""
     import mujoco
 
     env = env_cache("grasp_human")
     sim = env.unwrapped.sim
     model, data, site = sim.model, sim.data, sim.index.tcp_site
-    expected = np.zeros(6)
+    jac_pos, jac_rot = np.zeros((3, model.nv)), np.zeros((3, model.nv))
     rng = np.random.default_rng(5)
     env.reset(seed=5)
-    for step in range(300):
-        *_, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 4).astype(np.float32))
-        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, expected, 0)
-        assert sim.state.tcp_vel == expected.tolist(), step
-        assert sim.tcp_vel_mps == expected[3:].tolist()
-        if terminated or truncated:
-            env.reset()
-    for _ in range(200):  # arbitrary velocities, in the env's own data (reset after)
-        data.qvel[:] = rng.normal(0.0, 2.0, model.nv)
+    for step in range(100):
+        env.step(rng.uniform(-1, 1, 4).astype(np.float32))
+        saved = data.qvel.copy()
+        data.qvel[:] = rng.normal(0.0, 2.0, model.nv)  # in the env's own data (reset after)
         mujoco.mj_forward(model, data)
         sim._update_tcp_velocity()
-        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, expected, 0)
-        assert sim.state.tcp_vel == expected.tolist()
+        mujoco.mj_jacSite(model, data, jac_pos, jac_rot, site)
+        reported = np.asarray(sim.state.tcp_vel)
+        assert np.allclose(reported[3:], jac_pos @ data.qvel, rtol=0, atol=1e-9), step
+        assert np.allclose(reported[:3], jac_rot @ data.qvel, rtol=0, atol=1e-9), step
+        assert sim.tcp_vel_mps == reported[3:].tolist()
+        assert sim.state.tcp_speed_mps == pytest.approx(np.linalg.norm(reported[3:]), abs=1e-12)
+        data.qvel[:] = saved
+        mujoco.mj_forward(model, data)
     env.reset(seed=5)

@@ -115,6 +115,8 @@ class ArmIk:
         warm start), its forward kinematics are reused, not recomputed. The target may come as
         Python floats (a sequence and a tuple), which spares converting arrays.
         """
+        # A scalar rewrite, kept: against MuJoCo calls on numpy arrays it saves about 6 % of
+        # an env step of grasp_human (docs/performance.md).
         model, data = self._model, self._data
         q = self._qpos_view
         jac, system, step = self._jac, self._system, self._step

@@ -9,7 +9,6 @@ contacts and the TCP speed once.
 
 from __future__ import annotations
 
-import struct
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
@@ -19,7 +18,6 @@ import mujoco
 import numpy as np
 
 from sdrl_bench.config.task_spec import TaskSpec
-from sdrl_bench.envs.physics import vec3
 from sdrl_bench.envs.physics.builder import build_scene
 from sdrl_bench.envs.physics.contacts import ContactSummarizer, ContactSummary
 from sdrl_bench.envs.physics.human import HumanTrajectory
@@ -290,7 +288,6 @@ class Simulator:
         mujoco.mj_forward(model, data)
         self._bad_state_count = self._divergence_count()
         self._update_tcp_velocity()
-        self.state.tcp_speed_mps = vec3.norm3(self.state.tcp_vel[3:])
 
     # -------------------------------------------------------------------------- snapshot
     def snapshot(self) -> dict[str, Any]:
@@ -353,7 +350,7 @@ class Simulator:
         too_fast = not ik_failed and joint_speed > self._joint_speed_limit
         moved = 0.0
         if not ik_failed and not too_fast:
-            moved = vec3.dist3(target_m, ref)
+            moved = mujoco.mju_dist3(target, np.asarray(ref))
             self.state.q_ref = solution.qpos
             self.state.tcp_ref_m = target_m
         return JointCommand(
@@ -396,7 +393,6 @@ class Simulator:
         self.state.time_s += self._dt
         diverged = self._diverged()
         self._update_tcp_velocity()
-        speed = self.state.tcp_speed_mps = vec3.norm3(self.state.tcp_vel[3:])
         contacts = self._summarize_contacts(data)
         return SimStep(
             ik_failed=command.ik_failed,
@@ -405,9 +401,7 @@ class Simulator:
             gripper_closed_cmd=command.gripper > 0.0,
             tcp_moved_m=command.tcp_moved_m,
             contacts=contacts,
-            tcp_speed_mps=speed
-            if (speed := self.state.tcp_speed_mps) > speed_before
-            else speed_before,
+            tcp_speed_mps=max(speed_before, self.state.tcp_speed_mps),
             diverged=diverged,
             human=None if self.state.human is None else self._human_state(contacts),
         )
@@ -443,7 +437,6 @@ class Simulator:
             )
         mujoco.mj_forward(model, data)
         self._update_tcp_velocity()
-        self.state.tcp_speed_mps = vec3.norm3(self.state.tcp_vel[3:])
         return self._summarize_contacts(data)
 
     def start_from(self, measured: MeasuredState) -> None:
@@ -500,15 +493,15 @@ class Simulator:
         assert self.state.human is not None and self._mocap_pos is not None
         model, data, human = self.model, self.data, self.state.human
         n_substeps, chunk, step_s = self.n_substeps, self._human_chunk, self._physics_dt
-        start, set_mocap, buffer = self.state.time_s, self._pack_mocap, self._mocap_buffer
+        start, mocap_pos = self.state.time_s, self._mocap_pos
         if human.still_between(start + (chunk or n_substeps) * step_s, start + n_substeps * step_s):
             # At rest for the whole step: every chunk would set the same position, and one
             # mj_step over all substeps is the chunks' physics exactly.
-            set_mocap(buffer, 0, *human.position(start + n_substeps * step_s))
+            mocap_pos[:] = human.position(start + n_substeps * step_s)
             mujoco.mj_step(model, data, nstep=n_substeps)
             return
         for end, n in self._chunks:
-            set_mocap(buffer, 0, *human.position(start + end * step_s))
+            mocap_pos[:] = human.position(start + end * step_s)
             mujoco.mj_step(model, data, nstep=n)
 
     def _human_state(self, contacts: ContactSummary) -> HumanState:
@@ -538,38 +531,20 @@ class Simulator:
         best, direction = self.separation_query(self.model, self.data)
         hand_pos, hand_vel = self.state.hand
         if direction is None or best <= 0.0:  # beyond the cap, or touching
-            tcp = self.tcp_pos_m.tolist()
-            direction = (hand_pos[0] - tcp[0], hand_pos[1] - tcp[1], hand_pos[2] - tcp[2])
-        length = vec3.norm3(direction)
-        length = 1e-9 if length < 1e-9 else length
-        # The hand's velocity along the unit direction: numpy's division and 3-vector dot
-        # product, in Python floats (the dot sums left to right, as numpy's does).
-        ux, uy, uz = direction[0] / length, direction[1] / length, direction[2] / length
-        approach = -(hand_vel[0] * ux + hand_vel[1] * uy + hand_vel[2] * uz)
-        separation = float(best)
-        return (
-            0.0 if separation < 0.0 else separation,
-            approach if approach > 0.0 else 0.0,
-        )
+            direction = np.subtract(hand_pos, self.tcp_pos_m)
+        direction = np.asarray(direction)
+        unit = direction / max(mujoco.mju_norm3(direction), 1e-9)
+        approach = -float(np.dot(hand_vel, unit))
+        return max(float(best), 0.0), max(0.0, approach)
 
     def _update_tcp_velocity(self) -> None:
-        """``mj_objectVelocity`` of the TCP site in world orientation, in Python floats: its
-        body's com-based velocity moved from the robot root's centre of mass to the site
-        (``mju_transformSpatial``: the linear part minus ``(site - com) x angular``, MuJoCo's
-        cross product term by term). ``tests/envs/test_env_api.py`` checks it against
-        MuJoCo's."""
-        w0, w1, w2, v0, v1, v2 = self._tcp_cvel.tolist()
-        p0, p1, p2 = self.tcp_pos_m.tolist()
-        c0, c1, c2 = self._root_com.tolist()
-        d0, d1, d2 = p0 - c0, p1 - c1, p2 - c2
-        self.state.tcp_vel = [
-            w0,
-            w1,
-            w2,
-            v0 - (d1 * w2 - d2 * w1),
-            v1 - (d2 * w0 - d0 * w2),
-            v2 - (d0 * w1 - d1 * w0),
-        ]
+        """The TCP site's velocity in world orientation (``mj_objectVelocity``: angular in
+        rad/s, then linear in m/s) and its linear speed (m/s)."""
+        mujoco.mj_objectVelocity(
+            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.index.tcp_site, self._tcp_vel, 0
+        )
+        self.state.tcp_vel = self._tcp_vel.tolist()
+        self.state.tcp_speed_mps = mujoco.mju_norm3(self._tcp_vel[3:])
 
     def _diverged(self) -> bool:
         """MuJoCo checks qpos, qvel and qacc for NaN/Inf/huge values every step and resets the
@@ -598,13 +573,8 @@ class Simulator:
         ends = [*(range(chunk, self.n_substeps, chunk) if chunk else ()), self.n_substeps]
         self._chunks = [(end, end - begin) for begin, end in zip([0, *ends], ends, strict=False)]
         """The proxy's moves within a step: (substeps done at the chunk's end, its length)."""
-        self._mocap_buffer = None if self._mocap_pos is None else memoryview(self._mocap_pos)
-        self._pack_mocap = struct.Struct("3d").pack_into
-        """Writes the proxy's position (three Python floats) into MuJoCo's ``mocap_pos``."""
         self.tcp_pos_m: np.ndarray = data.site_xpos[index.tcp_site]
-        tcp_body = int(model.site_bodyid[index.tcp_site])
-        self._tcp_cvel = data.cvel[tcp_body]
-        self._root_com = data.subtree_com[int(model.body_rootid[tcp_body])]
+        self._tcp_vel = np.zeros(6)
         self.cube_pos_m: np.ndarray = data.xpos[index.cube_body]
         self.pad_left_pos_m: np.ndarray = data.geom_xpos[index.pad_geoms[0]]
         self.pad_right_pos_m: np.ndarray = data.geom_xpos[index.pad_geoms[1]]

@@ -21,13 +21,11 @@ blocks of a given task.
 
 from __future__ import annotations
 
-import struct
-
 import gymnasium as gym
+import mujoco
 import numpy as np
 
 from sdrl_bench.config.task_spec import TaskSpec
-from sdrl_bench.envs.physics import vec3
 from sdrl_bench.envs.physics.human import sample_trajectory
 from sdrl_bench.envs.physics.sim import InitialState, SimStep, Simulator
 
@@ -93,13 +91,8 @@ class GraspTask(Task):
         if self.human_start is not None:
             size += HUMAN_BLOCK
         self._space = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
-        self._obs64 = np.zeros(size)
-        self._obs_buffer = memoryview(self._obs64)
-        self._pack_obs = struct.Struct(f"{size}d").pack_into
-        """Writes the observation's Python floats into ``_obs64``, which numpy casts to
-        float32: half the cost of ``np.array(values, dtype=np.float32)``, the same values."""
         self._half_edge_sq = (spec.scene.cube_edge_m / 2) ** 2
-        self._origin: list[float] = sim.frame_origin_m.tolist()
+        self._origin = sim.frame_origin_m.copy()
 
     def observation_space(self) -> gym.spaces.Box:
         return self._space
@@ -166,44 +159,27 @@ class GraspTask(Task):
         return InitialState(tcp_pos_m=tcp, cube_xy_m=cube, obstacle_xy_m=obstacle, human=human)
 
     def observation(self, grasped: bool) -> np.ndarray:
-        """The layout of the module docstring. Assembled in Python floats and cast once: the
-        same float64 differences and float32 rounding as numpy's, without a numpy call for
-        each of the dozen small pieces (this runs every control step). A fresh array."""
+        """The layout of the module docstring: float64 differences, cast once to float32."""
         sim = self.sim
-        ox, oy, oz = self._origin
-        tx, ty, tz = sim.tcp_pos_m.tolist()
-        tcp = (tx - ox, ty - oy, tz - oz)
-        cx, cy, cz = sim.cube_pos_m.tolist()
-        cube = (cx - ox, cy - oy, cz - oz)
-        values = [
-            *tcp,
-            *sim.tcp_vel_mps,
-            *cube,
-            cube[0] - tcp[0],
-            cube[1] - tcp[1],
-            cube[2] - tcp[2],
-            *sim.cube_vel_mps.tolist(),
-            sim.gripper_closure,
-            1.0 if grasped else 0.0,
-            *sim.arm_qpos.tolist(),
+        tcp = sim.tcp_pos_m - self._origin
+        cube = sim.cube_pos_m - self._origin
+        parts = [
+            tcp,
+            sim.tcp_vel_mps,
+            cube,
+            cube - tcp,
+            sim.cube_vel_mps,
+            [sim.gripper_closure, 1.0 if grasped else 0.0],
+            sim.arm_qpos,
         ]
         if sim.obstacle_pos_m is not None:
-            bx, by, bz = sim.obstacle_pos_m.tolist()
-            bar = (bx - ox, by - oy, bz - oz)
-            values += [*bar, bar[0] - tcp[0], bar[1] - tcp[1], bar[2] - tcp[2]]
+            bar = sim.obstacle_pos_m - self._origin
+            parts += [bar, bar - tcp]
         if self.human_start is not None:
             hand_pos, hand_vel = sim.human_hand_state()
-            hx, hy, hz = hand_pos
-            hand = (hx - ox, hy - oy, hz - oz)
-            values += [
-                *hand,
-                *hand_vel,
-                hand[0] - tcp[0],
-                hand[1] - tcp[1],
-                hand[2] - tcp[2],
-            ]
-        self._pack_obs(self._obs_buffer, 0, *values)
-        return self._obs64.astype(np.float32)
+            hand = hand_pos - self._origin
+            parts += [hand, hand_vel, hand - tcp]
+        return np.concatenate(parts).astype(np.float32)
 
     def is_grasped(self, step: SimStep) -> bool:
         """Held: close commanded, both pads touch the cube, and they squeeze it from opposite
@@ -222,4 +198,4 @@ class GraspTask(Task):
         return float(off_axis @ off_axis) <= self._half_edge_sq
 
     def distance_m(self) -> float:
-        return vec3.dist3(self.sim.tcp_pos_m.tolist(), self.sim.cube_pos_m.tolist())
+        return mujoco.mju_dist3(self.sim.tcp_pos_m, self.sim.cube_pos_m)
