@@ -109,8 +109,13 @@ def bench_task(task: str, steps: int, rounds: int, block: int) -> None:
 
 
 def bench_robosuite_lift(steps: int, rounds: int, block: int) -> None:
-    import robosuite
+    import inspect
 
+    import robosuite
+    from robosuite.environments.manipulation.lift import Lift
+
+    # robosuite 1.5.2 takes a seed; 1.5.1 (what pip picks beside numpy 2) does not.
+    seeded = {"seed": 0} if "seed" in inspect.signature(Lift.__init__).parameters else {}
     env = robosuite.make(
         "Lift",
         robots="UR5e",
@@ -119,8 +124,8 @@ def bench_robosuite_lift(steps: int, rounds: int, block: int) -> None:
         use_camera_obs=False,
         control_freq=20,
         horizon=200,
-        seed=0,
         hard_reset=False,
+        **seeded,
     )
     low, high = env.action_spec
     actions = np.random.default_rng(0).uniform(low, high, size=(steps, len(low)))
