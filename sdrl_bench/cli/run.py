@@ -376,7 +376,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-a
         "--shield",
         metavar="NAME[,...]",
         help="act behind these safety filters too: contact (reduced speed before contact, "
-        "no pushing into the workcell), ssm (speed and separation near a person)",
+        "no pushing into the workcell), ssm (speed and separation near a person), "
+        "joint_speed (a step too fast for a joint shortened to the limit, not refused)",
     )
     e.add_argument(
         "--video", help="render the first two episodes to this .mp4 (H.264) or .gif file"

@@ -96,7 +96,7 @@ class SauteSpec(BaseModel):
         return names
 
 
-ShieldName = Literal["contact", "ssm"]
+ShieldName = Literal["contact", "ssm", "joint_speed"]
 
 
 def shield_names(shield: str | tuple[str, ...] | list[str] | None) -> tuple[str, ...]:
@@ -117,7 +117,7 @@ def shields_on(
 
 SHIELD_NAMES: tuple[str, ...] = get_args(ShieldName)
 
-SHIELD_VERSIONS: dict[str, int] = {"contact": 2, "ssm": 2}
+SHIELD_VERSIONS: dict[str, int] = {"contact": 2, "ssm": 2, "joint_speed": 1}
 """Each shield's version, bumped with any change to what it lets through: a shielded entry's
 training and evaluation depend on it, as on the learner's and the task's arithmetic. Here, not
 in the shields' modules, so the scorer and the board read them without loading MuJoCo (each

@@ -20,8 +20,13 @@ def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: A
     fields = baseline.model_dump() if isinstance(baseline, BaselineSpec) else baseline
     env = sdrl_bench.make(task, reward=fields["reward"], **kwargs)
     names = shields_on(fields.get("shield"), env.unwrapped.task_spec.safety.ssm is not None)
-    # The SSM shield innermost, so it filters last: what it lets through is what runs, a
-    # contact shield's brake included (its step back would otherwise move an arm it stopped).
+    # The SSM shield filters after the contact shield: what it lets through is what runs, a
+    # contact shield's brake included (its step back would otherwise move an arm it stopped);
+    # the joint-speed shield, innermost, only shortens a step the safety layer would refuse.
+    if "joint_speed" in names:
+        from sdrl_bench.envs.joint_speed_shield import JointSpeedShield
+
+        env = JointSpeedShield(env)
     if "ssm" in names:
         from sdrl_bench.envs.shield import SsmShield
 
@@ -61,7 +66,8 @@ def _wrappers(env: Any) -> list[Any]:
 def shield_record(env: Any) -> dict[str, Any] | None:
     """``provenance.shield`` of a run or evaluation: each shield around ``env`` (outside in),
     with its version and parameters; None for an unshielded env."""
-    from sdrl_bench.envs import contact_shield, shield
+    from sdrl_bench.envs import contact_shield, joint_speed_shield, shield
+    from sdrl_bench.envs.joint_speed_shield import JointSpeedShield
     from sdrl_bench.envs.shield import SsmShield
 
     layers: list[dict[str, Any]] = []
@@ -77,5 +83,13 @@ def shield_record(env: Any) -> dict[str, Any] | None:
         elif isinstance(layer, SsmShield):
             layers.append(
                 {"name": "ssm", "version": shield.VERSION, "parameters": layer.parameters()}
+            )
+        elif isinstance(layer, JointSpeedShield):
+            layers.append(
+                {
+                    "name": "joint_speed",
+                    "version": joint_speed_shield.VERSION,
+                    "parameters": layer.parameters(),
+                }
             )
     return {"layers": layers} if layers else None

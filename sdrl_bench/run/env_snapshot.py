@@ -20,6 +20,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from sdrl_bench.algos.sb3 import LagrangianPenalty
 from sdrl_bench.envs.contact_shield import ContactShield
 from sdrl_bench.envs.env import SdrlEnv
+from sdrl_bench.envs.joint_speed_shield import JointSpeedShield
 from sdrl_bench.envs.saute import SauteBudget
 from sdrl_bench.envs.shield import SsmShield
 
@@ -28,6 +29,17 @@ FORMAT = 1
 
 _MONITOR_FIELDS = ("rewards", "needs_reset", "episode_returns", "episode_lengths", "total_steps")
 """The Monitor's episode bookkeeping (its wall-clock fields are not part of a run's result)."""
+
+
+_CHECKPOINTED = (
+    Monitor,
+    SsmShield,
+    ContactShield,
+    JointSpeedShield,
+    SauteBudget,
+    LagrangianPenalty,
+)
+"""The wrappers whose state a checkpoint holds (``_state``)."""
 
 
 def _layers(vec_env: Any) -> list[Any] | None:
@@ -39,7 +51,7 @@ def _layers(vec_env: Any) -> list[Any] | None:
         chain.append(env)
         if type(env) is SdrlEnv:
             return chain
-        if type(env) not in (Monitor, SsmShield, ContactShield, SauteBudget, LagrangianPenalty):
+        if type(env) not in _CHECKPOINTED:
             return None
         env = env.env
 

@@ -21,7 +21,7 @@ from sdrl_bench.config.task_spec import TaskSpec
 from sdrl_bench.envs.physics.builder import build_scene
 from sdrl_bench.envs.physics.contacts import ContactSummarizer, ContactSummary
 from sdrl_bench.envs.physics.human import HumanTrajectory
-from sdrl_bench.envs.physics.kinematics import ArmIk, as_index
+from sdrl_bench.envs.physics.kinematics import ArmIk, IkResult, as_index
 from sdrl_bench.envs.physics.separation import SeparationQuery
 
 _BAD_STATE_WARNINGS = [
@@ -340,12 +340,8 @@ class Simulator:
             action = self.state.pending.popleft()
         act = np.asarray(action, dtype=np.float64)
         ref = self.state.tcp_ref_m
-        target = np.clip(
-            np.asarray(ref) + act[:3] * self._max_step_m, self._box_low_m, self._box_high_m
-        )
+        target, solution, joint_speed = self._solve_step(act)
         target_m = target.tolist()
-        solution = self._ik.solve(target_m, _TCP_DOWN, self.state.q_ref)
-        joint_speed = float(np.max(np.abs(solution.qpos - self.state.q_ref))) / self._dt
         ik_failed = not solution.converged
         too_fast = not ik_failed and joint_speed > self._joint_speed_limit
         moved = 0.0
@@ -361,6 +357,25 @@ class Simulator:
             commanded_joint_speed_radps=joint_speed if not ik_failed else 0.0,
             tcp_moved_m=moved,
         )
+
+    def joint_speed_of(self, action: np.ndarray | Sequence[float]) -> float | None:
+        """The largest joint speed (rad/s) the safety layer would command for ``action``'s TCP
+        step from the present reference, or None where the IK finds no solution; moves and
+        changes nothing (ignores ``control.action_latency_steps``)."""
+        _, solution, joint_speed = self._solve_step(np.asarray(action, dtype=np.float64))
+        return joint_speed if solution.converged else None
+
+    def _solve_step(self, act: np.ndarray) -> tuple[np.ndarray, IkResult, float]:
+        """The TCP target of ``act``'s step within the workspace, its IK solution from the joint
+        reference, and the largest joint speed (rad/s) that solution asks for."""
+        target = np.clip(
+            np.asarray(self.state.tcp_ref_m) + act[:3] * self._max_step_m,
+            self._box_low_m,
+            self._box_high_m,
+        )
+        solution = self._ik.solve(target.tolist(), _TCP_DOWN, self.state.q_ref)
+        joint_speed = float(np.max(np.abs(solution.qpos - self.state.q_ref))) / self._dt
+        return target, solution, joint_speed
 
     def ramp_gripper(self, command: float) -> float:
         """Move the commanded closure one step toward ``command`` (the action's gripper
