@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from sdrl_bench.envs.contact_shield import ContactShield
+from sdrl_bench.envs.joint_speed_shield import JointSpeedShield
 from sdrl_bench.envs.physics.sim import JointCommand, MeasuredState, SimStep
 from sdrl_bench.envs.shield import SsmShield
 
@@ -151,10 +152,10 @@ class SafeController:
                     f"{name}: a policy whose observation carries a safety budget (Sauté) needs "
                     "the episode's cost stream; the controller does not deploy it"
                 )
-            if isinstance(layer, ContactShield | SsmShield):
+            if isinstance(layer, ContactShield | SsmShield | JointSpeedShield):
                 layers.append(layer)
             layer = layer.env
-        self.shields: list[ContactShield | SsmShield] = layers
+        self.shields: list[ContactShield | SsmShield | JointSpeedShield] = layers
         """The policy's shields, outside in (the order they filter an action in)."""
         self.spec = spec
         self.sim = base.sim
@@ -270,6 +271,8 @@ class SafeController:
             if isinstance(shield, SsmShield):
                 separation, approach = self.sim.separation_and_approach()
                 shield.observe(separation_m=separation, human_speed_mps=approach)
+                executed = shield.filter(executed)[0]
+            elif isinstance(shield, JointSpeedShield):  # reads the safety layer's reference
                 executed = shield.filter(executed)[0]
             else:
                 shield.observe(grasped=grasped, contact_force_n=float(contact_force_n))

@@ -57,8 +57,12 @@ class JointSpeedShield(gym.Wrapper):
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
-        self.interventions = 0
+        self.clear()
         return obs, info
+
+    def clear(self) -> None:
+        """Forget the episode: no intervention yet."""
+        self.interventions = 0
 
     def step(self, action: np.ndarray) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         act, scale = self.filter(action)

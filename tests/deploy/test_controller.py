@@ -43,12 +43,18 @@ def closed_loop(controller: SafeController, task: str, seed: int) -> tuple[dict,
     return outcome, holds
 
 
-@pytest.mark.parametrize(("task", "shields"), [("grasp", ()), ("grasp_obstacle", ("contact",))])
+@pytest.mark.parametrize(
+    ("task", "shields"),
+    [("grasp", ()), ("grasp_obstacle", ("contact",)), ("grasp", ("contact", "joint_speed"))],
+)
 def test_the_scripted_grasp_through_the_mirror_is_the_in_process_episode(task, shields):
     env = baseline_env(task, {"reward": "base", "shield": list(shields) or None})
     for seed in (0, 1):
         expected = run_episode(env, ScriptedGraspPolicy(env.unwrapped.task_spec), seed)
         controller = SafeController.scripted(task, shields=shields)
+        assert [type(s).__name__ for s in controller.shields] == [
+            {"contact": "ContactShield", "joint_speed": "JointSpeedShield"}[n] for n in shields
+        ]
         outcome, holds = closed_loop(controller, task, seed)
         assert holds == []
         assert outcome["success"] == expected.success is True
