@@ -68,7 +68,7 @@ class JointSpeedShield(gym.Wrapper):
         act, scale = self.filter(action)
         obs, reward, terminated, truncated, info = self.env.step(act)
         info["joint_speed_scale"] = scale
-        info.setdefault("executed_action", np.clip(act, -1.0, 1.0))  # innermost: this one
+        info.setdefault("executed_action", act)  # innermost: this one (``filter`` clipped it)
         return obs, reward, terminated, truncated, info
 
     def filter(self, action: np.ndarray) -> tuple[np.ndarray, float]:
