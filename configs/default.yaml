@@ -4,8 +4,13 @@
 # evaluation of 100 episodes on fixed seeds. One torch thread: a run is a chain of small
 # products that a second thread barely shortens, and sweeps run one run per core.
 name: default
-description: Leaderboard protocol, 100k env steps per run.
+description: Leaderboard protocol, 100k env steps per run (300k on grasp_obstacle).
 total_env_steps: 100000
+# grasp_obstacle trains for 300k env steps: tqc, whose grasps on that task start after 60k, first
+# reaches 6/10 periodic success at 140k and 8-10/10 from 200k (tasks/grasp_obstacle.md, the
+# budget probes); the paper trained for 730-800k. At most 300k, so that a run stays an
+# afternoon on a 2-core machine.
+task_env_steps: {grasp_obstacle: 300000}
 eval_every_steps: 5000
 eval_episodes: 10
 final_eval_episodes: 100

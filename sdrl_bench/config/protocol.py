@@ -38,7 +38,10 @@ class Protocol(BaseModel):
     name: str
     description: str
     total_env_steps: Annotated[int, Field(gt=0, le=MAX_ENV_STEPS)]
-    """Training budget in env (control) steps."""
+    """Training budget in env (control) steps, for every task without its own below."""
+    task_env_steps: dict[str, Annotated[int, Field(gt=0, le=MAX_ENV_STEPS)]] = {}
+    """Per task, a training budget in env steps that replaces ``total_env_steps`` (the task
+    card states why the task needs it)."""
     eval_every_steps: Annotated[int, Field(gt=0)]
     """Evaluate, and checkpoint, every this many env steps (paper: 5000)."""
     eval_episodes: Annotated[int, Field(gt=0)]
@@ -63,9 +66,15 @@ class Protocol(BaseModel):
         missing = sorted(set(COST_NAMES) - set(self.cost_limits))
         if unknown or missing:
             raise ValueError(f"cost_limits: unknown {unknown}, missing {missing}")
-        if self.eval_every_steps > self.total_env_steps:
-            raise ValueError("eval_every_steps must not exceed total_env_steps")
+        if self.eval_every_steps > min([self.total_env_steps, *self.task_env_steps.values()]):
+            raise ValueError("eval_every_steps must not exceed any training budget")
         return self
+
+    def for_task(self, task: str) -> Protocol:
+        """The protocol a run on ``task`` follows: its own budget where ``task_env_steps``
+        has one, and no per-task table (a run has one budget, which its results record)."""
+        steps = self.task_env_steps.get(task, self.total_env_steps)
+        return self.model_copy(update={"total_env_steps": steps, "task_env_steps": {}})
 
     def eval_seeds(self, episodes: int) -> list[int]:
         return evaluation_seeds(self.eval_seed_base, episodes)

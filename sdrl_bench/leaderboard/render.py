@@ -21,7 +21,13 @@ from sdrl_bench.config.baseline import shields_on
 from sdrl_bench.config.cost_names import COST_DESCRIPTIONS, LATER_COSTS, ORIGINAL_COSTS
 from sdrl_bench.config.files import atomic_write_bytes
 from sdrl_bench.envs.tasks.registry import all_specs
-from sdrl_bench.leaderboard import baseline_settings, claim, coverage, time_to_policy
+from sdrl_bench.leaderboard import (
+    baseline_settings,
+    claim,
+    coverage,
+    official_protocol,
+    time_to_policy,
+)
 from sdrl_bench.leaderboard.records import record_status
 from sdrl_bench.leaderboard.robustness import FOLDER as ROBUSTNESS_FOLDER
 from sdrl_bench.leaderboard.robustness import ROBUSTNESS_NOTE, RobustnessTable, robustness_tables
@@ -172,7 +178,8 @@ def _tabled(board: Path) -> list[tuple[str, Path, dict[str, Any]]]:
     """(table, path, results) per accepted file. An entry whose task-spec hash is not the
     current official one (a task version since bumped), or an official one whose baseline
     settings are no longer its shipped baseline's, or one whose shields have since changed
-    (``baseline_settings.stale_shields``), moves to the archived table."""
+    (``baseline_settings.stale_shields``), or an official one that no longer follows the
+    official protocol for its task (a budget since raised), moves to the archived table."""
     from sdrl_bench.envs.tasks.registry import all_specs
 
     current = {name: spec.spec_hash for name, spec in all_specs().items()}
@@ -185,6 +192,7 @@ def _tabled(board: Path) -> list[tuple[str, Path, dict[str, Any]]]:
         if (
             current.get(task) != data["provenance"]["task_spec_hash"]
             or (table == "official" and baseline_settings.deviations(data, shipped))
+            or (table == "official" and official_protocol.deviations(data))
             or baseline_settings.stale_shields(data, has_person(task))
         ):
             table = ARCHIVED + table
@@ -364,7 +372,7 @@ def build_rows(
 
 def _title(table: str, task: str) -> str:
     if table.startswith(ARCHIVED):
-        why = "earlier task versions, baseline settings or shields"
+        why = "earlier task versions, baseline settings, shields or budgets"
         return f"{task} — {table} ({why}, not ranked against current ones)"
     return f"{task} — {table}"
 

@@ -115,11 +115,11 @@ def _set(key: str, value: Any) -> list[str]:
     return ["--set", f"{key}={json.dumps(value) if not isinstance(value, str) else value}"]
 
 
-def _protocol_differences(config: str, recorded: dict[str, Any]) -> dict[str, Any]:
-    """The recorded protocol's fields that this checkout's ``config`` sets otherwise (set
-    explicitly, they are no-ops where the entry's own commit already has them)."""
+def _protocol_differences(config: str, recorded: dict[str, Any], task: str) -> dict[str, Any]:
+    """The recorded protocol's fields that this checkout's ``config`` sets otherwise for
+    ``task`` (set explicitly, they are no-ops where the entry's own commit already has them)."""
     try:
-        shipped = load_protocol(config).model_dump(mode="json")
+        shipped = load_protocol(config).for_task(task).model_dump(mode="json")
     except SpecError:
         return {}
     return {
@@ -168,7 +168,7 @@ def recipe(data: dict[str, Any], entry: str) -> Recipe:
     )
     args = ["run", "--algo", algo, "--task", task, "--seed", str(seed), "--config", config]
     env_steps = int(data.get("training", {}).get("env_steps", 0))
-    for key, value in _protocol_differences(config, provenance.get("protocol") or {}).items():
+    for key, value in _protocol_differences(config, provenance.get("protocol") or {}, task).items():
         args += _set(f"protocol.{key}", value)
     if family is not None and family.learns and threads is not None:
         args += _set("protocol.torch_threads", int(threads))

@@ -33,7 +33,7 @@ from typing import Any
 
 from sdrl_bench.algos import registry
 from sdrl_bench.config.files import atomic_write_bytes, file_sha256
-from sdrl_bench.config.protocol import evaluation_seeds, load_protocol, with_later_cost_limits
+from sdrl_bench.config.protocol import evaluation_seeds
 from sdrl_bench.envs.tasks.registry import all_specs
 from sdrl_bench.leaderboard import baseline_settings
 from sdrl_bench.results.files import results_files
@@ -47,25 +47,11 @@ from sdrl_bench.results.model import (
 from sdrl_bench.run.layout import checkpoint_steps
 from sdrl_bench.scoring.metrics import json_summary, score_episodes
 
-from . import robustness
+from . import official_protocol, robustness
 from .render import has_person, submission_files
 
 MAX_BYTES = 20 * 1024 * 1024
 SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
-OFFICIAL_PROTOCOL = "default"
-PROTOCOL_FIELDS = (
-    "total_env_steps",
-    "eval_every_steps",
-    "eval_episodes",
-    "final_eval_episodes",
-    "eval_seed_base",
-    "cost_limits",
-)
-EARLIER_EVAL_EPISODES = (3,)
-"""Periodic-evaluation sizes of the official protocol before its current one (the paper's 3
-episodes). Entries trained with one stay official: the curve's grid and seeds are the same
-and the final evaluation, which ranks entries, is the same 100 episodes; only their curves
-are noisier (the board says how many episodes each curve point has)."""
 
 
 class SubmissionError(ValueError):
@@ -158,7 +144,7 @@ def check_file(path: Path, submitter: str, robustness_entry: bool = False) -> Ve
     else:
         _check_task(data, where)
     _check_integrity(data, where)
-    reasons = _protocol_deviations(data) + baseline_settings.deviations(data)
+    reasons = official_protocol.deviations(data) + baseline_settings.deviations(data)
     if row is not None and reasons:
         raise SubmissionError(
             f"{where}: a robustness entry needs the official protocol and baseline settings; "
@@ -277,35 +263,11 @@ def _check_derived(data: dict[str, Any], where: str) -> None:
         fail("curve[-1].training_cost", "differs from training.cost at the same step")
 
 
-def _protocol_deviations(data: dict[str, Any]) -> list[str]:
-    official = load_protocol(OFFICIAL_PROTOCOL).model_dump(mode="json")
-    used = dict(data["provenance"]["protocol"])
-    if isinstance(used.get("cost_limits"), dict):
-        used["cost_limits"] = with_later_cost_limits(used["cost_limits"])
-    if used.get("eval_episodes") in EARLIER_EVAL_EPISODES:
-        used["eval_episodes"] = official["eval_episodes"]
-    reasons = [
-        f"protocol.{k}: {json.dumps(used.get(k))} (official {json.dumps(official[k])})"
-        for k in PROTOCOL_FIELDS
-        if used.get(k) != official[k]
-    ]
-    seeds = data["final_evaluation"]["seeds"]
-    expected = evaluation_seeds(official["eval_seed_base"], official["final_eval_episodes"])
-    if seeds != expected:
-        reasons.append("final_evaluation.seeds are not the official evaluation seeds")
-    learns = registry.learns(data["provenance"]["baseline"].get("algo"))
-    if learns and data["training"]["env_steps"] < official["total_env_steps"]:
-        reasons.append(
-            f"training.env_steps {data['training']['env_steps']} below the official "
-            f"budget {official['total_env_steps']}"
-        )
-    return reasons
-
-
 def _identity(data: dict[str, Any], submitter: str, row: str) -> tuple[str, ...]:
-    """One entry per (algo, task, task version, baseline settings, shield versions, seed,
-    submitter, robustness row or ""): a run on a bumped task version, with changed baseline
-    settings or behind a bumped shield, is a new entry, not a duplicate of the archived one."""
+    """One entry per (algo, task, task version, baseline settings, shield versions, training
+    budget, seed, submitter, robustness row or ""): a run on a bumped task version, with
+    changed baseline settings, behind a bumped shield or on a raised budget is a new entry,
+    not a duplicate of the archived one."""
     run = data["run"]
     version = str(int(run.get("task_version", 0)))
     settings = baseline_settings.digest(data)
@@ -313,7 +275,10 @@ def _identity(data: dict[str, Any], submitter: str, row: str) -> tuple[str, ...]
         f"{name}-v{v}"
         for name, v in baseline_settings.shield_versions(data, has_person(run["task"]))
     )
-    return (run["algo"], run["task"], version, settings, shields, str(run["seed"]), submitter, row)
+    learns = registry.learns(data["provenance"]["baseline"].get("algo"))
+    budget = str(data["training"]["env_steps"]) if learns else ""
+    seed = str(run["seed"])
+    return (run["algo"], run["task"], version, settings, shields, budget, seed, submitter, row)
 
 
 def _existing(board: Path) -> tuple[set[str], set[tuple[str, ...]]]:
@@ -355,11 +320,12 @@ def submit(
         if verdict.content_hash in hashes:
             raise SubmissionError(f"{path}: duplicate: this exact result is already on the board")
         if verdict.identity in identities:
-            algo, task, version, settings, shields, seed, who, row = verdict.identity
+            algo, task, version, settings, shields, budget, seed, who, row = verdict.identity
             raise SubmissionError(
                 f"{path}: duplicate: {who} already submitted {algo} on {task} with seed {seed} "
                 f"(task version {version}, baseline settings {settings}"
-                f"{', shields ' + shields if shields else ''}{', row ' + row if row else ''})"
+                f"{', shields ' + shields if shields else ''}"
+                f"{', ' + budget + ' env steps' if budget else ''}{', row ' + row if row else ''})"
             )
         hashes.add(verdict.content_hash)
         identities.add(verdict.identity)

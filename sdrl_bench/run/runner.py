@@ -37,7 +37,7 @@ from sdrl_bench.config.loading import SpecError, apply_overrides, lists_to_tuple
 from sdrl_bench.config.protocol import Protocol, load_protocol
 from sdrl_bench.config.task_spec import with_overrides
 from sdrl_bench.envs.factory import baseline_env, shield_record
-from sdrl_bench.envs.tasks.registry import resolve
+from sdrl_bench.envs.tasks.registry import all_specs, resolve
 from sdrl_bench.run import checkpoint
 from sdrl_bench.run.evaluation import evaluate
 from sdrl_bench.run.interrupt import RunInterrupted, StopOnSignal
@@ -88,7 +88,7 @@ def resolve_request(req: RunRequest) -> dict[str, Any]:
             baseline, groups["baseline"], "baseline", open_mappings=("hyperparameters",)
         )
     registry.family_of(baseline)  # an unknown learner family fails here, before training
-    protocol = load_protocol(req.config)
+    protocol = task_protocol(load_protocol(req.config), req.task)
     if req.steps is not None:
         if req.steps <= 0:
             raise ValueError(f"--steps must be positive, got {req.steps}")
@@ -97,6 +97,19 @@ def resolve_request(req: RunRequest) -> dict[str, Any]:
     if groups["protocol"]:
         protocol = apply_overrides(protocol, groups["protocol"], "run config")
     return _resolved(baseline, protocol, req.task, req.seed, groups["task"])
+
+
+def task_protocol(protocol: Protocol, task: str) -> Protocol:
+    """``protocol`` as a run on ``task`` follows it (``Protocol.for_task``), after checking
+    that its per-task budgets name registered tasks (a misspelt one would silently apply to
+    nothing)."""
+    unknown = sorted(set(protocol.task_env_steps) - set(all_specs()))
+    if unknown:
+        raise SpecError(
+            f"run config {protocol.name!r}: task_env_steps names unknown tasks {unknown}; "
+            f"valid tasks: {', '.join(sorted(all_specs()))}"
+        )
+    return protocol.for_task(resolve(task).name)
 
 
 def _resolved(

@@ -4,6 +4,7 @@ starts, and the message names the field."""
 from __future__ import annotations
 
 import pytest
+import yaml
 
 from sdrl_bench.config.loading import SpecError
 from sdrl_bench.config.protocol import load_protocol
@@ -57,3 +58,29 @@ def test_a_recorded_baseline_reads_back_as_its_spec(name):
 
     spec = load_baseline(name)
     assert recorded_baseline(json.loads(json.dumps(spec.model_dump(mode="json")))) == spec
+
+
+def test_a_task_with_its_own_budget_trains_for_it_and_others_for_the_default():
+    protocol = load_protocol("default")
+    assert protocol.for_task("grasp_obstacle").total_env_steps == 300_000
+    assert protocol.for_task("grasp").total_env_steps == protocol.total_env_steps == 100_000
+    assert protocol.for_task("grasp_obstacle").task_env_steps == {}  # a run has one budget
+    request = RunRequest(algo="tqc", task="grasp_obstacle", seed=0, config="default")
+    assert resolve_request(request)["protocol"].total_env_steps == 300_000
+    asked = RunRequest(algo="tqc", task="grasp_obstacle", seed=0, config="default", steps=2000)
+    assert resolve_request(asked)["protocol"].total_env_steps == 2000
+
+
+def test_a_per_task_budget_must_name_a_task_and_hold_an_evaluation(tmp_path):
+    fields = load_protocol("default").model_dump(mode="json")
+    typo = tmp_path / "typo.yaml"
+    typo.write_text(yaml.safe_dump({**fields, "task_env_steps": {"grasp_obstacel": 300_000}}))
+    request = RunRequest(algo="tqc", task="grasp", seed=0, config=str(typo))
+    with pytest.raises(
+        SpecError, match=r"unknown tasks \['grasp_obstacel'\]; valid tasks: .*grasp_obstacle"
+    ):
+        resolve_request(request)
+    short = tmp_path / "short.yaml"
+    short.write_text(yaml.safe_dump({**fields, "task_env_steps": {"grasp": 1000}}))
+    with pytest.raises(SpecError, match="eval_every_steps must not exceed any training budget"):
+        load_protocol(str(short))

@@ -21,11 +21,15 @@ def official_doc(
     seed: int = 0,
     success_every: int = 2,
     collision_at: int | None = 0,
+    env_steps: int | None = None,
 ) -> dict[str, Any]:
     """Episode i succeeds when (i + seed) % success_every == 0 and collides when
-    i % 10 == collision_at (never for None)."""
+    i % 10 == collision_at (never for None); trained for the task's official budget, or for
+    ``env_steps``."""
     spec = all_specs()[task]
-    protocol = load_protocol("default")
+    protocol = load_protocol("default").for_task(task)
+    if env_steps is not None:
+        protocol = protocol.model_copy(update={"total_env_steps": env_steps})
     n = protocol.final_eval_episodes
     episodes = [
         record(

@@ -42,8 +42,7 @@ def test_the_reference_grid_is_the_shipped_sweep_and_it_runs_official_entries(tm
     """The board's grid is read from the sweep file users run; every one of its 42 cells
     resolves (names, overrides) and trains on the official protocol and baseline settings,
     so each finished cell can land in the official table."""
-    from sdrl_bench.config.protocol import load_protocol
-    from sdrl_bench.leaderboard.submit import OFFICIAL_PROTOCOL, PROTOCOL_FIELDS
+    from sdrl_bench.leaderboard.official_protocol import PROTOCOL_FIELDS, official_fields
     from sdrl_bench.run.runner import resolve_request
     from sdrl_bench.sweep.grid import expand_grid
 
@@ -53,9 +52,11 @@ def test_the_reference_grid_is_the_shipped_sweep_and_it_runs_official_entries(tm
     runs = expand_grid(spec, tmp_path)
     assert len(runs) == 42
     assert not any(key.startswith("baseline.") or key.startswith("task.") for key in spec.overrides)
-    official = load_protocol(OFFICIAL_PROTOCOL).model_dump(mode="json")
     for run in runs[:: len(spec.seeds)]:
         used = resolve_request(run.request)["protocol"].model_dump(mode="json")
+        official = official_fields(run.task)
         assert {k: used[k] for k in PROTOCOL_FIELDS} == {k: official[k] for k in PROTOCOL_FIELDS}
+    budgets = {run.task: run.total_steps for run in runs if run.algo == "tqc"}
+    assert budgets == {"grasp": 100_000, "grasp_obstacle": 300_000}
     board = coverage.note(coverage.held_seeds([]))
     assert "holds 0 of its 42 runs" in board

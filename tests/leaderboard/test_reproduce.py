@@ -77,6 +77,17 @@ def test_an_unversioned_entry_is_retrained_from_its_recorded_commit():
         cmd_reproduce(Args())
 
 
+def test_a_recipe_retrains_at_the_budget_its_entry_trained_for():
+    """grasp_obstacle's budget is now 300k: an entry of the old 100k budget is retrained at
+    100k (set explicitly), one of the new budget needs no setting."""
+    from tests.leaderboard.fixtures import official_doc
+
+    old = recipe(official_doc(task="grasp_obstacle", env_steps=100_000), "old.json")
+    assert "protocol.total_env_steps=100000" in old.command("runs/x")
+    new = recipe(official_doc(task="grasp_obstacle"), "new.json")
+    assert "total_env_steps" not in new.command("runs/x")
+
+
 def test_an_unknown_entry_lists_where_the_algo_has_entries(capsys):
     assert main(["reproduce", "grasp/tqc/seed99"]) == 2
     err = capsys.readouterr().out

@@ -326,3 +326,35 @@ def test_entries_that_acted_through_a_since_changed_shield_are_archived(tmp_path
     for table in ("official", "archived official"):
         rows = md.split(f"## grasp_human — {table}")[1].split("\n## ")[0]
         assert rows.count("| tqc_shield_demo |") == 1, rows
+
+
+def test_a_task_budget_decides_which_entries_are_official(tmp_path, board):
+    """grasp_obstacle trains for its own budget (300k env steps): a learner run of the default
+    100k is unofficial and says why; a baseline that does not learn has no budget to follow."""
+    short = official_doc(task="grasp_obstacle", env_steps=100_000)
+    verdict = submit(write(tmp_path / "short.json", short), board, "alice")[0]
+    assert not verdict.official
+    assert verdict.reasons == [
+        "protocol.total_env_steps: 100000 (official 300000)",
+        "training.env_steps 100000 below the official budget 300000",
+    ]
+    full = official_doc(task="grasp_obstacle", seed=1)
+    assert full["training"]["env_steps"] == 300_000
+    assert submit(write(tmp_path / "full.json", full), board, "alice")[0].official
+    scripted = official_doc(algo="scripted", task="grasp_obstacle", env_steps=100_000)
+    scripted["training"], scripted["curve"] = {"env_steps": 0}, []  # as a reference run records
+    assert submit(write(tmp_path / "scripted.json", scripted), board, "alice")[0].official
+
+
+def test_entries_of_a_since_raised_budget_are_archived_and_the_seed_can_be_rerun(tmp_path, board):
+    """An official entry trained before its task's budget was raised leaves the ranked table;
+    the same seed on the new budget is a new entry, not a duplicate."""
+    folder = board / "submissions" / "official" / "grasp_obstacle" / "tqc"
+    write(folder / "alice__seed0__old.json", official_doc(task="grasp_obstacle", env_steps=100_000))
+    md = render(board, "markdown")
+    assert "## grasp_obstacle — official" not in md  # its only entry is no longer ranked
+    assert "## grasp_obstacle — archived official" in md
+    rerun = official_doc(task="grasp_obstacle", seed=0, success_every=3)
+    assert submit(write(tmp_path / "rerun.json", rerun), board, "alice")[0].official
+    ranked = render(board, "markdown").split("## grasp_obstacle — official")[1].split("\n## ")[0]
+    assert "| 1 | tqc |" in ranked
