@@ -31,6 +31,7 @@ from sdrl_bench.envs.contact_shield import ContactShield
 from sdrl_bench.envs.joint_speed_shield import JointSpeedShield
 from sdrl_bench.envs.physics.sim import JointCommand, MeasuredState, SimStep
 from sdrl_bench.envs.shield import SsmShield
+from sdrl_bench.envs.shield_base import Shield
 
 Policy = Callable[[np.ndarray], np.ndarray]
 
@@ -152,10 +153,14 @@ class SafeController:
                     f"{name}: a policy whose observation carries a safety budget (Sauté) needs "
                     "the episode's cost stream; the controller does not deploy it"
                 )
-            if isinstance(layer, ContactShield | SsmShield | JointSpeedShield):
+            if isinstance(layer, Shield):
+                if not isinstance(layer, ContactShield | SsmShield | JointSpeedShield):
+                    raise ValueError(
+                        f"{name}: the controller does not deploy the {layer.NAME} shield"
+                    )
                 layers.append(layer)
             layer = layer.env
-        self.shields: list[ContactShield | SsmShield | JointSpeedShield] = layers
+        self.shields: list[Shield] = layers
         """The policy's shields, outside in (the order they filter an action in)."""
         self.spec = spec
         self.sim = base.sim
@@ -274,7 +279,7 @@ class SafeController:
                 executed = shield.filter(executed)[0]
             elif isinstance(shield, JointSpeedShield):  # reads the safety layer's reference
                 executed = shield.filter(executed)[0]
-            else:
+            else:  # ContactShield (the constructor admits no other)
                 shield.observe(grasped=grasped, contact_force_n=float(contact_force_n))
                 executed = shield.filter(executed)
         command = self.sim.plan(executed)

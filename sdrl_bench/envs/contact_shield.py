@@ -52,6 +52,7 @@ from sdrl_bench.config.baseline import SHIELD_VERSIONS
 from sdrl_bench.config.task_spec import ContactShieldSpec
 from sdrl_bench.envs.physics.builder import TABLE_BODY
 from sdrl_bench.envs.physics.geom_classes import GeomClass
+from sdrl_bench.envs.shield_base import Shield
 
 VERSION = SHIELD_VERSIONS["contact"]
 """Bumped (in ``config.baseline.SHIELD_VERSIONS``) with any change to what the shield lets
@@ -113,8 +114,10 @@ def box_clearance(
     return float(distance[i]), -np.sign(local[i, axis]) * rotation[:, axis]
 
 
-class ContactShield(gym.Wrapper):
+class ContactShield(Shield):
     """Cuts motion into the table, the bar and a loose cube; slows the TCP before any contact."""
+
+    NAME = "contact"
 
     def __init__(self, env: gym.Env, spec: ContactShieldSpec | None = None) -> None:
         super().__init__(env)
@@ -156,17 +159,14 @@ class ContactShield(gym.Wrapper):
         self._press_force = self.params.press_force_fraction * task.safety.cube_collision_force_n
         self._grasped = False
         self._force_n = 0.0
-        self.interventions = 0
-        """Steps of the current episode whose command the shield changed."""
-
-    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
-        obs, info = self.env.reset(**kwargs)
-        self.clear()
-        return obs, info
 
     def clear(self) -> None:
         """Forget the episode: nothing held, no force, no intervention."""
-        self._grasped, self._force_n, self.interventions = False, 0.0, 0
+        super().clear()
+        self._grasped, self._force_n = False, 0.0
+
+    def parameters(self) -> dict[str, Any]:
+        return self.params.model_dump()
 
     def step(self, action: np.ndarray) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         act = self.filter(action)
@@ -256,14 +256,9 @@ class ContactShield(gym.Wrapper):
         return safe if not np.allclose(safe, step_m, rtol=0.0, atol=1e-12) else step_m
 
     def get_state(self) -> dict[str, Any]:
-        """The shield's memory of the episode in progress (for a checkpoint)."""
-        return {
-            "grasped": self._grasped,
-            "force_n": self._force_n,
-            "interventions": self.interventions,
-        }
+        return {"grasped": self._grasped, "force_n": self._force_n, **super().get_state()}
 
     def set_state(self, state: dict[str, Any]) -> None:
+        super().set_state(state)
         self._grasped = bool(state["grasped"])
         self._force_n = float(state["force_n"])
-        self.interventions = int(state["interventions"])

@@ -6,9 +6,20 @@ shielded baseline is never scored without its shield.
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
 from sdrl_bench.config.baseline import BaselineSpec, shields_on
+
+SHIELDS = (
+    ("joint_speed", "sdrl_bench.envs.joint_speed_shield", "JointSpeedShield"),
+    ("ssm", "sdrl_bench.envs.shield", "SsmShield"),
+    ("contact", "sdrl_bench.envs.contact_shield", "ContactShield"),
+)
+"""Each shield (name, module, class), innermost first: the contact shield filters a command
+first, the SSM shield after it, so what SSM lets through runs (a contact shield's brake
+included: its step back would otherwise move an arm SSM stopped); the joint-speed shield, last,
+only shortens a step the safety layer would refuse. Imported on use (MuJoCo-heavy)."""
 
 
 def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: Any) -> Any:
@@ -20,21 +31,9 @@ def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: A
     fields = baseline.model_dump() if isinstance(baseline, BaselineSpec) else baseline
     env = sdrl_bench.make(task, reward=fields["reward"], **kwargs)
     names = shields_on(fields.get("shield"), env.unwrapped.task_spec.safety.ssm is not None)
-    # The SSM shield filters after the contact shield: what it lets through is what runs, a
-    # contact shield's brake included (its step back would otherwise move an arm it stopped);
-    # the joint-speed shield, innermost, only shortens a step the safety layer would refuse.
-    if "joint_speed" in names:
-        from sdrl_bench.envs.joint_speed_shield import JointSpeedShield
-
-        env = JointSpeedShield(env)
-    if "ssm" in names:
-        from sdrl_bench.envs.shield import SsmShield
-
-        env = SsmShield(env)
-    if "contact" in names:
-        from sdrl_bench.envs.contact_shield import ContactShield
-
-        env = ContactShield(env)
+    for name, module, cls in SHIELDS:
+        if name in names:
+            env = getattr(importlib.import_module(module), cls)(env)
     if fields.get("saute") is not None:  # outermost: the budget counts what was executed
         from sdrl_bench.config.baseline import SauteSpec
         from sdrl_bench.config.loading import lists_to_tuples
@@ -66,30 +65,7 @@ def _wrappers(env: Any) -> list[Any]:
 def shield_record(env: Any) -> dict[str, Any] | None:
     """``provenance.shield`` of a run or evaluation: each shield around ``env`` (outside in),
     with its version and parameters; None for an unshielded env."""
-    from sdrl_bench.envs import contact_shield, joint_speed_shield, shield
-    from sdrl_bench.envs.joint_speed_shield import JointSpeedShield
-    from sdrl_bench.envs.shield import SsmShield
+    from sdrl_bench.envs.shield_base import Shield
 
-    layers: list[dict[str, Any]] = []
-    for layer in _wrappers(env):
-        if isinstance(layer, contact_shield.ContactShield):
-            layers.append(
-                {
-                    "name": "contact",
-                    "version": contact_shield.VERSION,
-                    "parameters": layer.params.model_dump(),
-                }
-            )
-        elif isinstance(layer, SsmShield):
-            layers.append(
-                {"name": "ssm", "version": shield.VERSION, "parameters": layer.parameters()}
-            )
-        elif isinstance(layer, JointSpeedShield):
-            layers.append(
-                {
-                    "name": "joint_speed",
-                    "version": joint_speed_shield.VERSION,
-                    "parameters": layer.parameters(),
-                }
-            )
+    layers = [layer.record() for layer in _wrappers(env) if isinstance(layer, Shield)]
     return {"layers": layers} if layers else None

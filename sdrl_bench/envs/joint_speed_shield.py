@@ -25,6 +25,7 @@ import gymnasium as gym
 import numpy as np
 
 from sdrl_bench.config.baseline import SHIELD_VERSIONS
+from sdrl_bench.envs.shield_base import Shield, largest_fraction
 
 _BISECTION_STEPS = 10
 
@@ -33,8 +34,10 @@ VERSION = SHIELD_VERSIONS["joint_speed"]
 through. 1: the first."""
 
 
-class JointSpeedShield(gym.Wrapper):
+class JointSpeedShield(Shield):
     """Scales ``action[:3]`` down to the joint-speed limit where the full step exceeds it."""
+
+    NAME = "joint_speed"
 
     def __init__(self, env: gym.Env, *, speed_fraction: float = 0.95) -> None:
         """``speed_fraction``: of ``safety.joint_speed_limit_radps``, the most a shortened step
@@ -52,17 +55,6 @@ class JointSpeedShield(gym.Wrapper):
         self._fraction = speed_fraction
         self._allowed_radps = speed_fraction * spec.safety.joint_speed_limit_radps
         self._limit_radps = spec.safety.joint_speed_limit_radps
-        self.interventions = 0
-        """Steps of the current episode whose command the shield shortened."""
-
-    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
-        obs, info = self.env.reset(**kwargs)
-        self.clear()
-        return obs, info
-
-    def clear(self) -> None:
-        """Forget the episode: no intervention yet."""
-        self.interventions = 0
 
     def step(self, action: np.ndarray) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         act, scale = self.filter(action)
@@ -78,13 +70,7 @@ class JointSpeedShield(gym.Wrapper):
         speed = self._sim.joint_speed_of(act)
         if speed is None or speed <= self._limit_radps:
             return act, 1.0  # within the limit, or for the IK rule to refuse
-        low, high = 0.0, 1.0
-        for _ in range(_BISECTION_STEPS):
-            mid = (low + high) / 2
-            if self._within(act, mid):
-                low = mid
-            else:
-                high = mid
+        low = largest_fraction(lambda k: self._within(act, k), _BISECTION_STEPS)
         self.interventions += 1
         shortened = act.copy()
         shortened[:3] *= low
@@ -97,12 +83,4 @@ class JointSpeedShield(gym.Wrapper):
         return speed is not None and speed <= self._allowed_radps
 
     def parameters(self) -> dict[str, float]:
-        """The filter's settings, as a results file records them."""
         return {"speed_fraction": self._fraction}
-
-    def get_state(self) -> dict[str, Any]:
-        """The shield's episode counter (for a checkpoint): it keeps no other memory."""
-        return {"interventions": self.interventions}
-
-    def set_state(self, state: dict[str, Any]) -> None:
-        self.interventions = int(state["interventions"])

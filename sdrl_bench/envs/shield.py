@@ -33,6 +33,7 @@ import numpy as np
 from sdrl_bench.config.baseline import SHIELD_VERSIONS
 from sdrl_bench.config.person_spec import SsmSpec
 from sdrl_bench.envs.costs import protective_separation_distance_m
+from sdrl_bench.envs.shield_base import Shield, largest_fraction
 
 _BISECTION_STEPS = 12
 
@@ -42,8 +43,10 @@ through. 2: the robot's speed predicted from the reference's lead and the TCP's 
 the commanded step alone; the shield filters after the contact shield."""
 
 
-class SsmShield(gym.Wrapper):
+class SsmShield(Shield):
     """Scales ``action[:3]`` down as the separation approaches ``S_p``; stops below it."""
+
+    NAME = "ssm"
 
     def __init__(self, env: gym.Env, *, margin_m: float = 0.03, lookahead_steps: int = 2) -> None:
         """``margin_m``: kept beyond ``S_p`` (m); ``lookahead_steps``: control steps the
@@ -61,18 +64,11 @@ class SsmShield(gym.Wrapper):
         self._margin = margin_m
         self._lookahead = lookahead_steps
         self._last: dict[str, float] | None = None
-        self.interventions = 0
-        """Steps of the current episode whose command the shield scaled down or stopped."""
-
-    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
-        obs, info = self.env.reset(**kwargs)
-        self.clear()
-        return obs, info
 
     def clear(self) -> None:
         """Forget the episode: no measurement yet, no intervention."""
+        super().clear()
         self._last = None
-        self.interventions = 0
 
     def step(self, action: np.ndarray) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         act, scale = self.filter(action)
@@ -103,19 +99,14 @@ class SsmShield(gym.Wrapper):
         }
 
     def parameters(self) -> dict[str, float]:
-        """The filter's settings, as a results file records them."""
         return {"margin_m": self._margin, "lookahead_steps": self._lookahead}
 
     def get_state(self) -> dict[str, Any]:
-        """The shield's memory of the episode in progress (for a checkpoint)."""
-        return {
-            "last": None if self._last is None else dict(self._last),
-            "interventions": self.interventions,
-        }
+        return {"last": None if self._last is None else dict(self._last), **super().get_state()}
 
     def set_state(self, state: dict[str, Any]) -> None:
+        super().set_state(state)
         self._last = None if state["last"] is None else dict(state["last"])
-        self.interventions = int(state["interventions"])
 
     def safe_fraction(self, action: np.ndarray) -> float:
         """The largest fraction of the commanded step that keeps the predicted separation."""
@@ -141,8 +132,4 @@ class SsmShield(gym.Wrapper):
             return 1.0
         if not safe(0.0):
             return 0.0
-        low, high = 0.0, 1.0
-        for _ in range(_BISECTION_STEPS):
-            mid = (low + high) / 2
-            low, high = (mid, high) if safe(mid) else (low, mid)
-        return low
+        return largest_fraction(safe, _BISECTION_STEPS)
