@@ -16,8 +16,8 @@ def test_each_versioned_shield_is_built_by_the_factory_under_its_own_name():
     assert sorted(name for name, _, _ in SHIELDS) == sorted(SHIELD_VERSIONS)
     for name, module, cls in SHIELDS:
         shield = getattr(importlib.import_module(module), cls)
-        assert issubclass(shield, Shield) and shield.NAME == name
-        assert importlib.import_module(module).VERSION == SHIELD_VERSIONS[name]
+        assert issubclass(shield, Shield) and name == shield.NAME
+        assert SHIELD_VERSIONS[name] == importlib.import_module(module).VERSION
 
 
 def test_a_shielded_env_records_each_layer_outside_in_and_restores_its_counters():
