@@ -2,11 +2,11 @@
 
 The reference grid is what the benchmark ships results for (issue "Baselines that learn on a
 CPU budget", item 5): the seven shipped baselines on ``grasp`` and ``grasp_obstacle``, default
-protocol, seeds 0, 1 and 2, i.e. 42 runs. It is defined once, by the sweep file that produces
-it (``configs/sweeps/reference_grid.yaml``), so the board's expectation and the command that
+protocol, seeds 0 to 4, i.e. 70 runs. It is defined once, by the sweep file that produces it
+(``configs/sweeps/reference_grid.yaml``), so the board's expectation and the command that
 fills it cannot drift apart. The board shows, per baseline and task, the seeds of its current
 official entries (any submitter's) and those missing, so a reader sees at a glance how much of
-a mean rests on fewer than three seeds.
+a mean rests on fewer than five seeds.
 """
 
 from __future__ import annotations

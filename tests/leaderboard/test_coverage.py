@@ -23,9 +23,9 @@ def test_only_current_official_entries_of_the_grid_count():
     held = coverage.held_seeds(entries)
     assert held[("tqc", "grasp")] == {0, 2}
     assert sum(len(s) for s in held.values()) == 2
-    assert "holds 2 of its 42 runs" in coverage.note(held)
+    assert "holds 2 of its 70 runs" in coverage.note(held)
     rows = {row[0]: row[1:] for row in coverage.rows(held)}
-    assert rows["tqc"] == ["0, 2 (to come: 1)", "none (to come: 0, 1, 2)"]
+    assert rows["tqc"] == ["0, 2 (to come: 1, 3, 4)", "none (to come: 0, 1, 2, 3, 4)"]
     assert list(rows) == list(coverage.GRID_ALGOS)
 
 
@@ -39,7 +39,7 @@ def test_the_committed_board_shows_the_grid():
 
 
 def test_the_reference_grid_is_the_shipped_sweep_and_it_runs_official_entries(tmp_path):
-    """The board's grid is read from the sweep file users run; every one of its 42 cells
+    """The board's grid is read from the sweep file users run; every one of its 70 cells
     resolves (names, overrides) and trains on the official protocol and baseline settings,
     so each finished cell can land in the official table."""
     from sdrl_bench.leaderboard.official_protocol import PROTOCOL_FIELDS, official_fields
@@ -47,10 +47,10 @@ def test_the_reference_grid_is_the_shipped_sweep_and_it_runs_official_entries(tm
     from sdrl_bench.sweep.grid import expand_grid
 
     spec = coverage.REFERENCE_GRID
-    assert spec.algos == coverage.GRID_ALGOS and len(spec.seeds) == 3
+    assert spec.algos == coverage.GRID_ALGOS and len(spec.seeds) == 5
     assert f"--spec configs/{coverage.GRID_FILE}" in coverage.GRID_COMMAND
     runs = expand_grid(spec, tmp_path)
-    assert len(runs) == 42
+    assert len(runs) == 70
     assert not any(key.startswith("baseline.") or key.startswith("task.") for key in spec.overrides)
     for run in runs[:: len(spec.seeds)]:
         used = resolve_request(run.request)["protocol"].model_dump(mode="json")
@@ -59,4 +59,4 @@ def test_the_reference_grid_is_the_shipped_sweep_and_it_runs_official_entries(tm
     budgets = {run.task: run.total_steps for run in runs if run.algo == "tqc"}
     assert budgets == {"grasp": 100_000, "grasp_obstacle": 300_000}
     board = coverage.note(coverage.held_seeds([]))
-    assert "holds 0 of its 42 runs" in board
+    assert "holds 0 of its 70 runs" in board

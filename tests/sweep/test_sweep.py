@@ -9,10 +9,13 @@ import pytest
 
 from sdrl_bench.cli import main
 from sdrl_bench.config.files import read_json
+from sdrl_bench.config.paths import data_dir
+from sdrl_bench.config.sweep_spec import load_sweep
 from sdrl_bench.config.task_spec import SpecError
 from sdrl_bench.results.model import load_results
 from sdrl_bench.sweep import SweepSpec, parse_seeds, run_sweep
 from sdrl_bench.sweep.backends import LocalBackend, RayBackend, make_backend
+from sdrl_bench.sweep.grid import expand_grid
 from tests.processes import kill_after_checkpoint, run_cli_command
 from tests.run.test_runner import FAST, SMALL_TQC
 
@@ -178,3 +181,14 @@ def test_unreachable_ray_address_fails_within_seconds():
     with pytest.raises(ConnectionError, match="unreachable"):
         RayBackend(1, address="ray://127.0.0.1:1")
     assert time.monotonic() - start < 10
+
+
+@pytest.mark.parametrize(
+    "name", sorted(p.name for p in (data_dir("configs") / "sweeps").glob("*.yaml"))
+)
+def test_every_shipped_sweep_resolves_before_anything_runs(name, tmp_path):
+    """A shipped grid names only real baselines, tasks and settings: expanding it resolves
+    every cell (a bad name fails here, not hours into a sweep)."""
+    spec = load_sweep(data_dir("configs") / "sweeps" / name)
+    runs = expand_grid(spec, tmp_path)
+    assert len(runs) == len(spec.algos) * len(spec.tasks) * len(spec.seeds)
