@@ -7,6 +7,7 @@ raised) to the archived table, so ranked entries always share one protocol per t
 
 from __future__ import annotations
 
+import functools
 import json
 from typing import Any
 
@@ -29,9 +30,15 @@ and the final evaluation, which ranks entries, is the same 100 episodes; only th
 are noisier (the board says how many episodes each curve point has)."""
 
 
-def official_fields(task: str) -> dict[str, Any]:
-    """The official protocol's fields as a run on ``task`` follows them (its own budget)."""
+@functools.cache
+def _official_fields(task: str) -> dict[str, Any]:
     return load_protocol(OFFICIAL_PROTOCOL).for_task(task).model_dump(mode="json")
+
+
+def official_fields(task: str) -> dict[str, Any]:
+    """The official protocol's fields as a run on ``task`` follows them (its own budget).
+    The file is read once per task and process: the board asks this for every entry."""
+    return dict(_official_fields(task))
 
 
 def deviations(data: dict[str, Any]) -> list[str]:
