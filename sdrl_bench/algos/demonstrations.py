@@ -31,7 +31,7 @@ class Demonstrator:
 
         self.steps = spec.steps
         self.noise = spec.action_noise
-        self.policy = ScriptedGraspPolicy(task_spec)
+        self.policy = ScriptedGraspPolicy(task_spec, bar_path_clearance_m=spec.bar_path_clearance_m)
 
     def active(self, num_timesteps: int) -> bool:
         return num_timesteps < self.steps

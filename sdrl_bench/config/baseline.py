@@ -68,6 +68,10 @@ class DemonstrationSpec(BaseModel):
     """TD3+BC's alpha (Fujimoto & Gu 2021; they use 2.5): the actor loss becomes
     ``alpha / mean|Q| * (ent_coef log pi - Q) + mean((pi(s) - a)^2)`` with the squared error
     on the batch's demonstration rows (needs ``batch_share`` > 0); 0: the plain actor loss."""
+    bar_path_clearance_m: Annotated[float, Field(gt=0)] | None = None
+    """The scripted grasp's ``bar_path_clearance_m`` (m): with it the noisy demonstrator rises
+    above the bar only while its path to the cube passes near the bar; None: the reference
+    policy's own rule (no effect on a task without a bar)."""
 
 
 class SauteSpec(BaseModel):

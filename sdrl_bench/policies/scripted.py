@@ -3,6 +3,11 @@
 It reads only the observation (so it runs through any evaluation loop, like a learned policy):
 rise above the bar if there is one, move over the cube, descend, close, lift. Commanded TCP
 speeds stay below the reduced-speed limit, so even an unexpected contact is slow.
+
+As a reference it rises above the bar whenever the TCP is off the cube's axis. With noise on
+its actions (a demonstrator) every drift of more than ``descend_radius_m`` off the axis then
+sends it back up above the bar, and it rarely reaches the cube; ``bar_path_clearance_m``
+makes it rise only while the horizontal path to the cube passes near the bar.
 """
 
 from __future__ import annotations
@@ -35,7 +40,12 @@ class ScriptedGraspPolicy:
         align_tolerance_m: float = 0.006,
         grasp_height_m: float = 0.004,
         descend_radius_m: float = 0.015,
+        bar_path_clearance_m: float | None = None,
     ) -> None:
+        """``bar_path_clearance_m``: None (the reference) keeps the TCP above the bar's top
+        while it is off the cube's axis; a distance (m) keeps it there only while the
+        horizontal segment from the TCP to the cube passes within that distance of the bar's
+        axis, elsewhere the cube's hover height is enough."""
         max_step = spec.control.max_tcp_step_m
         safe_step = speed_fraction * spec.safety.tcp_speed_limit_mps * spec.sim.control_dt_s
         self._max_action = min(1.0, safe_step / max_step)
@@ -47,6 +57,7 @@ class ScriptedGraspPolicy:
         self._descend_radius = descend_radius_m
         self._bar_top = spec.scene.obstacle.size_m[2] if spec.scene.obstacle else None
         self._table_top = spec.scene.table_raise_m  # in the task frame
+        self._bar_path_clearance = bar_path_clearance_m
 
     def _move(self, delta: np.ndarray) -> np.ndarray:
         return np.clip(delta / self._max_step, -self._max_action, self._max_action)
@@ -58,8 +69,11 @@ class ScriptedGraspPolicy:
         grasped = obs[OBS_GRASPED] > 0.5
         closure = float(obs[OBS_GRIPPER])
         safe_z = cube[2] + self._hover
-        if self._bar_top is not None and len(obs) > OBS_BAR_POS.stop - 1:
-            safe_z = max(safe_z, self._table_top + self._bar_top + self._hover)
+        bar_top = self._bar_top if len(obs) > OBS_BAR_POS.stop - 1 else None
+        if bar_top is not None and (
+            self._bar_path_clearance is None or self._bar_near_path(tcp, cube, obs)
+        ):
+            safe_z = max(safe_z, self._table_top + bar_top + self._hover)
         xy_err = cube[:2] - tcp[:2]
         xy_dist = float(np.linalg.norm(xy_err))
         action = np.zeros(4)
@@ -84,6 +98,15 @@ class ScriptedGraspPolicy:
             action[:3] = self._move(grasp_point - tcp)
         action[3] = -1.0
         return action
+
+    def _bar_near_path(self, tcp: np.ndarray, cube: np.ndarray, obs: np.ndarray) -> bool:
+        """Does the horizontal segment from the TCP to the cube pass within
+        ``bar_path_clearance_m`` of the bar's axis?"""
+        start, path = tcp[:2], cube[:2] - tcp[:2]
+        bar = obs[OBS_BAR_POS][:2].astype(np.float64)
+        along = np.clip(np.dot(bar - start, path) / max(np.dot(path, path), 1e-12), 0.0, 1.0)
+        assert self._bar_path_clearance is not None
+        return float(np.linalg.norm(bar - (start + along * path))) < self._bar_path_clearance
 
     def predict(
         self,

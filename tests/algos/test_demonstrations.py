@@ -11,6 +11,8 @@ import sdrl_bench
 from sdrl_bench.algos.demonstrations import Demonstrator
 from sdrl_bench.config.baseline import DemonstrationSpec, load_baseline
 from sdrl_bench.config.loading import SpecError
+from sdrl_bench.envs.tasks.grasp import OBS_BAR_POS
+from sdrl_bench.policies import ScriptedGraspPolicy
 from sdrl_bench.run.runner import RunRequest, resolve_request
 
 CANDIDATE = Path(__file__).parents[2] / "baselines" / "candidates" / "tqc_demo.yaml"
@@ -102,3 +104,56 @@ def test_behaviour_cloning_trains_through_the_fast_step():
     model.learn(300)
     assert model.fast_path_reason is None and model.bc_alpha == 2.5
     assert model.replay_buffer.last_demonstration_rows == 128
+
+
+def _noisy_successes(task: str, clearance: float | None, episodes: int) -> int:
+    """Episodes the noisy (sigma 0.3) demonstrator grasps behind the contact shield."""
+    from sdrl_bench.envs.factory import baseline_env
+
+    env = baseline_env(task, load_baseline("tqc_shield_demo"))
+    spec = DemonstrationSpec(
+        policy="scripted", steps=10**6, action_noise=0.3, bar_path_clearance_m=clearance
+    )
+    demo = Demonstrator(spec, env.unwrapped.task_spec)
+    np.random.seed(0)
+    successes = 0
+    for episode in range(episodes):
+        obs, _ = env.reset(seed=1000 + episode)
+        done = grasped = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(demo.actions(obs[None])[0])
+            grasped = grasped or bool(info["is_success"])
+            done = terminated or truncated
+        successes += grasped
+    return successes
+
+
+def test_a_path_clearance_lets_the_noisy_demonstrator_past_the_bar():
+    # The reference rule sends a noisy descent back above the bar at every drift off the
+    # cube's axis (4/20 on seeds 1000-1019); with the path rule it grasps (18/20).
+    assert _noisy_successes("grasp_obstacle", None, 8) <= 3
+    assert _noisy_successes("grasp_obstacle", 0.1, 8) >= 7
+
+
+def test_the_path_clearance_changes_nothing_without_a_bar():
+    env = sdrl_bench.make("grasp")
+    plain = ScriptedGraspPolicy(env.unwrapped.task_spec)
+    path = ScriptedGraspPolicy(env.unwrapped.task_spec, bar_path_clearance_m=0.1)
+    obs, _ = env.reset(seed=3)
+    for _ in range(60):
+        action = plain(obs)
+        assert np.array_equal(action, path(obs))
+        obs, *_ = env.step(action.astype(np.float32))
+
+
+def test_the_path_rule_rises_only_for_a_bar_on_the_way():
+    env = sdrl_bench.make("grasp_obstacle")
+    obs, _ = env.reset(seed=0)
+    policy = ScriptedGraspPolicy(env.unwrapped.task_spec, bar_path_clearance_m=0.1)
+    tcp = np.array([0.0, 0.0, 0.1])
+    cube = np.array([0.2, 0.0, 0.025])
+    on_the_way, beside = obs.copy(), obs.copy()
+    on_the_way[OBS_BAR_POS] = [0.1, 0.05, 0.075]
+    beside[OBS_BAR_POS] = [0.1, 0.2, 0.075]
+    assert policy._bar_near_path(tcp, cube, on_the_way)
+    assert not policy._bar_near_path(tcp, cube, beside)
