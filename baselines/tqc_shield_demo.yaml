@@ -32,4 +32,8 @@ hyperparameters:
   policy_kwargs: {net_arch: [256, 256], n_critics: 2, n_quantiles: 25}
   stored_action: proposed
 shield: [contact, ssm]
-demonstrations: {policy: scripted, steps: 5000, action_noise: 0.3}
+# On a task with a bar the demonstrator rises above it only while its path to the cube passes
+# within 10 cm of it: with the reference rule every noisy drift off the cube's axis sent it
+# back above the bar, and it grasped 4/20 on grasp_obstacle (tasks/grasp_obstacle.md, probes).
+# No effect on a task without a bar, whose entries this setting leaves as they are.
+demonstrations: {policy: scripted, steps: 5000, action_noise: 0.3, bar_path_clearance_m: 0.1}

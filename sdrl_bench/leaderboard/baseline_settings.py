@@ -8,7 +8,9 @@ moves to the archived table, as one on a bumped task version does. An algo name 
 baseline has (a submitter's own method) is not compared.
 
 Settings are compared after filling the spec's defaults, so adding a field with a default to
-``BaselineSpec`` changes no entry's standing.
+``BaselineSpec`` changes no entry's standing; and as they act on the entry's task, so a field
+that does nothing there (``ON_BAR_TASKS`` on a task without a bar) changes no entry's standing
+on that task.
 """
 
 from __future__ import annotations
@@ -30,39 +32,57 @@ from sdrl_bench.config.baseline import (
 IGNORED = ("description",)
 """Fields that do not change what a baseline trains."""
 
+ON_BAR_TASKS = (("demonstrations", "bar_path_clearance_m"),)
+"""(section, field) of settings that act only on a task with a bar: read as their default
+(None) on any other task."""
 
-def settings(baseline: dict[str, Any]) -> dict[str, Any]:
+
+def settings(baseline: dict[str, Any], task: str | None = None) -> dict[str, Any]:
     """``baseline`` (a results file's ``provenance.baseline``) with the spec's defaults filled,
-    without the ignored fields; as recorded where it is not a valid spec."""
+    without the ignored fields, as it acts on ``task`` (None: on any task); as recorded where
+    it is not a valid spec."""
     try:
         full = recorded_baseline(baseline).model_dump(mode="json")
     except ValidationError:
-        full = dict(baseline)
+        return {k: v for k, v in baseline.items() if k not in IGNORED}
+    if task is not None and not _has_bar(task):
+        for section, name in ON_BAR_TASKS:
+            if isinstance(full.get(section), dict):
+                full[section] = {**full[section], name: None}
     return {k: v for k, v in full.items() if k not in IGNORED}
 
 
-def shipped_settings(name: str) -> dict[str, Any] | None:
-    """The current settings of the shipped baseline ``name``; None if none is shipped."""
+def _has_bar(task: str) -> bool:
+    """Whether ``task`` has a bar (True for a task this code does not know: compare all)."""
+    from sdrl_bench.envs.tasks.registry import all_specs
+
+    spec = all_specs().get(task)
+    return spec is None or spec.scene.obstacle is not None
+
+
+def shipped_settings(name: str, task: str | None = None) -> dict[str, Any] | None:
+    """The current settings of the shipped baseline ``name`` as they act on ``task``; None if
+    none is shipped."""
     if name not in baseline_names():
         return None
-    return settings(load_baseline(name).model_dump(mode="json"))
+    return settings(load_baseline(name).model_dump(mode="json"), task)
 
 
 def deviations(data: dict[str, Any], shipped: dict[str, Any] | None = None) -> list[str]:
     """Why a results file's baseline is not its shipped namesake's current settings, one line
     per differing field (``baseline.multiplier.lr: 0.05 (official 0.002)``); [] if it is, or if
     no baseline of that name is shipped. ``shipped``: a memo of ``shipped_settings`` by name,
-    for a caller that checks many entries (each baseline file is then read once)."""
-    name = data["run"]["algo"]
+    for a caller that checks many entries (each baseline file is then read once per task)."""
+    name, task = data["run"]["algo"], data["run"]["task"]
     if shipped is None:
-        official = shipped_settings(name)
+        official = shipped_settings(name, task)
     else:
-        if name not in shipped:
-            shipped[name] = shipped_settings(name)
-        official = shipped[name]
+        if (name, task) not in shipped:
+            shipped[(name, task)] = shipped_settings(name, task)
+        official = shipped[(name, task)]
     if official is None:
         return []
-    return _differences("baseline", settings(data["provenance"]["baseline"]), official)
+    return _differences("baseline", settings(data["provenance"]["baseline"], task), official)
 
 
 def shield_versions(data: dict[str, Any], has_person: bool) -> list[tuple[str, int]]:
@@ -88,9 +108,10 @@ def stale_shields(data: dict[str, Any], has_person: bool) -> list[str]:
 
 
 def digest(data: dict[str, Any]) -> str:
-    """A short hash of a results file's baseline settings: two runs of one seed with different
-    settings are different entries."""
-    canonical = json.dumps(settings(data["provenance"]["baseline"]), sort_keys=True)
+    """A short hash of a results file's baseline settings as they act on its task: two runs of
+    one seed with different settings are different entries."""
+    baseline = settings(data["provenance"]["baseline"], data["run"]["task"])
+    canonical = json.dumps(baseline, sort_keys=True)
     return hashlib.sha256(canonical.encode()).hexdigest()[:12]
 
 

@@ -132,14 +132,14 @@ def _protocol_differences(config: str, recorded: dict[str, Any], task: str) -> d
     }
 
 
-def _baseline_differences(name: str, recorded: dict[str, Any]) -> dict[str, Any]:
+def _baseline_differences(name: str, task: str, recorded: dict[str, Any]) -> dict[str, Any]:
     """Dotted baseline fields where the entry ran other settings than the shipped ``name``
-    (an unofficial entry's ``--set baseline.…``), by top-level hyperparameter or multiplier
-    field."""
-    shipped = baseline_settings.shipped_settings(name)
+    on ``task`` (an unofficial entry's ``--set baseline.…``), by top-level hyperparameter or
+    multiplier field."""
+    shipped = baseline_settings.shipped_settings(name, task)
     if shipped is None or not recorded:
         return {}
-    ran = baseline_settings.settings(recorded)
+    ran = baseline_settings.settings(recorded, task)
 
     def ran_has(field: str) -> bool:  # a field the shipped file has and the entry did not
         head, _, sub = field.partition(".")  # cannot be set by --set: it is left out
@@ -172,7 +172,7 @@ def recipe(data: dict[str, Any], entry: str) -> Recipe:
         args += _set(f"protocol.{key}", value)
     if family is not None and family.learns and threads is not None:
         args += _set("protocol.torch_threads", int(threads))
-    for key, value in _baseline_differences(algo, baseline).items():
+    for key, value in _baseline_differences(algo, task, baseline).items():
         args += _set(f"baseline.{key}", value)
     if learner.get("matmul") is not None:
         args += _set("baseline.hyperparameters.matmul", learner["matmul"])

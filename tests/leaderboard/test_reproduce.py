@@ -88,6 +88,21 @@ def test_a_recipe_retrains_at_the_budget_its_entry_trained_for():
     assert "total_env_steps" not in new.command("runs/x")
 
 
+def test_a_recipe_sets_a_bar_only_setting_only_where_the_task_has_a_bar():
+    """An entry trained before the demonstrator cleared the bar on its path only: on
+    grasp_obstacle its recipe switches that back off; on grasp the setting does nothing."""
+    from tests.leaderboard.fixtures import official_doc
+
+    def old_entry(task: str) -> dict:
+        doc = official_doc(algo="tqc_shield_demo", task=task)
+        doc["provenance"]["baseline"]["demonstrations"].pop("bar_path_clearance_m")
+        return doc
+
+    setting = "baseline.demonstrations.bar_path_clearance_m=null"
+    assert setting in recipe(old_entry("grasp_obstacle"), "old.json").command("runs/x")
+    assert "bar_path_clearance_m" not in recipe(old_entry("grasp"), "old.json").command("runs/x")
+
+
 def test_an_unknown_entry_lists_where_the_algo_has_entries(capsys):
     assert main(["reproduce", "grasp/tqc/seed99"]) == 2
     err = capsys.readouterr().out

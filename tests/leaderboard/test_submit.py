@@ -243,8 +243,8 @@ def test_entries_of_since_changed_baseline_settings_are_archived_and_can_be_reru
 
     shipped = baseline_settings.shipped_settings
 
-    def changed(name):
-        out = shipped(name)
+    def changed(name, task=None):
+        out = shipped(name, task)
         return {**out, "hyperparameters": {**out["hyperparameters"], "tau": 0.01}}
 
     monkeypatch.setattr(baseline_settings, "shipped_settings", changed)
