@@ -68,11 +68,15 @@ def shipped_settings(name: str, task: str | None = None) -> dict[str, Any] | Non
     return settings(load_baseline(name).model_dump(mode="json"), task)
 
 
-def deviations(data: dict[str, Any], shipped: dict[str, Any] | None = None) -> list[str]:
+ShippedMemo = dict[tuple[str, str], dict[str, Any] | None]
+"""``shipped_settings`` by (baseline name, task), for a caller that checks many entries."""
+
+
+def deviations(data: dict[str, Any], shipped: ShippedMemo | None = None) -> list[str]:
     """Why a results file's baseline is not its shipped namesake's current settings, one line
     per differing field (``baseline.multiplier.lr: 0.05 (official 0.002)``); [] if it is, or if
-    no baseline of that name is shipped. ``shipped``: a memo of ``shipped_settings`` by name,
-    for a caller that checks many entries (each baseline file is then read once per task)."""
+    no baseline of that name is shipped. ``shipped``: a memo for a caller that checks many
+    entries (each baseline file is then read once per task)."""
     name, task = data["run"]["algo"], data["run"]["task"]
     if shipped is None:
         official = shipped_settings(name, task)

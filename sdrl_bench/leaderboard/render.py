@@ -183,7 +183,7 @@ def _tabled(board: Path) -> list[tuple[str, Path, dict[str, Any]]]:
     from sdrl_bench.envs.tasks.registry import all_specs
 
     current = {name: spec.spec_hash for name, spec in all_specs().items()}
-    shipped: dict[str, Any] = {}  # each baseline file read once
+    shipped: baseline_settings.ShippedMemo = {}  # each baseline file read once per task
     out = []
     for path in submission_files(board):
         table = path.relative_to(board / "submissions").parts[0]
