@@ -39,6 +39,7 @@ def save(root: Path, model: Any, state: dict[str, Any], keep: int) -> None:
     """Write the checkpoint of ``model`` at its current env step with the runner's ``state``;
     keep the newest ``keep`` checkpoints."""
     import torch
+    from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
     steps = int(model.num_timesteps)
     name = checkpoint_name(steps)
@@ -46,7 +47,7 @@ def save(root: Path, model: Any, state: dict[str, Any], keep: int) -> None:
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     model.save(tmp / "model.zip")
-    if hasattr(model, "replay_buffer"):
+    if isinstance(model, OffPolicyAlgorithm):
         model.save_replay_buffer(tmp / "replay_buffer.pkl")
     rng = {
         "python": random.getstate(),

@@ -219,6 +219,8 @@ class Run:
         """sha256 of ``results.onnx`` when the final evaluation ran through it."""
         self._learner: dict[str, Any] | None = None
         """``provenance.learner``: family, version, threads and how this machine computed."""
+        self._shield: dict[str, Any] | None = None
+        """``provenance.shield``: the evaluation env's shields, outside in; None if none."""
         self._resumed_mid_segment = False
         """Whether the checkpoint resumed from was written between two evaluations."""
         self._git = git_state() if git is None else git
@@ -480,7 +482,7 @@ class Run:
                 "protocol": meta["protocol"],
                 **({"policy_sha256": self._policy_sha256} if self._policy_sha256 else {}),
                 **({"learner": self._learner} if self._learner else {}),
-                **({"shield": self._shield} if getattr(self, "_shield", None) else {}),
+                **({"shield": self._shield} if self._shield else {}),
             },
             training=training_block(
                 steps, self.timings, self._training_cost, self.meta.get("resumes", [])
