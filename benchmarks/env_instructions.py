@@ -8,12 +8,14 @@ instructions per cycle than MuJoCo's physics), so read this next to ``env_speed.
 its replacement.
 
 One child process runs under ``valgrind --tool=callgrind`` (needs valgrind; the benchmark
-says so and stops when it is missing). It builds the env and records the physics state before
-each of ``--steps`` env steps with fixed random actions (resets included), then, marked off by
-``os.getppid`` calls at which callgrind dumps its counters (``--dump-before=getppid``):
-1. ``env``: the same steps again from the same reset (the env is deterministic, so it visits
-   the recorded states);
-2. ``raw``: ``mj_step(nstep=n_substeps)`` from each recorded state, on a second ``MjData``.
+says so and stops when it is missing). It builds the env and runs ``--steps`` env steps with
+fixed random actions (resets included), recording every ``mj_step`` call they make (the
+physics state before it and its ``nstep``: a task with a person moves the proxy between chunks
+of a control step), then, marked off by ``os.getppid`` calls at which callgrind dumps its
+counters (``--dump-before=getppid``):
+1. ``env``: the same steps again from the same reset, nothing recorded (the env is
+   deterministic, so it makes the recorded calls);
+2. ``raw``: the recorded calls (``mj_setState`` + ``mj_step(nstep=n)``) on a second ``MjData``.
 Per step: each phase's count / steps; ratio raw / env. Both phases run in one process after
 the same warm-up, so nothing but their own work differs (counts subtracted across processes
 moved by tens of k instructions per step with the interpreter's start-up).
@@ -37,6 +39,7 @@ import numpy as np
 def child(task: str, steps: int) -> None:
     """The measured program: record, then the ``env`` and ``raw`` phases between markers."""
     import os
+    from unittest import mock
 
     import mujoco
 
@@ -44,19 +47,24 @@ def child(task: str, steps: int) -> None:
 
     state_kind = mujoco.mjtState.mjSTATE_INTEGRATION
     env = sdrl_bench.make(task)
-    model, data = env.unwrapped.model, env.unwrapped.data
+    model = env.unwrapped.model
     actions = np.random.default_rng(0).uniform(-1, 1, size=(steps, 4)).astype(np.float32)
-    recorded = []
-    env.reset(seed=0)
-    for action in actions:
+    recorded: list[tuple[np.ndarray, int]] = []  # (state before, nstep) per mj_step call
+    mj_step = mujoco.mj_step
+
+    def recording_mj_step(model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1) -> None:
         state = np.empty(mujoco.mj_stateSize(model, state_kind))
         mujoco.mj_getState(model, data, state, state_kind)
-        recorded.append(state)
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
+        recorded.append((state, nstep))
+        mj_step(model, data, nstep=nstep)
+
+    env.reset(seed=0)
+    with mock.patch.object(mujoco, "mj_step", recording_mj_step):
+        for action in actions:
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
     replay = mujoco.MjData(model)
-    n_substeps = env.unwrapped.n_substeps
     env.reset(seed=0)
     os.getppid()  # marker: the env phase starts
     for action in actions:
@@ -64,9 +72,9 @@ def child(task: str, steps: int) -> None:
         if terminated or truncated:
             env.reset()
     os.getppid()  # marker: the raw phase starts
-    for state in recorded:
+    for state, nstep in recorded:
         mujoco.mj_setState(model, replay, state, state_kind)
-        mujoco.mj_step(model, replay, nstep=n_substeps)
+        mj_step(model, replay, nstep=nstep)
     os.getppid()  # marker: done
 
 

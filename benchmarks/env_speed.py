@@ -1,13 +1,15 @@
-"""Env control steps/s against raw MuJoCo stepping of the very same model and trajectory.
+"""Env control steps/s against raw MuJoCo stepping of the very same model and physics calls.
 
 For each task, one process and one run, in blocks of ``--block`` control steps:
 1. roll the env with fixed random actions (resets included) through one block, timing each
-   ``env.step`` and saving the physics state before it;
-2. replay that block's physics states on a second ``MjData`` of the same model
-   (``mj_setState`` + ``mj_step(nstep=n_substeps)``), so raw MuJoCo does exactly the env's
-   physics work, and time that;
-3. print ``env_steps_per_s / (raw_mj_steps_per_s / n_substeps)``: the share of raw physics speed
-   the env keeps (1.0 = no overhead).
+   ``env.step`` and recording every ``mj_step`` call it makes: the physics state before the
+   call and its ``nstep`` (a task with a person moves the proxy between chunks of a control
+   step, so one step can be several calls; recording them is excluded from the env's time);
+2. replay those calls on a second ``MjData`` of the same model (``mj_setState`` +
+   ``mj_step(nstep=n)``), so raw MuJoCo does exactly the env's physics work, and time that;
+3. print the raw replay's time over the env's: the share of the env's time that its physics
+   takes (1.0 = no overhead; with one call of ``n_substeps`` a step, the env's control steps/s
+   over raw ``mj_step``/s divided by ``n_substeps``).
 Env and raw timing alternate every block (a fraction of a second), so a change of the host's
 speed, which this shared machine shows within seconds, falls on both; each round's ratio comes
 from its summed times and the median over rounds is reported. Stock robosuite ``Lift`` with
@@ -22,11 +24,13 @@ import argparse
 import statistics
 import time
 from collections.abc import Callable
+from unittest import mock
 
 import mujoco
 import numpy as np
 
-STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # includes ctrl and solver warm start
+STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # includes ctrl, mocap poses and solver warm start
+_MJ_STEP = mujoco.mj_step  # the real one, while a step's calls are being recorded
 
 
 class _Timer:
@@ -35,29 +39,42 @@ class _Timer:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, n_substeps: int, block: int):
         self.model, self.data, self.n_substeps, self.block = model, data, n_substeps, block
         self.replay = mujoco.MjData(model)  # the raw replay never touches the env's data
-        size = mujoco.mj_stateSize(model, STATE)
-        self.states = [np.empty(size) for _ in range(block)]
+        self.state_size = mujoco.mj_stateSize(model, STATE)
+        self.calls: list[tuple[np.ndarray, int]] = []  # (state before, nstep) per mj_step call
         self.pending = 0
         self.env_s = self.raw_s = 0.0
-        self.steps = 0
+        self.recording_s = 0.0  # spent recording calls inside the current env step
+        self.steps = self.substeps = 0
+
+    def _recording_mj_step(self, model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1):
+        start = time.perf_counter()
+        state = np.empty(self.state_size)
+        mujoco.mj_getState(model, data, state, STATE)
+        self.calls.append((state, nstep))
+        self.recording_s += time.perf_counter() - start
+        _MJ_STEP(model, data, nstep=nstep)
 
     def step(self, env_step: Callable[[], None]) -> None:
-        mujoco.mj_getState(self.model, self.data, self.states[self.pending], STATE)
-        start = time.perf_counter()
-        env_step()
-        self.env_s += time.perf_counter() - start
+        self.recording_s = 0.0
+        with mock.patch.object(mujoco, "mj_step", self._recording_mj_step):
+            start = time.perf_counter()
+            env_step()
+            elapsed = time.perf_counter() - start
+        self.env_s += elapsed - self.recording_s
         self.pending += 1
         self.steps += 1
         if self.pending == self.block:
             self.flush()
 
     def flush(self) -> None:
-        model, replay, n = self.model, self.replay, self.n_substeps
+        model, replay = self.model, self.replay
         start = time.perf_counter()
-        for state in self.states[: self.pending]:
+        for state, nstep in self.calls:
             mujoco.mj_setState(model, replay, state, STATE)
-            mujoco.mj_step(model, replay, nstep=n)
+            _MJ_STEP(model, replay, nstep=nstep)
         self.raw_s += time.perf_counter() - start
+        self.substeps += sum(nstep for _, nstep in self.calls)
+        self.calls.clear()
         self.pending = 0
 
 
@@ -76,10 +93,10 @@ def _measure(
         rollout(timer)
         timer.flush()
         env_rate = timer.steps / timer.env_s
-        raw_rate = timer.steps * n_substeps / timer.raw_s
+        raw_rate = timer.substeps / timer.raw_s
         env_rates.append(env_rate)
         raw_rates.append(raw_rate)
-        ratios.append(env_rate / (raw_rate / n_substeps))
+        ratios.append(timer.raw_s / timer.env_s)
     print(
         f"{name:28s} env {statistics.median(env_rates):8.1f} steps/s | raw "
         f"{statistics.median(raw_rates):9.1f} mj_step/s (n_substeps={n_substeps}) | "
