@@ -30,14 +30,15 @@ import mujoco
 import numpy as np
 
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # includes ctrl, mocap poses and solver warm start
-_MJ_STEP = mujoco.mj_step  # the real one, while a step's calls are being recorded
+_MJ_STEP = mujoco.mj_step  # the real ones, while a step's calls are being recorded
+_MJ_STEP1 = mujoco.mj_step1  # robosuite steps in halves: mj_step1 + mj_step2 = one mj_step
 
 
 class _Timer:
     """Env and raw time of one round, accumulated block by block."""
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, n_substeps: int, block: int):
-        self.model, self.data, self.n_substeps, self.block = model, data, n_substeps, block
+    def __init__(self, model: mujoco.MjModel, block: int):
+        self.model, self.block = model, block
         self.replay = mujoco.MjData(model)  # the raw replay never touches the env's data
         self.state_size = mujoco.mj_stateSize(model, STATE)
         self.calls: list[tuple[np.ndarray, int]] = []  # (state before, nstep) per mj_step call
@@ -46,17 +47,27 @@ class _Timer:
         self.recording_s = 0.0  # spent recording calls inside the current env step
         self.steps = self.substeps = 0
 
-    def _recording_mj_step(self, model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1):
+    def _record(self, model: mujoco.MjModel, data: mujoco.MjData, nstep: int) -> None:
         start = time.perf_counter()
         state = np.empty(self.state_size)
         mujoco.mj_getState(model, data, state, STATE)
         self.calls.append((state, nstep))
         self.recording_s += time.perf_counter() - start
+
+    def _recording_mj_step(self, model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1):
+        self._record(model, data, nstep)
         _MJ_STEP(model, data, nstep=nstep)
+
+    def _recording_mj_step1(self, model: mujoco.MjModel, data: mujoco.MjData):
+        self._record(model, data, 1)  # replayed as one mj_step
+        _MJ_STEP1(model, data)
 
     def step(self, env_step: Callable[[], None]) -> None:
         self.recording_s = 0.0
-        with mock.patch.object(mujoco, "mj_step", self._recording_mj_step):
+        with (
+            mock.patch.object(mujoco, "mj_step", self._recording_mj_step),
+            mock.patch.object(mujoco, "mj_step1", self._recording_mj_step1),
+        ):
             start = time.perf_counter()
             env_step()
             elapsed = time.perf_counter() - start
@@ -82,14 +93,13 @@ def _measure(
     name: str,
     rollout: Callable[[_Timer], None],
     model,
-    data,
     n_substeps: int,
     rounds: int,
     block: int,
 ) -> None:
     ratios, env_rates, raw_rates = [], [], []
     for _ in range(rounds):
-        timer = _Timer(model, data, n_substeps, block)
+        timer = _Timer(model, block)
         rollout(timer)
         timer.flush()
         env_rate = timer.steps / timer.env_s
@@ -122,7 +132,7 @@ def bench_task(task: str, steps: int, rounds: int, block: int) -> None:
             timer.step(env_step)
 
     unwrapped = env.unwrapped
-    _measure(task, rollout, unwrapped.model, unwrapped.data, unwrapped.n_substeps, rounds, block)
+    _measure(task, rollout, unwrapped.model, unwrapped.n_substeps, rounds, block)
 
 
 def bench_robosuite_lift(steps: int, rounds: int, block: int) -> None:
@@ -164,7 +174,7 @@ def bench_robosuite_lift(steps: int, rounds: int, block: int) -> None:
 
             timer.step(env_step)
 
-    _measure("robosuite Lift/UR5e (OSC)", rollout, model, data, n_substeps, rounds, block)
+    _measure("robosuite Lift/UR5e (OSC)", rollout, model, n_substeps, rounds, block)
 
 
 def main() -> None:
