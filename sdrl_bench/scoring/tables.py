@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from sdrl_bench.config.cost_names import COST_NAMES, LATER_COSTS
 from sdrl_bench.results.model import Results, load_results
 from sdrl_bench.scoring.formats import markdown_table, rich_text
 
@@ -58,14 +59,17 @@ SHIELD_ROWS = (
     ("Interventions (steps changed)", ("shield_interventions_per_episode",)),
     ("Mean change |a_policy - a_executed|", ("shield_change",)),
 )
+COST_ROWS = (*VIOLATION_ROWS[:-1], *PERSON_ROWS[:3])
+"""One row per cost of the vector, in its order (``config.cost_names.COST_NAMES``)."""
+assert tuple(path[1] for _, path in COST_ROWS) == COST_NAMES
 TRAINING_ROWS = (
-    *((label, ("training_cost_rate", path[1])) for label, path in VIOLATION_ROWS[:-1]),
+    *((label, ("training_cost_rate", path[1])) for label, path in COST_ROWS),
     ("All costs", ("training_cost_rate", "total")),
 )
 CONSTRAINT_ROWS = (
     *(
         row
-        for label, path in VIOLATION_ROWS[:-1]
+        for label, path in COST_ROWS
         for row in (
             (f"{label}: limit", ("constraint", f"{path[1]}_limit")),
             (f"{label}: constrained in training", ("constraint", f"{path[1]}_constrained")),
@@ -240,8 +244,19 @@ def _cell(group: Group, path: tuple[str, ...]) -> Cell:
     return Cell(point, low, high, runs=len(numbers))
 
 
+def _person_row(path: tuple[str, ...]) -> bool:
+    """A training or constraint row of a cost only a task with a person has a source for."""
+    return any(path[-1].startswith(name) for name in LATER_COSTS)
+
+
 def build_table(groups: Sequence[Group], name: str) -> dict[str, Any]:
+    """One table's cells; the training and constraint tables list the person's costs only
+    when a group has a run on a task with a person (elsewhere they are 0 by definition)."""
     title, rows = TABLES[name]
+    if name in ("training", "constraints") and not any(
+        _has_person(r) for g in groups for r in g.runs
+    ):
+        rows = tuple(row for row in rows if not _person_row(row[1]))
     columns = [" / ".join(reversed(g.key)) if len(g.key) > 1 else g.key[0] for g in groups]
     return {
         "title": title,

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from sdrl_bench.cli import main
+from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.results.model import load_results
 from sdrl_bench.scoring.tables import FORMATS, group_results, render
 from tests.scoring.helpers import record, results
@@ -177,3 +178,35 @@ def test_score_refuses_a_seed_counted_twice(tmp_path, capsys):
     out = capsys.readouterr().out.replace("\n", "")
     assert "a seed counts once" in out and "seed 0" in out and "copy" in out
     assert main(["score", str(first), str(second)]) == 0
+
+
+def test_the_persons_costs_get_limit_and_training_rows_only_on_a_task_with_a_person(tmp_path):
+    from sdrl_bench.config.protocol import load_protocol
+    from sdrl_bench.scoring.tables import group_results, render
+
+    limits = load_protocol("default").cost_limits  # human_contact 0.05 per episode
+    rows = {}
+    for task, person in (("grasp", False), ("grasp_human", True)):
+        episode = record(human_contact=1)  # 1.0 per episode > 0.05
+        if person:
+            episode["min_separation_margin_m"] = 0.01
+        data = results([episode], algo="lag", task=task)
+        data["provenance"] = {
+            "baseline": {"constraint": "lagrangian"},
+            "protocol": {"cost_limits": dict(limits)},
+        }
+        data["training"]["cost_rate"] = {name: 0.0 for name in COST_NAMES} | {
+            "human_contact": 0.002
+        }
+        path = tmp_path / f"{task}.json"
+        path.write_text(json.dumps(data))
+        built = json.loads(
+            render(group_results([load_results(path)]), "json", ["training", "constraints"])
+        )
+        rows[task] = {r["metric"]: r["cells"][0]["value"] for t in built for r in t["rows"]}
+    person = rows["grasp_human"]
+    assert person["Human contact: limit"] == 0.05
+    assert person["Human contact: limit met (share of runs)"] == 0.0
+    assert person["All limits met (share of runs)"] == 0.0
+    assert rows["grasp_human"]["Human contact"] == pytest.approx(0.002)  # the training rate
+    assert not any(metric.startswith(("Human", "Separation")) for metric in rows["grasp"])
