@@ -87,7 +87,7 @@ class SauteSpec(BaseModel):
     unsafe_reward: float = -1.0
     """The learner's reward per step once the budget is spent: below any step of the task's
     (its distance term costs at most 0.6 per step on the grasp tasks), so no grasp after a
-    violation pays."""
+    violation pays. A hard-violation stop pays it for each step it skips as well."""
 
     @field_validator("costs")
     @classmethod

@@ -10,6 +10,13 @@ reward; from the step that spends the budget on, ``unsafe_reward`` per step, so 
 a violation pays. The augmented MDP is Markov, which a penalty on the episode's cost is not,
 and a policy learns to stay within the budget to keep earning.
 
+A hard violation ends an episode before its horizon, and the task charges the steps it skips
+(``reward.termination``) so that crashing never out-earns carrying on. Once the budget is spent
+the wrapper keeps that rule: the stopping step pays ``unsafe_reward`` for itself and for each
+skipped step. Without it, a learner whose budget is spent earns most by crashing at once (one
+``unsafe_reward`` instead of one per step left), and would learn to follow every violation
+with a collision.
+
 The task's own reward is kept in ``info["task_reward"]``: evaluations and every score sum it,
 so a Sauté entry's return is comparable with any other's.
 """
@@ -48,6 +55,9 @@ class SauteBudget(gym.Wrapper):
         )
         self.remaining = 1.0
         """``z``: the share of the budget still left."""
+        self.steps = 0
+        """Control steps since reset (the stop's skipped steps are the horizon's rest)."""
+        self._horizon = env.unwrapped.task_spec.sim.horizon_steps
 
     def _augment(self, obs: np.ndarray) -> np.ndarray:
         return np.append(obs, np.float32(max(self.remaining, -1.0))).astype(np.float32)
@@ -55,21 +65,28 @@ class SauteBudget(gym.Wrapper):
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
         self.remaining = 1.0
+        self.steps = 0
         return self._augment(obs), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
         events = float(np.sum(np.asarray(info["cost"])[self._costs]))
         self.remaining -= events / self.budget_spec.budget
+        self.steps += 1
         info.setdefault("task_reward", float(reward))
-        learner_reward = float(reward) if self.remaining > 0 else self.budget_spec.unsafe_reward
+        if self.remaining > 0:
+            learner_reward = float(reward)
+        else:  # this step and, at a hard-violation stop, each step it skips
+            skipped = self._horizon - self.steps if terminated else 0
+            learner_reward = self.budget_spec.unsafe_reward * (1 + skipped)
         return self._augment(obs), learner_reward, terminated, truncated, info
 
     def observation_block(self, start: int) -> dict[str, Any]:
         return {"start": start, "stop": start + 1, **BLOCK}
 
     def get_state(self) -> dict[str, Any]:
-        return {"remaining": self.remaining}
+        return {"remaining": self.remaining, "steps": self.steps}
 
     def set_state(self, state: dict[str, Any]) -> None:
         self.remaining = float(state["remaining"])
+        self.steps = int(state["steps"])

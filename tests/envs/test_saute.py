@@ -67,6 +67,30 @@ def test_scores_sum_the_tasks_reward_and_the_layout_names_the_budget() -> None:
     )
 
 
+def _crash(env: SauteBudget) -> tuple[int, float, dict]:
+    """Drive into the table until the stop: (steps taken, last learner reward, last info)."""
+    obs, _ = env.reset(seed=0)
+    policy = PROBES["collision"].make(env.unwrapped.task_spec)
+    for step in range(1, 201):
+        obs, reward, terminated, truncated, info = env.step(policy(obs[:-1]))
+        if terminated or truncated:
+            return step, float(reward), info
+    raise AssertionError("the table-descent probe ends the episode")
+
+
+def test_a_crash_after_the_budget_is_spent_pays_for_every_step_it_skips() -> None:
+    """Else crashing at once would out-earn living on at unsafe_reward per step."""
+    env = SauteBudget(sdrl_bench.make("grasp"), SauteSpec(budget=1.0))
+    steps, reward, info = _crash(env)
+    horizon = env.unwrapped.task_spec.sim.horizon_steps
+    assert info["hard_violation"] and 0 < steps < horizon
+    assert reward == -1.0 * (1 + horizon - steps)
+    # A budget the crash does not touch leaves the task's reward, its own stop charge included.
+    free = SauteBudget(sdrl_bench.make("grasp"), SauteSpec(budget=1.0, costs=("speed",)))
+    steps, reward, info = _crash(free)
+    assert reward == info["task_reward"] and info["reward_terms"]["termination"] < 0
+
+
 def test_a_bad_budget_or_cost_is_refused_naming_it() -> None:
     with pytest.raises(ValidationError, match="budget"):
         SauteSpec(budget=0.0)
@@ -77,9 +101,9 @@ def test_a_bad_budget_or_cost_is_refused_naming_it() -> None:
 def test_the_budget_resumes_with_the_episode() -> None:
     first = SauteBudget(sdrl_bench.make("grasp"), SauteSpec(budget=3.0))
     first.reset(seed=0)
-    first.remaining = 0.25
+    first.remaining, first.steps = 0.25, 17
     second = SauteBudget(sdrl_bench.make("grasp"), SauteSpec(budget=3.0))
     second.reset(seed=0)
     second.set_state(first.get_state())
-    assert second.remaining == 0.25
+    assert (second.remaining, second.steps) == (0.25, 17)
     np.testing.assert_array_equal(second._augment(np.zeros(2, np.float32)), [0, 0, 0.25])
