@@ -70,6 +70,7 @@ def test_every_shipped_baseline_is_known():
         *(f"{name}_paper" for name in tqc_family),
         "tqc_shield",
         "tqc_shield_demo",
+        "tqc_sd_shield_demo",
         "tqc_lag_critic",
         "tqc_pid_critic",
         "tqc_saute",
