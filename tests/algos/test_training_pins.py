@@ -23,6 +23,15 @@ def test_training_matches_its_pin(baseline):
         f"{found['family']} is version {found['version']} but its pin is version "
         f"{pin['version']}: pin the new version (python -m tests.algos.training_pins --write)"
     )
+    exact = pin["sha256"].get(found["key"])
+    if exact is not None:
+        # Bit for bit on a host kind with its own pin: stronger than the norms below, which
+        # another kind's kernels move by up to 2 %.
+        assert found["sha256"] == exact, (
+            f"{baseline}: training changed bit for bit on {found['key']} within "
+            f"{found['family']} version {found['version']}; bump the version and pin it afresh"
+        )
+        return
     tolerance = training_pins.SUMMARY_RTOL
     moved = {
         name
@@ -34,17 +43,10 @@ def test_training_matches_its_pin(baseline):
         f"{baseline}: training's maths changed within {found['family']} version "
         f"{found['version']} (parameter norms moved: {sorted(moved)[:4]}); bump the version"
     )
-    exact = pin["sha256"].get(found["key"])
-    if exact is None:
-        pytest.skip(
-            f"no bit-exact pin for {found['key']}; add one from an unchanged checkout with "
-            "python -m tests.algos.training_pins --write"
-        )
-    assert found["sha256"] == exact, (
-        f"{baseline}: training changed bit for bit on {found['key']} within "
-        f"{found['family']} version {found['version']}; bump the version and pin it afresh"
+    pytest.skip(
+        f"no bit-exact pin for {found['key']} (parameter norms within {tolerance:.0%}); add one "
+        "from an unchanged checkout with python -m tests.algos.training_pins --write"
     )
-
 
 def test_the_pin_tool_refuses_a_changed_pin_within_a_version():
     base = {"family": "tqc", "version": 1, "key": "k", "summary": {}, "training_cost": {}}

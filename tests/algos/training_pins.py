@@ -9,9 +9,11 @@ baseline's own learner settings and only the budget shortened. Two fingerprints 
   kind of CPU (``config.cpu``) and torch build, so this pin is kept per
   ``(CPU kind, torch, matmul)``; where the host's key has no pin the exact check skips.
 - ``summary``: per parameter tensor, its float64 sum of squares. It moves with a change to
-  the maths and barely with a change of kernels, so it is compared on every CPU (relative
-  tolerance ``SUMMARY_RTOL``). Measured on ``tqc``: oneDNN's kernels in place of MKL's moved
-  no tensor's figure by more than 0.4 %; ``tau`` 1 % larger moved one by 2.4 %.
+  the maths more than with a change of kernels, so it is compared where the host's key has
+  no exact pin (relative tolerance ``SUMMARY_RTOL``), a coarse check: it catches a learning
+  rate 1 % off, not every change. Measured on ``tqc_lag`` (the most sensitive pin): oneDNN
+  on an AVX-512 CPU in place of MKL on an AVX2 one moved small bias tensors by up to 2.0 %;
+  ``learning_rate`` 1 % larger moved one by 9.4 %, ``tau`` 1 % larger by 2.4 % (missed).
 
 Run ``python -m tests.algos.training_pins`` to print this host's fingerprints, ``--write``
 to add this host's key to the pins file. The tool refuses to overwrite a different pin for the
@@ -34,7 +36,7 @@ from typing import Any
 import numpy as np
 
 PINS_FILE = Path(__file__).with_name("training_pins.json")
-SUMMARY_RTOL = 1e-2
+SUMMARY_RTOL = 5e-2
 
 FAST_PROTOCOL = {
     "protocol.eval_every_steps": 320,
