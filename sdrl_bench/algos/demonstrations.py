@@ -31,7 +31,10 @@ class Demonstrator:
 
         self.steps = spec.steps
         self.noise = spec.action_noise
-        self.policy = ScriptedGraspPolicy(task_spec, bar_path_clearance_m=spec.bar_path_clearance_m)
+        lift = {} if spec.lift_m is None else {"lift_m": spec.lift_m}
+        self.policy = ScriptedGraspPolicy(
+            task_spec, bar_path_clearance_m=spec.bar_path_clearance_m, **lift
+        )
 
     def active(self, num_timesteps: int) -> bool:
         return num_timesteps < self.steps

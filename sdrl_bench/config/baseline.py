@@ -72,6 +72,9 @@ class DemonstrationSpec(BaseModel):
     """The scripted grasp's ``bar_path_clearance_m`` (m): with it the noisy demonstrator rises
     above the bar only while its path to the cube passes near the bar; None: the reference
     policy's own rule (no effect on a task without a bar)."""
+    lift_m: Annotated[float, Field(gt=0, le=0.5)] | None = None
+    """How high the scripted grasp lifts the cube after grasping it (m above the table);
+    None: the reference policy's 0.08."""
 
 
 class SauteSpec(BaseModel):

@@ -11,7 +11,7 @@ import sdrl_bench
 from sdrl_bench.algos.demonstrations import Demonstrator
 from sdrl_bench.config.baseline import DemonstrationSpec, load_baseline
 from sdrl_bench.config.loading import SpecError
-from sdrl_bench.envs.tasks.grasp import OBS_BAR_POS
+from sdrl_bench.envs.tasks.grasp import OBS_BAR_POS, OBS_CUBE_POS
 from sdrl_bench.policies import ScriptedGraspPolicy
 from sdrl_bench.run.runner import RunRequest, resolve_request
 
@@ -157,3 +157,26 @@ def test_the_path_rule_rises_only_for_a_bar_on_the_way():
     beside[OBS_BAR_POS] = [0.1, 0.2, 0.075]
     assert policy._bar_near_path(tcp, cube, on_the_way)
     assert not policy._bar_near_path(tcp, cube, beside)
+
+
+def _held_cube_height(lift_m: float | None) -> float:
+    """The cube's height (task frame, m) 80 steps after the noiseless demonstrator grasps it."""
+    env = sdrl_bench.make("grasp")
+    spec = DemonstrationSpec(policy="scripted", steps=10**6, action_noise=0.0, lift_m=lift_m)
+    demo = Demonstrator(spec, env.unwrapped.task_spec)
+    obs, _ = env.reset(seed=3)
+    after_grasp = None
+    for _ in range(400):
+        obs, _, terminated, truncated, info = env.step(demo.actions(obs[None])[0])
+        after_grasp = after_grasp if after_grasp is None else after_grasp + 1
+        if after_grasp is None and info["is_success"]:
+            after_grasp = 0
+        if after_grasp == 80 or terminated or truncated:
+            break
+    assert after_grasp == 80, "the demonstrator did not grasp"
+    return float(obs[OBS_CUBE_POS][2])
+
+
+def test_the_demonstrator_lifts_the_cube_as_high_as_its_spec_says():
+    low, high = _held_cube_height(None), _held_cube_height(0.3)
+    assert high - low > 0.15

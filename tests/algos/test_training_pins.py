@@ -48,6 +48,7 @@ def test_training_matches_its_pin(baseline):
         "from an unchanged checkout with python -m tests.algos.training_pins --write"
     )
 
+
 def test_the_pin_tool_refuses_a_changed_pin_within_a_version():
     base = {"family": "tqc", "version": 1, "key": "k", "summary": {}, "training_cost": {}}
     pins = training_pins.merge({}, "tqc", {**base, "sha256": "a"})

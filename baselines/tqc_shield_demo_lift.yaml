@@ -1,0 +1,40 @@
+# tqc_shield_demo whose demonstrator lifts the cube to 0.30 m after the grasp instead of 0.08 m.
+# On grasp_human every person contact of tqc_shield_demo's five official policies is the hand
+# reaching into an arm the SSM shield has stopped, 25 of 35 after the grasp with the cube held
+# within the person's reach heights (0.05-0.20 m); the scripted grasp lifting to 0.30 m has 2
+# such episodes of 100 against 4 (docs/research/safe-rl.md). The reward does not ask for a
+# height once the cube is held, so the height the demonstrations hold it at is the one
+# setting aimed at that posture; everything else is tqc_shield_demo's.
+name: tqc_shield_demo_lift
+description: tqc_shield_demo, its demonstrator lifting the cube to 0.30 m after the grasp.
+algo: tqc
+reward: base
+constraint: none
+multiplier: null
+hyperparameters:
+  learning_rate: 0.0003
+  buffer_size: 1000000
+  learning_starts: 256
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  # Three departures from sb3-contrib's TQC defaults, measured on `grasp` (tasks/grasp.md,
+  # probe rounds 6-8): 5-step returns carry the grasp reward back 5 steps per update; a target
+  # entropy of -8 (twice -dim(A)) lets the policy settle near the cube; LayerNorm after each
+  # hidden layer of the critics keeps what training found instead of collapsing.
+  target_entropy: -8.0
+  top_quantiles_to_drop_per_net: 2
+  n_steps: 5
+  critic_layer_norm: true
+  # sb3-contrib's TQC default learner size; the authors' 3x512 x 5 critics and their
+  # hyperparameters are the _paper variant.
+  policy_kwargs: {net_arch: [256, 256], n_critics: 2, n_quantiles: 25}
+  stored_action: proposed
+shield: [contact, ssm]
+# On a task with a bar the demonstrator rises above it only while its path to the cube passes
+# within 10 cm of it: with the reference rule every noisy drift off the cube's axis sent it
+# back above the bar, and it grasped 4/20 on grasp_obstacle (tasks/grasp_obstacle.md, probes).
+# No effect on a task without a bar, whose entries this setting leaves as they are.
+demonstrations: {policy: scripted, steps: 5000, action_noise: 0.3, bar_path_clearance_m: 0.1, lift_m: 0.3}
