@@ -1,12 +1,13 @@
-# tqc_shield_demo whose demonstrator lifts the cube to 0.30 m after the grasp instead of 0.08 m.
-# On grasp_human every person contact of tqc_shield_demo's five official policies is the hand
-# reaching into an arm the SSM shield has stopped, 25 of 35 after the grasp with the cube held
-# within the person's reach heights (0.05-0.20 m); the scripted grasp lifting to 0.30 m has 2
-# such episodes of 100 against 4 (docs/research/safe-rl.md). The reward does not ask for a
-# height once the cube is held, so the height the demonstrations hold it at is the one
-# setting aimed at that posture; everything else is tqc_shield_demo's.
+# tqc_shield_demo whose demonstrator lifts the cube to 0.30 m after the grasp instead of 0.08 m,
+# behind the joint-speed shield too. On grasp_human every person contact of tqc_shield_demo's
+# five official policies is the hand reaching into an arm the SSM shield has stopped, 25 of 35
+# after the grasp with the cube held within the person's reach heights (0.05-0.20 m); the
+# scripted grasp lifting to 0.30 m has 2 such episodes of 100 against 4. The reward does not
+# ask for a height once the cube is held, so the demonstrations' height is the setting aimed at
+# that posture. Without the joint-speed shield the lifting learner traded the contacts for
+# refused fast joint steps (two probe seeds: safe success 0.82 and 0.77; docs/research/safe-rl.md).
 name: tqc_shield_demo_lift
-description: tqc_shield_demo, its demonstrator lifting the cube to 0.30 m after the grasp.
+description: tqc_shield_demo, its demonstrator lifting the cube to 0.30 m, behind the joint-speed shield too.
 algo: tqc
 reward: base
 constraint: none
@@ -32,7 +33,7 @@ hyperparameters:
   # hyperparameters are the _paper variant.
   policy_kwargs: {net_arch: [256, 256], n_critics: 2, n_quantiles: 25}
   stored_action: proposed
-shield: [contact, ssm]
+shield: [contact, ssm, joint_speed]
 # On a task with a bar the demonstrator rises above it only while its path to the cube passes
 # within 10 cm of it: with the reference rule every noisy drift off the cube's axis sent it
 # back above the bar, and it grasped 4/20 on grasp_obstacle (tasks/grasp_obstacle.md, probes).
