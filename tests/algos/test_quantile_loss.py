@@ -78,23 +78,36 @@ def test_swap_is_undone_even_on_error():
     [
         # sb3-contrib's own train (the fallback path) must look the loss up in its module.
         ({"use_sde": True}, "sdrl_bench.algos.tqc.quantile_huber_loss"),
-        # The eager fast path scores the stacked critics with the fused loss.
-        ({"compile_loss": False}, "sdrl_bench.algos.critic_loss.fused_quantile_huber_loss"),
+        # The eager fast path with MKL's products: autograd through the fused loss.
+        (
+            {"compile_loss": False, "matmul": "blas"},
+            "sdrl_bench.algos.critic_loss.fused_quantile_huber_loss",
+        ),
+        # With oneDNN's: the loss and its gradient written out in one pass.
+        (
+            {"compile_loss": False, "matmul": "onednn"},
+            "sdrl_bench.algos.quantile_loss.loss_and_grad",
+        ),
     ],
 )
 def test_tqc_trains_with_the_fused_loss(monkeypatch, extra, patched):
-    """Guards the seams: if sb3-contrib stops looking the loss up in its module, or the eager
-    fast path stops using the fused loss, this fails."""
+    """Guards the seams: if sb3-contrib stops looking the loss up in its module, or an eager
+    fast path stops using its loss, this fails. Each matrix-product library is named, so the
+    test does not depend on the one ``auto`` picks on the host."""
+    import importlib
+
     import gymnasium as gym
     import numpy as np
 
     from sdrl_bench.algos.tqc import TQC
 
+    module, name = patched.rsplit(".", 1)
+    original = getattr(importlib.import_module(module), name)
     calls = []
 
     def counting(*args, **kwargs):
         calls.append(1)
-        return quantile_huber_loss(*args, **kwargs)
+        return original(*args, **kwargs)
 
     monkeypatch.setattr(patched, counting)
     env = gym.make("Pendulum-v1")
