@@ -27,7 +27,7 @@ First steps (times on a 2-core machine):
   1. sdrl-bench tasks                         the tasks, ids and safety limits (instant)
   2. sdrl-bench rollout --task grasp          a scripted grasp and its costs (seconds)
   3. sdrl-bench run --algo tqc --config smoke a 1000-step training run and its score (~2 min)
-  4. sdrl-bench run --algo tqc --task grasp   an official 100k-step run (35-100 min;
+  4. sdrl-bench run --algo tqc --task grasp   an official 100k-step run (13-100 min;
                                               Ctrl-C checkpoints, --resume continues)
   5. sdrl-bench score runs/                   the paper's tables for finished runs
   6. sdrl-bench submit runs/ --dry-run        check results against the leaderboard's rules
