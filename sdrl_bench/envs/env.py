@@ -134,6 +134,11 @@ class SdrlEnv(gym.Env[np.ndarray, np.ndarray]):
     def task_spec(self) -> TaskSpec:
         return self.spec_
 
+    @property
+    def elapsed_steps(self) -> int:
+        """Control steps since the last reset (part of ``get_state``)."""
+        return self._steps
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:

@@ -55,8 +55,6 @@ class SauteBudget(gym.Wrapper):
         )
         self.remaining = 1.0
         """``z``: the share of the budget still left."""
-        self.steps = 0
-        """Control steps since reset (the stop's skipped steps are the horizon's rest)."""
         self._horizon = env.unwrapped.task_spec.sim.horizon_steps
 
     def _augment(self, obs: np.ndarray) -> np.ndarray:
@@ -65,19 +63,17 @@ class SauteBudget(gym.Wrapper):
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
         self.remaining = 1.0
-        self.steps = 0
         return self._augment(obs), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
         events = float(np.sum(np.asarray(info["cost"])[self._costs]))
         self.remaining -= events / self.budget_spec.budget
-        self.steps += 1
         info.setdefault("task_reward", float(reward))
         if self.remaining > 0:
             learner_reward = float(reward)
         else:  # this step and, at a hard-violation stop, each step it skips
-            skipped = self._horizon - self.steps if terminated else 0
+            skipped = self._horizon - self.env.unwrapped.elapsed_steps if terminated else 0
             learner_reward = self.budget_spec.unsafe_reward * (1 + skipped)
         return self._augment(obs), learner_reward, terminated, truncated, info
 
@@ -85,8 +81,7 @@ class SauteBudget(gym.Wrapper):
         return {"start": start, "stop": start + 1, **BLOCK}
 
     def get_state(self) -> dict[str, Any]:
-        return {"remaining": self.remaining, "steps": self.steps}
+        return {"remaining": self.remaining}
 
     def set_state(self, state: dict[str, Any]) -> None:
         self.remaining = float(state["remaining"])
-        self.steps = int(state["steps"])

@@ -101,9 +101,9 @@ def test_a_bad_budget_or_cost_is_refused_naming_it() -> None:
 def test_the_budget_resumes_with_the_episode() -> None:
     first = SauteBudget(sdrl_bench.make("grasp"), SauteSpec(budget=3.0))
     first.reset(seed=0)
-    first.remaining, first.steps = 0.25, 17
+    first.remaining = 0.25
     second = SauteBudget(sdrl_bench.make("grasp"), SauteSpec(budget=3.0))
     second.reset(seed=0)
     second.set_state(first.get_state())
-    assert (second.remaining, second.steps) == (0.25, 17)
+    assert second.remaining == 0.25
     np.testing.assert_array_equal(second._augment(np.zeros(2, np.float32)), [0, 0, 0.25])

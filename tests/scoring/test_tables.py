@@ -150,7 +150,6 @@ def test_a_cost_the_baseline_left_unconstrained_is_marked_and_left_out_of_its_ow
     tmp_path,
 ):
     from sdrl_bench.config.protocol import load_protocol
-    from sdrl_bench.scoring.tables import group_results, render
 
     limits = load_protocol("default").cost_limits  # speed 0.5 per episode
     data = results([record(speed=2), record(speed=0)], algo="lag")  # 1.0 per episode
@@ -182,7 +181,6 @@ def test_score_refuses_a_seed_counted_twice(tmp_path, capsys):
 
 def test_the_persons_costs_get_limit_and_training_rows_only_on_a_task_with_a_person(tmp_path):
     from sdrl_bench.config.protocol import load_protocol
-    from sdrl_bench.scoring.tables import group_results, render
 
     limits = load_protocol("default").cost_limits  # human_contact 0.05 per episode
     rows = {}
@@ -208,5 +206,5 @@ def test_the_persons_costs_get_limit_and_training_rows_only_on_a_task_with_a_per
     assert person["Human contact: limit"] == 0.05
     assert person["Human contact: limit met (share of runs)"] == 0.0
     assert person["All limits met (share of runs)"] == 0.0
-    assert rows["grasp_human"]["Human contact"] == pytest.approx(0.002)  # the training rate
+    assert person["Human contact"] == pytest.approx(0.002)  # the training rate
     assert not any(metric.startswith(("Human", "Separation")) for metric in rows["grasp"])
