@@ -79,6 +79,7 @@ text-align:right}
 table.board th{white-space:normal;vertical-align:bottom}
 table.board:not(.static) thead tr.cols th{max-width:6em}
 table.board td.t,table.board th.t{text-align:left}
+table.board td.wrap{white-space:normal;min-width:5.5em}
 table.board thead tr.cols th{cursor:pointer;background:#eef}
 table.board thead tr.groups th{background:#f6f6f6;font-weight:normal;font-size:11.5px}
 table.board small{color:#666}
@@ -126,7 +127,8 @@ def _cell(name: str, value: str) -> str:
         return f"<td>{e(mean)}<br><small>{e(ci)}</small></td>"
     if name == "shield" and " (" in value:  # the changes per episode on a line of their own
         names, changed = value.split(" ", 1)
-        return f'<td class="t">{e(names)}<br><small>{e(changed)}</small></td>'
+        stacked = "+<wbr>".join(e(n) for n in names.split("+"))  # may wrap after a "+"
+        return f'<td class="t wrap">{stacked}<br><small>{e(changed)}</small></td>'
     if name == "sil":
         short = (
             value.replace("no failure observed in ", "none in ")
@@ -139,6 +141,8 @@ def _cell(name: str, value: str) -> str:
     if name == "versions":
         short = value.split(" ", 1)[0]
         return f'<td title="{e(value)}">{e(short)}</td>'
+    if name == "algo" and len(value) > 15:  # a long baseline name may wrap after an underscore
+        return '<td class="t wrap">' + "_<wbr>".join(e(w) for w in value.split("_")) + "</td>"
     klass = ' class="t"' if name in TEXT_COLUMNS else ""
     return f"<td{klass}>{e(value)}</td>"
 
