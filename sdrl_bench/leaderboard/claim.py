@@ -31,7 +31,19 @@ import numpy as np
 from sdrl_bench.scoring.aggregate import Statistic, iqm, mean, ratio_ci
 
 REFERENCE = "tqc"
-CHALLENGERS = ("tqc_sd", "tqc_lag", "tqc_pid", "tqc_shield", "tqc_shield_demo")
+CHALLENGERS = (
+    "tqc_sd",
+    "tqc_lag",
+    "tqc_pid",
+    "tqc_lag_critic",
+    "tqc_pid_critic",
+    "tqc_saute",
+    "tqc_shield",
+    "tqc_shield_demo",
+    "tqc_sd_shield_demo",
+    "tqc_shield_demo_lift",
+)
+"""Every shipped baseline that writes the limits into learning, the paper's three first."""
 CLAIM_COSTS = ("collision", "obstacle", "collision_velocity")
 """The issue's "collision-type violations" per episode: not ``cost_names.COLLISION_TYPE_COSTS``,
 which lists the contact events that count toward ``collision_velocity``."""

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import pytest
 
+from sdrl_bench.config.baseline import load_baseline
 from sdrl_bench.leaderboard import claim
 from sdrl_bench.leaderboard.page import html_page
 from sdrl_bench.leaderboard.render import Row, _markdown, _title, column_names
@@ -34,6 +35,11 @@ def _checks(*rows: Row, table: str = "official") -> dict[str, list[claim.ClaimCh
     }
 
 
+def test_every_challenger_is_a_shipped_tqc_baseline():
+    for name in (claim.REFERENCE, *claim.CHALLENGERS):
+        assert load_baseline(name).algo == "tqc", name  # the claim compares learners alike
+
+
 def test_ratios_and_verdicts_against_tqc():
     checks = _checks(
         _row("tqc", 1.0, 4.0),  # 4.0 collision-type steps per episode
@@ -48,8 +54,7 @@ def test_ratios_and_verdicts_against_tqc():
         "holds",
         "fails",
         "fails",
-        "not run",
-        "not run",
+        *["not run"] * (len(claim.CHALLENGERS) - 3),
     ]
     # Without per-seed figures there are no intervals: no verdict beyond the point estimates.
     assert by_algo["tqc_sd"].verdict().startswith("inconclusive (one seed on a side)")
@@ -112,8 +117,8 @@ def test_the_verdict_is_the_intervals_and_straddling_a_threshold_is_inconclusive
         _seeds_row("tqc_lag", [1.0, 0.0, 1.0], [0.0, 0.0, 0.0]),  # success interval 0 to 1
         _seeds_row("tqc_pid", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),  # firmly fails
     )["grasp"]
-    sd, lag, pid, shield, shield_demo = checks
-    assert shield.point_answer() == shield_demo.point_answer() == "not run"
+    sd, lag, pid, *not_run = checks
+    assert {c.point_answer() for c in not_run} == {"not run"}
     assert sd.success_interval == pytest.approx((0.9, 0.9))
     assert sd.violation_interval == pytest.approx((0.25, 0.25))
     provisional = " (provisional: 3 and 3 of 5 seeds)"
