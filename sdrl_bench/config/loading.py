@@ -1,7 +1,8 @@
 """Strict loading of the package's YAML documents (task specs, protocols, baselines, sweeps).
 
-Every document is a strict pydantic model: an unknown key, a missing key or a wrong type is a
-``SpecError`` whose message names the file and the field. Dotted-key overrides (``--set``) go
+Every document is a strict pydantic model: an unknown key, a missing key, a wrong type or a key
+given twice (which plain YAML resolves silently, the last one winning) is a ``SpecError`` whose
+message names the file and the field. Dotted-key overrides (``--set``) go
 through the same validation.
 """
 
@@ -28,13 +29,41 @@ def format_errors(source: str, err: ValidationError, what: str = "task spec") ->
     return "\n".join(lines)
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses a mapping with the same key twice."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue  # ``<<: *anchor``: its keys may be overridden, as YAML merges them
+            key = self.construct_object(key_node, deep=deep)
+            if not isinstance(key, str | int | float | bool):
+                continue  # an unhashable key is the SafeLoader's own error, below
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"key {key!r} given twice", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
 def read_yaml(path: Path, what: str = "task spec") -> Any:
     try:
-        return yaml.safe_load(path.read_text())
+        return yaml.load(path.read_text(), Loader=_UniqueKeyLoader)  # a SafeLoader
     except yaml.YAMLError as err:
-        raise SpecError(f"invalid {what} {path}: not valid YAML ({err})") from None
+        raise SpecError(f"invalid {what} {path}: not valid YAML ({_one_line(err)})") from None
     except OSError as err:
         raise SpecError(f"cannot read {what} {path}: {err}") from None
+
+
+def _one_line(err: yaml.YAMLError) -> str:
+    """The parser's problem and where it is, without the multi-line excerpt it prints."""
+    mark = getattr(err, "problem_mark", None)
+    problem = getattr(err, "problem", None)
+    if problem is None or mark is None:
+        return " ".join(str(err).split())
+    return f"{problem} at line {mark.line + 1}, column {mark.column + 1}"
 
 
 def load_strict(path: Path, model: type[M], what: str) -> M:
