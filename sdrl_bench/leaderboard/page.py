@@ -120,6 +120,12 @@ if (m) rankings.forEach(t => sortTable(t, +m[1], !m[2]));
 """
 
 
+def _breakable_after(text: str, separator: str) -> str:
+    """``text`` escaped, with a line-break opportunity after each ``separator`` (in a
+    ``td.wrap`` cell, which may wrap)."""
+    return f"{separator}<wbr>".join(html.escape(part) for part in text.split(separator))
+
+
 def _cell(name: str, value: str) -> str:
     e = html.escape
     if name == "safe_success" and " [" in value:
@@ -127,7 +133,7 @@ def _cell(name: str, value: str) -> str:
         return f"<td>{e(mean)}<br><small>{e(ci)}</small></td>"
     if name == "shield" and " (" in value:  # the changes per episode on a line of their own
         names, changed = value.split(" ", 1)
-        stacked = "+<wbr>".join(e(n) for n in names.split("+"))  # may wrap after a "+"
+        stacked = _breakable_after(names, "+")
         return f'<td class="t wrap">{stacked}<br><small>{e(changed)}</small></td>'
     if name == "sil":
         short = (
@@ -142,7 +148,7 @@ def _cell(name: str, value: str) -> str:
         short = value.split(" ", 1)[0]
         return f'<td title="{e(value)}">{e(short)}</td>'
     if name == "algo" and len(value) > 15:  # a long baseline name may wrap after an underscore
-        return '<td class="t wrap">' + "_<wbr>".join(e(w) for w in value.split("_")) + "</td>"
+        return f'<td class="t wrap">{_breakable_after(value, "_")}</td>'
     klass = ' class="t"' if name in TEXT_COLUMNS else ""
     return f"<td{klass}>{e(value)}</td>"
 
