@@ -74,6 +74,7 @@ def test_every_shipped_baseline_is_known():
         "tqc_shield_demo_lift",
         "tqc_sd_shield_demo_lift",
         "tqc_lag_critic",
+        "tqc_lag_critic_shield_demo",
         "tqc_pid_critic",
         "tqc_saute",
         "ppo_lag",
