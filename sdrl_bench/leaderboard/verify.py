@@ -71,11 +71,24 @@ LATER_RECORD_FIELDS = ("shield_interventions", "shield_change")
 """Episode fields added after entries were submitted (absent in those, not a mismatch)."""
 
 
-def verify(results: Path, onnx: Path | None = None) -> Verification:
-    """Re-run every final-evaluation episode of ``results`` and compare (see the module)."""
+@dataclass
+class Entry:
+    """A results file as ``verify`` replays it: its record, the env its final evaluation ran in
+    (the baseline's shields included) and the policy it evaluated."""
+
+    data: dict[str, Any]
+    env: Any
+    policy: Any
+    label: str
+    """The policy's source: its ONNX file, or the reference policy's name."""
+
+
+def load_entry(results: Path, onnx: Path | None = None) -> Entry:
+    """Load ``results`` for a replay: validated, on the current task spec (an error otherwise),
+    with its ONNX policy checked to be the evaluated one. Scripts that replay an entry their own
+    way (the research logs' probes) load it here, as ``verify`` does."""
     from sdrl_bench.envs.factory import baseline_env
     from sdrl_bench.results.model import RunResults, load_results
-    from sdrl_bench.run.evaluation import run_episode
 
     results = Path(results)
     data = load_results(results, RunResults).data
@@ -87,6 +100,16 @@ def verify(results: Path, onnx: Path | None = None) -> Verification:
             "(spec hash differs); it cannot be re-run here"
         )
     policy, label = _policy(data, results, onnx, env)
+    return Entry(data, env, policy, label)
+
+
+def verify(results: Path, onnx: Path | None = None) -> Verification:
+    """Re-run every final-evaluation episode of ``results`` and compare (see the module)."""
+    from sdrl_bench.run.evaluation import run_episode
+
+    results = Path(results)
+    entry = load_entry(results, onnx)
+    final, env, policy, label = entry.data["final_evaluation"], entry.env, entry.policy, entry.label
     report = Verification(results, label, len(final["episodes"]))
     for i, (seed, stored) in enumerate(zip(final["seeds"], final["episodes"], strict=True)):
         again = run_episode(env, policy, seed).to_json()

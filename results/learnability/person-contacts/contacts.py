@@ -12,8 +12,7 @@ import sys
 from pathlib import Path
 
 from sdrl_bench.config.cost_names import COST_NAMES
-from sdrl_bench.envs.factory import baseline_env
-from sdrl_bench.leaderboard.verify import _policy
+from sdrl_bench.leaderboard.verify import load_entry
 from sdrl_bench.run.evaluation import _act
 
 HC = COST_NAMES.index("human_contact")
@@ -58,13 +57,13 @@ def analyse(label, env, policy, seeds):
 if __name__ == "__main__":
     out = {}
     for f in sorted(glob.glob(sys.argv[1])):
-        d = json.loads(Path(f).read_text())
-        eps = d["final_evaluation"]["episodes"]
-        seeds = d["final_evaluation"]["seeds"]
-        cs = [s for s, e in zip(seeds, eps, strict=True) if e["costs"].get("human_contact", 0) > 0]
-        onnx = Path(f).with_suffix(".onnx")
-        base = d["provenance"]["baseline"]
-        env = baseline_env("grasp_human", base)
-        pol, _ = _policy(d, Path(f), None, env)
-        out[f] = analyse(f.split("/")[-2] + "/" + f.split("/")[-1][:22], env, pol, cs)
+        entry = load_entry(f)
+        final = entry.data["final_evaluation"]
+        cs = [
+            s
+            for s, e in zip(final["seeds"], final["episodes"], strict=True)
+            if e["costs"].get("human_contact", 0) > 0
+        ]
+        label = f.split("/")[-2] + "/" + f.split("/")[-1][:22]
+        out[f] = analyse(label, entry.env, entry.policy, cs)
     Path(sys.argv[2]).write_text(json.dumps(out, indent=1))

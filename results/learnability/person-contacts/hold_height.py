@@ -7,13 +7,10 @@ first success, and the share of those steps within the person's reach heights (b
 """
 
 import glob
-import json
 import statistics
 import sys
-from pathlib import Path
 
-from sdrl_bench.envs.factory import baseline_env
-from sdrl_bench.leaderboard.verify import _policy
+from sdrl_bench.leaderboard.verify import load_entry
 from sdrl_bench.run.evaluation import _act
 
 REACH_TOP_M = 0.20
@@ -38,10 +35,10 @@ def hold_heights(env, policy, seeds) -> list[float]:
 if __name__ == "__main__":
     n = int(sys.argv[2]) if len(sys.argv) > 2 else 20
     for f in sorted(glob.glob(sys.argv[1])):
-        d = json.loads(Path(f).read_text())
-        env = baseline_env("grasp_human", d["provenance"]["baseline"])
-        policy, _ = _policy(d, Path(f), None, env)
-        z = hold_heights(env, policy, d["final_evaluation"]["seeds"][:n])
+        entry = load_entry(f)
+        z = hold_heights(entry.env, entry.policy, entry.data["final_evaluation"]["seeds"][:n])
         low = sum(h < REACH_TOP_M for h in z) / len(z)
-        print(f"{f.split('/')[-2]}/{f.split('/')[-1][:24]}: median hold height "
-              f"{statistics.median(z):.3f} m, {low:.0%} of {len(z)} held steps below 0.20 m")
+        print(
+            f"{f.split('/')[-2]}/{f.split('/')[-1][:24]}: median hold height "
+            f"{statistics.median(z):.3f} m, {low:.0%} of {len(z)} held steps below 0.20 m"
+        )
