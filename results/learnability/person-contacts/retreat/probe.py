@@ -1,12 +1,13 @@
 """Could a shield or a hold position have avoided the person's contacts? Two probes on the
 official final-evaluation seeds of grasp_human, both behind the contact shield.
 
-``entry``: a shipped entry's policy behind an SSM shield that, where the stock one would slow or
-stop the arm while the hand approaches (and, with ``warn_m`` > 0, also whenever the hand is
-nearer than that), steps away from the hand instead: along the direction from the person's
-nearest point to the robot's (never downward), by the largest fraction of ``speed`` (action
-units) that the stock shield's own S_p prediction allows. A negative ``warn_m`` is the stock
-shield. ISO/TS 15066 allows such a path change while the separation stays above S_p.
+``entry``: a shipped entry's policy (shields ``[contact, ssm]``) behind an SSM shield that,
+where the stock one would slow or stop the arm while the hand approaches (and, with
+``warn_m`` > 0, also whenever the hand is nearer than that), steps away from the hand
+instead: along the direction from the person's nearest point to the robot's (never
+downward), by the largest fraction of ``speed`` (action units) that the stock shield's own
+S_p prediction allows. A negative ``warn_m`` is the stock shield. ISO/TS 15066 allows such a
+path change while the separation stays above S_p.
 
 ``scripted``: the scripted grasp behind the stock SSM shield, lifting the cube to ``lift_m`` and,
 with ``carry_x`` (task frame, m), carrying it toward the robot's base, away from the person.
@@ -20,16 +21,15 @@ from typing import Any
 
 import numpy as np
 
-import sdrl_bench
 from sdrl_bench.config.cost_names import is_safe_success
+from sdrl_bench.config.protocol import evaluation_seeds, load_protocol
 from sdrl_bench.envs.contact_shield import ContactShield
+from sdrl_bench.envs.factory import baseline_env
 from sdrl_bench.envs.shield import SsmShield
 from sdrl_bench.envs.tasks.grasp import OBS_GRASPED, OBS_TCP_POS
 from sdrl_bench.leaderboard.verify import load_entry
 from sdrl_bench.policies.scripted import ScriptedGraspPolicy
 from sdrl_bench.run.evaluation import run_episode
-
-SEED_BASE = 1_000_000
 
 
 class RetreatingSsm(SsmShield):
@@ -94,19 +94,20 @@ if __name__ == "__main__":
     if mode == "entry":
         entry = load_entry(sys.argv[2])
         warn_m, speed = float(sys.argv[3]), float(sys.argv[4])
-        reward = entry.data["provenance"]["baseline"]["reward"]
-        env = ContactShield(sdrl_bench.make("grasp_human", reward=reward))
-        env = SsmShield(env) if warn_m < 0 else RetreatingSsm(env, warn_m, speed)
+        env = entry.env  # the entry's own shields: contact filters first, SSM after it
+        assert isinstance(env, ContactShield) and isinstance(env.env, SsmShield), env
+        if warn_m >= 0:
+            env = ContactShield(RetreatingSsm(env.env.env, warn_m, speed))
         seeds = entry.data["final_evaluation"]["seeds"][:n]
         score(f"{sys.argv[2]} warn_m={warn_m} speed={speed}", env, entry.policy, seeds)
     else:
         lift_m, carry = float(sys.argv[2]), sys.argv[3]
-        env = SsmShield(ContactShield(sdrl_bench.make("grasp_human")))
+        env = baseline_env("grasp_human", {"reward": "base", "shield": ["contact", "ssm"]})
         carry_x = None if carry == "none" else float(carry)
         policy = CarryingScripted(env.unwrapped.task_spec, carry_x, lift_m)
         score(
             f"scripted lift_m={lift_m} carry_x={carry_x}",
             env,
             policy,
-            list(range(SEED_BASE, SEED_BASE + n)),
+            evaluation_seeds(load_protocol("default").eval_seed_base, n),
         )
