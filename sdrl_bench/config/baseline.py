@@ -103,6 +103,19 @@ class SauteSpec(BaseModel):
         return names
 
 
+class ProximitySpec(BaseModel):
+    """A penalty on the learner's reward for the arm's nearness to the person
+    (``sdrl_bench.envs.proximity``): zero while the separation exceeds ``S_p`` by ``margin_m``
+    or more, growing linearly to ``weight`` per step at ``S_p`` and staying there below it."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    margin_m: Annotated[float, Field(gt=0, le=1.0)]
+    """The band beyond ``S_p`` (m) in which the penalty grows."""
+    weight: Annotated[float, Field(gt=0)]
+    """The penalty per control step at ``S_p`` or closer (reward units)."""
+
+
 ShieldName = Literal["contact", "ssm", "joint_speed"]
 
 
@@ -168,6 +181,9 @@ class BaselineSpec(BaseModel):
     """Off-policy learners only: where the first training steps' actions come from."""
     saute: SauteSpec | None = None
     """Sauté RL around the env (``envs.saute``), in training and every evaluation."""
+    proximity: ProximitySpec | None = None
+    """A penalty on the learner's reward for nearness to the person (``envs.proximity``;
+    tasks with a person only): the arm learns where it holds still, which no shield decides."""
     shield: ShieldName | tuple[ShieldName, ...] | None = None
     """The safety filters the policy acts through, in training and every evaluation
     (``sdrl_bench.envs.factory``): ``contact`` (``envs.contact_shield``: reduced speed before

@@ -30,10 +30,16 @@ def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: A
 
     fields = baseline.model_dump() if isinstance(baseline, BaselineSpec) else baseline
     env = sdrl_bench.make(task, reward=fields["reward"], **kwargs)
-    names = shields_on(fields.get("shield"), env.unwrapped.task_spec.safety.ssm is not None)
+    has_person = env.unwrapped.task_spec.safety.ssm is not None
+    names = shields_on(fields.get("shield"), has_person)
     for name, module, cls in SHIELDS:
         if name in names:
             env = getattr(importlib.import_module(module), cls)(env)
+    if fields.get("proximity") is not None and has_person:  # outside the shields: executed
+        from sdrl_bench.config.baseline import ProximitySpec
+        from sdrl_bench.envs.proximity import ProximityPenalty
+
+        env = ProximityPenalty(env, ProximitySpec.model_validate(fields["proximity"]))
     if fields.get("saute") is not None:  # outermost: the budget counts what was executed
         from sdrl_bench.config.baseline import SauteSpec
         from sdrl_bench.config.loading import lists_to_tuples

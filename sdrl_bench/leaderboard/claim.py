@@ -44,6 +44,7 @@ CHALLENGERS = (
     "tqc_shield_demo_lift",
     "tqc_sd_shield_demo_lift",
     "tqc_lag_critic_shield_demo",
+    "tqc_shield_demo_proximity",
 )
 """Every shipped baseline that writes the limits into learning, the paper's three first."""
 CLAIM_COSTS = ("collision", "obstacle", "collision_velocity")

@@ -21,6 +21,7 @@ from sdrl_bench.algos.sb3 import LagrangianPenalty
 from sdrl_bench.envs.contact_shield import ContactShield
 from sdrl_bench.envs.env import SdrlEnv
 from sdrl_bench.envs.joint_speed_shield import JointSpeedShield
+from sdrl_bench.envs.proximity import ProximityPenalty
 from sdrl_bench.envs.saute import SauteBudget
 from sdrl_bench.envs.shield import SsmShield
 
@@ -37,6 +38,7 @@ _CHECKPOINTED = (
     ContactShield,
     JointSpeedShield,
     SauteBudget,
+    ProximityPenalty,
     LagrangianPenalty,
 )
 """The wrappers whose state a checkpoint holds (``_state``)."""
@@ -59,8 +61,8 @@ def _layers(vec_env: Any) -> list[Any] | None:
 def _state(layer: Any) -> Any:
     if type(layer) is Monitor:
         return {name: _copy(getattr(layer, name)) for name in _MONITOR_FIELDS}
-    if type(layer) is LagrangianPenalty:
-        return None  # stateless: its multipliers are checkpointed with the run
+    if type(layer) in (LagrangianPenalty, ProximityPenalty):
+        return None  # stateless (the Lagrangian's multipliers are checkpointed with the run)
     return layer.get_state()  # SdrlEnv, the shields, SauteBudget
 
 
@@ -96,6 +98,6 @@ def restore(vec_env: Any, snapshot: dict[str, Any]) -> str | None:
         if type(layer) is Monitor:
             for name in _MONITOR_FIELDS:
                 setattr(layer, name, _copy(state[name]))
-        elif type(layer) is not LagrangianPenalty:
+        elif type(layer) not in (LagrangianPenalty, ProximityPenalty):
             layer.set_state(state)
     return None
