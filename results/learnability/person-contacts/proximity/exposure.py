@@ -52,7 +52,7 @@ if __name__ == "__main__":
         seeds = entry.data["final_evaluation"]["seeds"][:n]
         paid, steps, z, contacts = exposure(entry.env, entry.policy, seeds)
         print(
-            f"{f.split('/')[-2]}/seed{entry.data['run']['seed']}: penalty/ep "
+            f"{f.split('/')[-2]}/{f.split('/')[-1][:-5]}: penalty/ep "
             f"{statistics.mean(paid):.1f} (median {statistics.median(paid):.1f}), penalised "
             f"steps/ep {statistics.mean(steps):.1f}, median hold height "
             f"{statistics.median(z) if z else float('nan'):.3f} m, contact episodes "
