@@ -45,6 +45,7 @@ CHALLENGERS = (
     "tqc_sd_shield_demo_lift",
     "tqc_lag_critic_shield_demo",
     "tqc_shield_demo_proximity",
+    "tqc_shield_demo_proximity_joint_speed",
 )
 """Every shipped baseline that writes the limits into learning, the paper's three first."""
 CLAIM_COSTS = ("collision", "obstacle", "collision_velocity")

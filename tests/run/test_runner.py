@@ -76,6 +76,7 @@ def test_every_shipped_baseline_is_known():
         "tqc_lag_critic",
         "tqc_lag_critic_shield_demo",
         "tqc_shield_demo_proximity",
+        "tqc_shield_demo_proximity_joint_speed",
         "tqc_pid_critic",
         "tqc_saute",
         "ppo_lag",
