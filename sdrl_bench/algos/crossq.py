@@ -11,6 +11,7 @@ without constraints (a baseline asking for multipliers fails before training).
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 from sdrl_bench.algos.lagrange import DualAscent
@@ -36,4 +37,8 @@ def build_crossq(
 def load_crossq(path: str, env: Any, multipliers: DualAscent | None) -> Any:
     from sb3_contrib import CrossQ
 
-    return CrossQ.load(path, env=env)
+    # The saved model names its NStepReplayBuffer, so SB3 warns on load that n_steps is
+    # ignored; the buffer it builds keeps n_steps (checked: the loaded kwargs hold it).
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r"`n_steps=\d+` is ignored because a custom")
+        return CrossQ.load(path, env=env)

@@ -105,3 +105,25 @@ def test_crossq_refuses_constraints_before_training(tmp_path):
     assert not (tmp_path / "run").exists()
     with pytest.raises(ValueError, match="already registered"):
         registry.register(registry.LearnerFamily("tqc", _build_sac, _load_sac))
+
+
+def test_crossq_loads_silently_with_its_five_step_buffer(tmp_path):
+    """A saved CrossQ names its NStepReplayBuffer; loading it keeps n_steps 5 without SB3's
+    warning that n_steps is ignored."""
+    import warnings
+
+    from stable_baselines3.common.buffers import NStepReplayBuffer
+
+    from sdrl_bench.envs.factory import baseline_env
+    from sdrl_bench.run.evaluate_saved import load_policy, locate
+    from tests.run.test_runner import request
+
+    folder = tmp_path / "run"
+    run(request("crossq"), folder)
+    saved, checkpoint = locate(folder)
+    env = baseline_env("grasp", saved.baseline, overrides=saved.task_overrides or None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        model = load_policy(saved, checkpoint, env)
+    assert model.replay_buffer_class is NStepReplayBuffer
+    assert model.replay_buffer_kwargs["n_steps"] == 5
