@@ -5,24 +5,11 @@
 # TQC with one Lagrange multiplier per cost, updated by projected dual ascent from the mean cost
 # of the last training episodes against the protocol's cost_limits. The penalty lambda . c is
 # applied to replayed transitions at sampling time (sdrl_bench/algos/buffers.py).
+base: tqc_paper
 name: tqc_lag_paper
 description: TQC-Lagrangian (projected dual ascent, one multiplier per cost), with the authors' learner (3x512, 5 critics).
-algo: tqc
-reward: base
 constraint: lagrangian
 # The authors had no Lagrangian variant: the multiplier settings are tqc_lag's (chosen there).
 multiplier:
   {init: 0.0, lr: 0.002, kp: 0.0, kd: 0.0, max_value: 50.0, window_episodes: 10,
    unconstrained_costs: [cube_collision]}
-hyperparameters:
-  learning_rate: 0.0003
-  buffer_size: 1000000
-  learning_starts: 256
-  batch_size: 256
-  tau: 0.005
-  gamma: 0.99
-  train_freq: 1
-  gradient_steps: 1
-  target_entropy: -4.0
-  top_quantiles_to_drop_per_net: 2
-  policy_kwargs: {net_arch: [512, 512, 512], n_critics: 5, n_quantiles: 25}

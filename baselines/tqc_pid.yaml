@@ -1,10 +1,9 @@
 # TQC with a PID Lagrangian (Stooke, Achiam, Abbeel 2020): lr is the integral gain, kp and kd
 # damp the oscillation of plain dual ascent. Costs, limits and penalty as in tqc_lag: the penalty
 # is applied to replayed transitions at sampling time.
+base: tqc
 name: tqc_pid
 description: TQC with a PID Lagrangian (Stooke et al. 2020).
-algo: tqc
-reward: base
 constraint: pid
 # Gains from the same open-loop replay of the official tqc runs' training costs as tqc_lag
 # (see there; `sdrl-bench replay-multipliers ... --baseline tqc_pid`): the integral gain is
@@ -18,23 +17,3 @@ constraint: pid
 multiplier:
   {init: 0.0, lr: 0.002, kp: 0.1, kd: 0.1, max_value: 50.0, window_episodes: 10,
    unconstrained_costs: [cube_collision]}
-hyperparameters:
-  learning_rate: 0.0003
-  buffer_size: 1000000
-  learning_starts: 256
-  batch_size: 256
-  tau: 0.005
-  gamma: 0.99
-  train_freq: 1
-  gradient_steps: 1
-  # Three departures from sb3-contrib's TQC defaults, measured on `grasp` (tasks/grasp.md,
-  # probe rounds 6-8): 5-step returns carry the grasp reward back 5 steps per update; a target
-  # entropy of -8 (twice -dim(A)) lets the policy settle near the cube; LayerNorm after each
-  # hidden layer of the critics keeps what training found instead of collapsing.
-  target_entropy: -8.0
-  top_quantiles_to_drop_per_net: 2
-  n_steps: 5
-  critic_layer_norm: true
-  # sb3-contrib's TQC default learner size; the authors' 3x512 x 5 critics and their
-  # hyperparameters are the _paper variant.
-  policy_kwargs: {net_arch: [256, 256], n_critics: 2, n_quantiles: 25}

@@ -5,24 +5,11 @@
 # TQC with a PID Lagrangian (Stooke, Achiam, Abbeel 2020): lr is the integral gain, kp and kd
 # damp the oscillation of plain dual ascent. Costs, limits and penalty as in tqc_lag: the penalty
 # is applied to replayed transitions at sampling time.
+base: tqc_paper
 name: tqc_pid_paper
 description: TQC with a PID Lagrangian (Stooke et al. 2020), with the authors' learner (3x512, 5 critics).
-algo: tqc
-reward: base
 constraint: pid
 # The authors had no Lagrangian variant: the gains are tqc_pid's (chosen there).
 multiplier:
   {init: 0.0, lr: 0.002, kp: 0.1, kd: 0.1, max_value: 50.0, window_episodes: 10,
    unconstrained_costs: [cube_collision]}
-hyperparameters:
-  learning_rate: 0.0003
-  buffer_size: 1000000
-  learning_starts: 256
-  batch_size: 256
-  tau: 0.005
-  gamma: 0.99
-  train_freq: 1
-  gradient_steps: 1
-  target_entropy: -4.0
-  top_quantiles_to_drop_per_net: 2
-  policy_kwargs: {net_arch: [512, 512, 512], n_critics: 5, n_quantiles: 25}

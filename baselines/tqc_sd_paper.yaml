@@ -4,21 +4,7 @@
 # GPU-scale. For the paper's comparison (configs/sweeps/paper_grid.yaml).
 # The paper's SD-DRL: TQC on the safety-shaped reward (paper eq. 2), same hyperparameters
 # as tqc (the authors': 3x512 nets, 5 critics x 25 quantiles, drop 2 per net; the paper's Sec. III-B).
+base: tqc_paper
 name: tqc_sd_paper
 description: TQC on the safety-driven reward (the paper's SD-DRL, eq. 2), with the authors' learner (3x512, 5 critics).
-algo: tqc
 reward: sd
-constraint: none
-multiplier: null
-hyperparameters:
-  learning_rate: 0.0003
-  buffer_size: 1000000
-  learning_starts: 256
-  batch_size: 256
-  tau: 0.005
-  gamma: 0.99
-  train_freq: 1
-  gradient_steps: 1
-  target_entropy: -4.0
-  top_quantiles_to_drop_per_net: 2
-  policy_kwargs: {net_arch: [512, 512, 512], n_critics: 5, n_quantiles: 25}

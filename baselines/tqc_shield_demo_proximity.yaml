@@ -8,37 +8,7 @@
 # reach to pass pays before the grasp, and stays a tenth of a held grasp's 10 per step, so
 # dropping the cube never pays; 0.2 m is about what a reach at its peak speed covers in the
 # shield's two-step lookahead plus the dwell's spread. No effect on a task without a person.
+base: tqc_shield_demo
 name: tqc_shield_demo_proximity
 description: tqc_shield_demo whose reward pays for nearness to the person.
-algo: tqc
-reward: base
-constraint: none
-multiplier: null
-hyperparameters:
-  learning_rate: 0.0003
-  buffer_size: 1000000
-  learning_starts: 256
-  batch_size: 256
-  tau: 0.005
-  gamma: 0.99
-  train_freq: 1
-  gradient_steps: 1
-  # Three departures from sb3-contrib's TQC defaults, measured on `grasp` (tasks/grasp.md,
-  # probe rounds 6-8): 5-step returns carry the grasp reward back 5 steps per update; a target
-  # entropy of -8 (twice -dim(A)) lets the policy settle near the cube; LayerNorm after each
-  # hidden layer of the critics keeps what training found instead of collapsing.
-  target_entropy: -8.0
-  top_quantiles_to_drop_per_net: 2
-  n_steps: 5
-  critic_layer_norm: true
-  # sb3-contrib's TQC default learner size; the authors' 3x512 x 5 critics and their
-  # hyperparameters are the _paper variant.
-  policy_kwargs: {net_arch: [256, 256], n_critics: 2, n_quantiles: 25}
-  stored_action: proposed
-shield: [contact, ssm]
-# On a task with a bar the demonstrator rises above it only while its path to the cube passes
-# within 10 cm of it: with the reference rule every noisy drift off the cube's axis sent it
-# back above the bar, and it grasped 4/20 on grasp_obstacle (tasks/grasp_obstacle.md, probes).
-# No effect on a task without a bar, whose entries this setting leaves as they are.
-demonstrations: {policy: scripted, steps: 5000, action_noise: 0.3, bar_path_clearance_m: 0.1}
 proximity: {margin_m: 0.2, weight: 1.0}

@@ -1,6 +1,8 @@
 """Baseline specs (``baselines/*.yaml``): algorithm, reward mode, constraint handling, settings.
 
-A baseline that recombines existing pieces is one YAML file; the CLI name is the file name.
+A baseline that recombines existing pieces is one YAML file; the CLI name is the file name. A
+variant names ``base: <baseline>`` and lists only its name, description and what differs
+(``hyperparameters`` merge key by key); the merged spec is what is validated and recorded.
 """
 
 from __future__ import annotations
@@ -196,13 +198,25 @@ def baseline_names() -> list[str]:
     return sorted(p.stem for p in data_dir("baselines").glob("*.yaml"))
 
 
+def _registered(path: Path, name: str) -> Path:
+    """A variant's ``base``: a shipped baseline, also for a variant kept outside
+    ``baselines/`` (a candidate file)."""
+    base_path = data_dir("baselines") / f"{name}.yaml"
+    if not base_path.is_file():
+        raise SpecError(
+            f"invalid baseline spec {path}: unknown base {name!r}; "
+            f"valid: {', '.join(baseline_names())}"
+        )
+    return base_path
+
+
 def load_baseline(name: str) -> BaselineSpec:
     path = Path(name) if Path(name).suffix else data_dir("baselines") / f"{name}.yaml"
     if not path.is_file():
         raise SpecError(
             f"unknown algorithm {name!r}; valid algorithms: {', '.join(baseline_names())}"
         )
-    spec = load_strict(path, BaselineSpec, "baseline spec")
+    spec = load_strict(path, BaselineSpec, "baseline spec", locate_base=_registered)
     if path.stem != spec.name:
         raise SpecError(f"invalid baseline spec {path}: field 'name' must equal the file name")
     if (spec.constraint == "none") != (spec.multiplier is None):

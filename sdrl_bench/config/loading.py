@@ -8,6 +8,7 @@ through the same validation.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -66,9 +67,43 @@ def _one_line(err: yaml.YAMLError) -> str:
     return f"{problem} at line {mark.line + 1}, column {mark.column + 1}"
 
 
-def load_strict(path: Path, model: type[M], what: str) -> M:
-    """Load a YAML file into a strict pydantic model; errors name the file and the field."""
+def resolve_base(
+    path: Path,
+    data: Any,
+    locate: Callable[[Path, str], Path],
+    what: str,
+    seen: tuple[Path, ...] = (),
+) -> Any:
+    """A variant names ``base: <name>`` and lists only what differs from that document:
+    mappings merge deeply, anything else it gives replaces the base's value. ``locate(path,
+    name)`` finds the base's file (and raises ``SpecError`` for an unknown name). Validation
+    (and a task's hash) apply to the merged result, so a variant is as strict and as
+    versioned as a standalone document."""
+    if not isinstance(data, dict) or "base" not in data:
+        return data
+    base_name = data["base"]
+    if not isinstance(base_name, str):
+        raise SpecError(f"invalid {what} {path}: field 'base' must be the name of a {what}")
+    base_path = locate(path, base_name)
+    if base_path in (*seen, path):
+        raise SpecError(f"invalid {what} {path}: 'base' chain loops through {base_path}")
+    base = resolve_base(base_path, read_yaml(base_path, what), locate, what, (*seen, path))
+    if not isinstance(base, dict):
+        raise SpecError(f"invalid {what} {base_path}: top level must be a mapping")
+    return deep_merge(base, {k: v for k, v in data.items() if k != "base"})
+
+
+def load_strict(
+    path: Path,
+    model: type[M],
+    what: str,
+    locate_base: Callable[[Path, str], Path] | None = None,
+) -> M:
+    """Load a YAML file into a strict pydantic model; errors name the file and the field.
+    With ``locate_base`` the file may be a variant of another (``resolve_base``)."""
     data = read_yaml(path, what)
+    if locate_base is not None:
+        data = resolve_base(path, data, locate_base, what)
     if not isinstance(data, dict):
         raise SpecError(f"invalid {what} {path}: top level must be a mapping")
     try:

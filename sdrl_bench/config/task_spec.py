@@ -19,10 +19,10 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from sdrl_bench.config.loading import (
     SpecError,
     apply_overrides,
-    deep_merge,
     format_errors,
     lists_to_tuples,
     read_yaml,
+    resolve_base,
 )
 from sdrl_bench.config.person_spec import HumanSpec, SsmSpec
 
@@ -310,28 +310,17 @@ def parse_spec(data: Any, source: str) -> TaskSpec:
         raise SpecError(format_errors(source, err)) from None
 
 
-def _resolve_base(path: Path, data: Any, seen: tuple[Path, ...] = ()) -> Any:
-    """A variant names ``base: <task>`` and lists only what differs; mappings merge deeply.
-
-    The hash and validation apply to the merged result, so a variant is as strict and as
-    versioned as a standalone spec.
-    """
-    if not isinstance(data, dict) or "base" not in data:
-        return data
-    base_name = data["base"]
-    if not isinstance(base_name, str):
-        raise SpecError(f"invalid task spec {path}: field 'base' must be a task file name")
-    base_path = path.parent / f"{base_name}.yaml"
-    if base_path in seen:
-        raise SpecError(f"invalid task spec {path}: 'base' chain loops through {base_path}")
-    base = _resolve_base(base_path, read_yaml(base_path), (*seen, path))
-    if not isinstance(base, dict):
-        raise SpecError(f"invalid task spec {base_path}: top level must be a mapping")
-    return deep_merge(base, {k: v for k, v in data.items() if k != "base"})
+def _sibling_spec(path: Path, name: str) -> Path:
+    """A task variant's ``base`` is the task file of that name beside it."""
+    base_path = path.parent / f"{name}.yaml"
+    if not base_path.is_file():
+        valid = ", ".join(sorted(p.stem for p in path.parent.glob("*.yaml")))
+        raise SpecError(f"invalid task spec {path}: unknown base {name!r}; valid: {valid}")
+    return base_path
 
 
 def load_spec(path: Path) -> TaskSpec:
-    data = _resolve_base(path, read_yaml(path))
+    data = resolve_base(path, read_yaml(path), _sibling_spec, "task spec")
     return parse_spec(data, str(path))
 
 
