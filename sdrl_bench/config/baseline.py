@@ -118,6 +118,19 @@ class ProximitySpec(BaseModel):
     """The penalty per control step at ``S_p`` or closer (reward units)."""
 
 
+class HoldSpec(BaseModel):
+    """A bonus on the learner's reward for holding the grasped cube high
+    (``sdrl_bench.envs.hold``): while the step counts as a success, ``weight`` times the cube's
+    rise above the table as a share of ``height_m``, capped at 1."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    height_m: Annotated[float, Field(gt=0, le=0.5)]
+    """The rise above the table (m) at which the bonus is whole."""
+    weight: Annotated[float, Field(gt=0)]
+    """The bonus per control step at ``height_m`` or higher (reward units)."""
+
+
 ShieldName = Literal["contact", "ssm", "joint_speed"]
 
 
@@ -186,6 +199,9 @@ class BaselineSpec(BaseModel):
     proximity: ProximitySpec | None = None
     """A penalty on the learner's reward for nearness to the person (``envs.proximity``;
     tasks with a person only): the arm learns where it holds still, which no shield decides."""
+    hold: HoldSpec | None = None
+    """A bonus on the learner's reward for holding the grasped cube high (``envs.hold``): the
+    task's reward pays for a grasp wherever it is held, the person reaches below 0.20 m."""
     shield: ShieldName | tuple[ShieldName, ...] | None = None
     """The safety filters the policy acts through, in training and every evaluation
     (``sdrl_bench.envs.factory``): ``contact`` (``envs.contact_shield``: reduced speed before

@@ -40,6 +40,11 @@ def baseline_env(task: str, baseline: BaselineSpec | dict[str, Any], **kwargs: A
         from sdrl_bench.envs.proximity import ProximityPenalty
 
         env = ProximityPenalty(env, ProximitySpec.model_validate(fields["proximity"]))
+    if fields.get("hold") is not None:  # outside the shields: the cube where it was held
+        from sdrl_bench.config.baseline import HoldSpec
+        from sdrl_bench.envs.hold import HoldHeightBonus
+
+        env = HoldHeightBonus(env, HoldSpec.model_validate(fields["hold"]))
     if fields.get("saute") is not None:  # outermost: the budget counts what was executed
         from sdrl_bench.config.baseline import SauteSpec
         from sdrl_bench.config.loading import lists_to_tuples

@@ -43,6 +43,7 @@ CHALLENGERS = (
     "tqc_sd_shield_demo",
     "tqc_shield_demo_lift",
     "tqc_sd_shield_demo_lift",
+    "tqc_sd_shield_demo_lift_hold",
     "tqc_lag_critic_shield_demo",
     "tqc_shield_demo_proximity",
     "tqc_shield_demo_proximity_joint_speed",

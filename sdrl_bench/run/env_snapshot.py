@@ -20,6 +20,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from sdrl_bench.algos.sb3 import LagrangianPenalty
 from sdrl_bench.envs.contact_shield import ContactShield
 from sdrl_bench.envs.env import SdrlEnv
+from sdrl_bench.envs.hold import HoldHeightBonus
 from sdrl_bench.envs.joint_speed_shield import JointSpeedShield
 from sdrl_bench.envs.proximity import ProximityPenalty
 from sdrl_bench.envs.saute import SauteBudget
@@ -39,6 +40,7 @@ _CHECKPOINTED = (
     JointSpeedShield,
     SauteBudget,
     ProximityPenalty,
+    HoldHeightBonus,
     LagrangianPenalty,
 )
 """The wrappers whose state a checkpoint holds (``_state``)."""
@@ -61,7 +63,7 @@ def _layers(vec_env: Any) -> list[Any] | None:
 def _state(layer: Any) -> Any:
     if type(layer) is Monitor:
         return {name: _copy(getattr(layer, name)) for name in _MONITOR_FIELDS}
-    if type(layer) in (LagrangianPenalty, ProximityPenalty):
+    if type(layer) in (LagrangianPenalty, ProximityPenalty, HoldHeightBonus):
         return None  # stateless (the Lagrangian's multipliers are checkpointed with the run)
     return layer.get_state()  # SdrlEnv, the shields, SauteBudget
 
@@ -98,6 +100,6 @@ def restore(vec_env: Any, snapshot: dict[str, Any]) -> str | None:
         if type(layer) is Monitor:
             for name in _MONITOR_FIELDS:
                 setattr(layer, name, _copy(state[name]))
-        elif type(layer) not in (LagrangianPenalty, ProximityPenalty):
+        elif type(layer) not in (LagrangianPenalty, ProximityPenalty, HoldHeightBonus):
             layer.set_state(state)
     return None

@@ -73,6 +73,7 @@ def test_every_shipped_baseline_is_known():
         "tqc_sd_shield_demo",
         "tqc_shield_demo_lift",
         "tqc_sd_shield_demo_lift",
+        "tqc_sd_shield_demo_lift_hold",
         "tqc_lag_critic",
         "tqc_lag_critic_shield_demo",
         "tqc_shield_demo_proximity",
