@@ -9,10 +9,9 @@ from pydantic import ValidationError
 
 import sdrl_bench
 from sdrl_bench.config.baseline import BaselineSpec, HoldSpec, load_baseline
-from sdrl_bench.envs.factory import baseline_env
 from sdrl_bench.envs.hold import HoldHeightBonus
 from sdrl_bench.policies.scripted import ScriptedGraspPolicy
-from sdrl_bench.run.evaluation import run_episode
+from tests.envs.shaping import shaped_env_scores_like_its_base
 
 
 def test_the_bonus_grows_with_the_rise_saturates_and_needs_a_success() -> None:
@@ -52,14 +51,13 @@ def test_each_step_pays_the_cubes_rise_and_keeps_the_tasks_reward(lift_m: float)
 
 
 def test_the_baseline_scores_the_tasks_reward() -> None:
-    spec = load_baseline("tqc_sd_shield_demo_lift_hold")
-    bonused = baseline_env("grasp_human", spec)
-    reference = baseline_env("grasp_human", load_baseline("tqc_sd_shield_demo_lift"))
-    assert isinstance(bonused, HoldHeightBonus)
-    make = ScriptedGraspPolicy
-    ours = run_episode(bonused, make(bonused.unwrapped.task_spec, lift_m=0.3), seed=3)
-    theirs = run_episode(reference, make(reference.unwrapped.task_spec, lift_m=0.3), seed=3)
-    assert ours.costs == theirs.costs and ours.episode_return == theirs.episode_return
+    shaped_env_scores_like_its_base(
+        "grasp_human",
+        "tqc_sd_shield_demo_lift_hold",
+        "tqc_sd_shield_demo_lift",
+        HoldHeightBonus,
+        lift_m=0.3,
+    )
 
 
 def test_a_bad_spec_is_refused_naming_the_field() -> None:

@@ -8,11 +8,11 @@ import pytest
 from pydantic import ValidationError
 
 import sdrl_bench
-from sdrl_bench.config.baseline import ProximitySpec, load_baseline
+from sdrl_bench.config.baseline import ProximitySpec
 from sdrl_bench.envs.factory import baseline_env
 from sdrl_bench.envs.proximity import ProximityPenalty
 from sdrl_bench.policies.scripted import ScriptedGraspPolicy
-from sdrl_bench.run.evaluation import run_episode
+from tests.envs.shaping import shaped_env_scores_like_its_base
 
 
 def test_the_penalty_grows_linearly_over_the_margin_and_saturates_at_s_p() -> None:
@@ -48,14 +48,9 @@ def test_each_step_pays_its_penalty_and_keeps_the_tasks_reward() -> None:
 
 
 def test_the_baseline_scores_the_tasks_reward_and_ignores_a_task_without_a_person() -> None:
-    spec = load_baseline("tqc_shield_demo_proximity")
-    shielded = baseline_env("grasp_human", spec)
-    reference = baseline_env("grasp_human", load_baseline("tqc_shield_demo"))
-    assert isinstance(shielded, ProximityPenalty)
-    make = ScriptedGraspPolicy
-    ours = run_episode(shielded, make(shielded.unwrapped.task_spec), seed=3)
-    theirs = run_episode(reference, make(reference.unwrapped.task_spec), seed=3)
-    assert ours.costs == theirs.costs and ours.episode_return == theirs.episode_return
+    spec = shaped_env_scores_like_its_base(
+        "grasp_human", "tqc_shield_demo_proximity", "tqc_shield_demo", ProximityPenalty
+    )
     assert not isinstance(baseline_env("grasp", spec), ProximityPenalty)
 
 
