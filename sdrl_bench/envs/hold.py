@@ -34,9 +34,9 @@ class HoldHeightBonus(gym.Wrapper):
     def __init__(self, env: gym.Env, spec: HoldSpec) -> None:
         super().__init__(env)
         self.hold_spec = spec
-        sim = env.unwrapped.sim
-        self._sim = sim
-        self._rest_z_m = sim.index.table_top_z_m + env.unwrapped.task_spec.scene.cube_edge_m / 2
+        self._sim = env.unwrapped.sim
+        cube_half_edge_m = env.unwrapped.task_spec.scene.cube_edge_m / 2
+        self._rest_z_m = self._sim.index.table_top_z_m + cube_half_edge_m
         """The cube's centre height resting on the table (m, world frame)."""
 
     def bonus(self, rise_m: float, success: bool) -> float:
