@@ -44,7 +44,9 @@ def analyse(env, policy, seeds):
             if spent_at is None and budget.remaining <= 0:
                 spent_at = t
                 spent_on = [
-                    COST_NAMES[i] for i in np.flatnonzero(info["cost"]) if i in budget._costs
+                    name
+                    for name, events in zip(COST_NAMES, info["cost"], strict=True)
+                    if events and name in budget.budget_spec.costs
                 ]
             if te or tr:
                 break
