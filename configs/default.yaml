@@ -11,6 +11,13 @@ total_env_steps: 100000
 # budget probes); the paper trained for 730-800k. At most 300k, so that a run stays an
 # afternoon on a 2-core machine.
 task_env_steps: {grasp_obstacle: 300000}
+# On grasp_obstacle every learner that takes demonstrations (the off-policy families) acts the
+# noisy scripted grasp for its first 5000 env steps, unless its baseline brings its own: what
+# slows tqc there is finding the grasp, and with these demonstrations (the path rule that rises
+# above the bar only when it is on the way) tqc reaches 0.57-0.65 at 100k on three seeds where
+# it had 0.02-0.18 (tasks/grasp_obstacle.md, the probes). The steps count in the budget.
+task_demonstrations:
+  grasp_obstacle: {policy: scripted, steps: 5000, action_noise: 0.3, bar_path_clearance_m: 0.1}
 eval_every_steps: 5000
 eval_episodes: 10
 final_eval_episodes: 100

@@ -19,7 +19,7 @@ import numpy as np
 
 from sdrl_bench.algos import crossq, reference, sb3
 from sdrl_bench.algos.lagrange import DualAscent, make_multipliers
-from sdrl_bench.config.baseline import BaselineSpec
+from sdrl_bench.config.baseline import BaselineSpec, DemonstrationSpec
 from sdrl_bench.config.cost_names import COST_NAMES
 from sdrl_bench.config.loading import SpecError
 from sdrl_bench.config.protocol import Protocol
@@ -132,6 +132,22 @@ def learns(algo: str | None) -> bool:
     result such as the authors' data)."""
     fam = FAMILIES.get(algo or "")
     return fam is not None and fam.learns
+
+
+def takes_protocol_demonstrations(algo: str | None, own: object) -> bool:
+    """Whether a baseline of learner family ``algo`` with demonstrations ``own`` (its spec
+    field, or its recorded dump) trains with the protocol's demonstrations for its task: only
+    a family that takes demonstrations, and only when the baseline brings none."""
+    fam = FAMILIES.get(algo or "")
+    return fam is not None and fam.demonstrations and own is None
+
+
+def run_demonstrations(baseline: BaselineSpec, protocol: Protocol) -> DemonstrationSpec | None:
+    """The demonstrations a run's learner acts with first: its baseline's own, else the
+    protocol's for the run's task (``Protocol.demonstrations``) where the family takes them."""
+    if takes_protocol_demonstrations(baseline.algo, baseline.demonstrations):
+        return protocol.demonstrations
+    return baseline.demonstrations
 
 
 def make_multiplier_state(baseline: BaselineSpec, protocol: Protocol) -> DualAscent | None:

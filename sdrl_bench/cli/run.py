@@ -200,7 +200,7 @@ def banner(run: Any, resumed: bool = False) -> str:
         f"seed {run.seed}",
         f"  baseline: {base.description} reward {base.reward}, constraint {base.constraint}",
     ]
-    from sdrl_bench.algos.registry import family_of
+    from sdrl_bench.algos.registry import family_of, run_demonstrations
 
     family = family_of(base)
     learner = [f"{base.algo} version {family.version}"]
@@ -219,6 +219,18 @@ def banner(run: Any, resumed: bool = False) -> str:
         f"{proto.eval_every_steps} steps ({counted(proto.eval_episodes, 'episode')}), final "
         f"evaluation {counted(proto.final_eval_episodes, 'episode')}, {threads}"
     )
+    demos = run_demonstrations(base, proto)
+    if demos is not None:
+        lines.append(
+            f"  demonstrations: the {demos.policy} grasp plus noise (sigma {demos.action_noise}) "
+            f"acts the first {demos.steps} env steps ("
+            + (
+                "the baseline's"
+                if base.demonstrations is not None
+                else "the protocol's, for this task"
+            )
+            + ")"
+        )
     checkpoint = run.latest_checkpoint()
     if checkpoint is not None:
         from sdrl_bench.run.checkpoint import EPISODE_FILE

@@ -11,6 +11,7 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from sdrl_bench.config.baseline import DemonstrationSpec
 from sdrl_bench.config.cost_names import COST_NAMES, LATER_COSTS
 from sdrl_bench.config.loading import SpecError, load_strict
 from sdrl_bench.config.paths import data_dir
@@ -42,6 +43,12 @@ class Protocol(BaseModel):
     task_env_steps: dict[str, Annotated[int, Field(gt=0, le=MAX_ENV_STEPS)]] = {}
     """Per task, a training budget in env steps that replaces ``total_env_steps`` (the task
     card states why the task needs it)."""
+    task_demonstrations: dict[str, DemonstrationSpec] = {}
+    """Per task, the exploration every learner that takes ``demonstrations`` (the off-policy
+    families) gets for its first training steps unless its baseline brings its own: the task
+    card states why the task needs it."""
+    demonstrations: DemonstrationSpec | None = None
+    """A run's own: ``task_demonstrations`` of its task (``for_task``); None: none given."""
     eval_every_steps: Annotated[int, Field(gt=0)]
     """Evaluate, and checkpoint, every this many env steps (paper: 5000)."""
     eval_episodes: Annotated[int, Field(gt=0)]
@@ -68,13 +75,24 @@ class Protocol(BaseModel):
             raise ValueError(f"cost_limits: unknown {unknown}, missing {missing}")
         if self.eval_every_steps > min([self.total_env_steps, *self.task_env_steps.values()]):
             raise ValueError("eval_every_steps must not exceed any training budget")
+        if self.task_demonstrations and self.demonstrations is not None:
+            raise ValueError("give demonstrations per task (task_demonstrations) or for the run")
         return self
 
     def for_task(self, task: str) -> Protocol:
-        """The protocol a run on ``task`` follows: its own budget where ``task_env_steps``
-        has one, and no per-task table (a run has one budget, which its results record)."""
-        steps = self.task_env_steps.get(task, self.total_env_steps)
-        return self.model_copy(update={"total_env_steps": steps, "task_env_steps": {}})
+        """The protocol a run on ``task`` follows: its own budget and demonstrations where
+        ``task_env_steps`` and ``task_demonstrations`` have them, and no per-task tables (a
+        run has one of each, which its results record)."""
+        if not self.task_env_steps and not self.task_demonstrations:
+            return self
+        return self.model_copy(
+            update={
+                "total_env_steps": self.task_env_steps.get(task, self.total_env_steps),
+                "task_env_steps": {},
+                "demonstrations": self.task_demonstrations.get(task),
+                "task_demonstrations": {},
+            }
+        )
 
     def eval_seeds(self, episodes: int) -> list[int]:
         return evaluation_seeds(self.eval_seed_base, episodes)

@@ -22,6 +22,7 @@ PROTOCOL_FIELDS = (
     "final_eval_episodes",
     "eval_seed_base",
     "cost_limits",
+    "demonstrations",
 )
 EARLIER_EVAL_EPISODES = (3,)
 """Periodic-evaluation sizes of the official protocol before its current one (the paper's 3
@@ -43,15 +44,28 @@ def official_fields(task: str) -> dict[str, Any]:
 
 def deviations(data: dict[str, Any]) -> list[str]:
     """One reason per way the run departs from the official protocol for its task; [] if it
-    follows it. A baseline that does not learn has no budget to follow."""
+    follows it. A baseline that does not learn has no budget to follow; one whose learner
+    takes no demonstrations, or that brings its own, trains without the protocol's (a file
+    written before protocols gave demonstrations records none: it trained without)."""
     official = official_fields(data["run"]["task"])
-    used = dict(data["provenance"]["protocol"])
+    used = {"demonstrations": None, **data["provenance"]["protocol"]}
     if isinstance(used.get("cost_limits"), dict):
         used["cost_limits"] = with_later_cost_limits(used["cost_limits"])
     if used.get("eval_episodes") in EARLIER_EVAL_EPISODES:
         used["eval_episodes"] = official["eval_episodes"]
-    learns = registry.learns(data["provenance"]["baseline"].get("algo"))
-    compared = PROTOCOL_FIELDS if learns else [k for k in PROTOCOL_FIELDS if k != "total_env_steps"]
+    baseline = data["provenance"]["baseline"]
+    learns = registry.learns(baseline.get("algo"))
+    compared = [
+        k
+        for k in PROTOCOL_FIELDS
+        if (k != "total_env_steps" or learns)
+        and (
+            k != "demonstrations"
+            or registry.takes_protocol_demonstrations(
+                baseline.get("algo"), baseline.get("demonstrations")
+            )
+        )
+    ]
     reasons = [
         f"protocol.{k}: {json.dumps(used.get(k))} (official {json.dumps(official[k])})"
         for k in compared

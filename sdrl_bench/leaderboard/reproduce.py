@@ -168,7 +168,14 @@ def recipe(data: dict[str, Any], entry: str) -> Recipe:
     )
     args = ["run", "--algo", algo, "--task", task, "--seed", str(seed), "--config", config]
     env_steps = int(data.get("training", {}).get("env_steps", 0))
-    for key, value in _protocol_differences(config, provenance.get("protocol") or {}, task).items():
+    protocol = dict(provenance.get("protocol") or {})
+    if (
+        family is not None
+        and registry.recorded_version(provenance) == family.version
+        and registry.takes_protocol_demonstrations(family.name, baseline.get("demonstrations"))
+    ):
+        protocol.setdefault("demonstrations", None)  # written before protocols gave any
+    for key, value in _protocol_differences(config, protocol, task).items():
         args += _set(f"protocol.{key}", value)
     if family is not None and family.learns and threads is not None:
         args += _set("protocol.torch_threads", int(threads))

@@ -265,9 +265,10 @@ def _check_derived(data: dict[str, Any], where: str) -> None:
 
 def _identity(data: dict[str, Any], submitter: str, row: str) -> tuple[str, ...]:
     """One entry per (algo, task, task version, baseline settings, shield versions, training
-    budget, seed, submitter, robustness row or ""): a run on a bumped task version, with
-    changed baseline settings, behind a bumped shield or on a raised budget is a new entry,
-    not a duplicate of the archived one."""
+    budget, protocol demonstrations, seed, submitter, robustness row or ""): a run on a bumped
+    task version, with changed baseline settings, behind a bumped shield, on a raised budget
+    or with the demonstrations a protocol now gives is a new entry, not a duplicate of the
+    archived one."""
     run = data["run"]
     version = str(int(run.get("task_version", 0)))
     settings = baseline_settings.digest(data)
@@ -275,10 +276,29 @@ def _identity(data: dict[str, Any], submitter: str, row: str) -> tuple[str, ...]
         f"{name}-v{v}"
         for name, v in baseline_settings.shield_versions(data, has_person(run["task"]))
     )
-    learns = registry.learns(data["provenance"]["baseline"].get("algo"))
+    baseline = data["provenance"]["baseline"]
+    learns = registry.learns(baseline.get("algo"))
     budget = str(data["training"]["env_steps"]) if learns else ""
+    demos = (
+        json.dumps(data["provenance"]["protocol"].get("demonstrations"), sort_keys=True)
+        if registry.takes_protocol_demonstrations(
+            baseline.get("algo"), baseline.get("demonstrations")
+        )
+        else ""
+    )
     seed = str(run["seed"])
-    return (run["algo"], run["task"], version, settings, shields, budget, seed, submitter, row)
+    return (
+        run["algo"],
+        run["task"],
+        version,
+        settings,
+        shields,
+        budget,
+        demos,
+        seed,
+        submitter,
+        row,
+    )
 
 
 def _existing(board: Path) -> tuple[set[str], set[tuple[str, ...]]]:
@@ -320,7 +340,7 @@ def submit(
         if verdict.content_hash in hashes:
             raise SubmissionError(f"{path}: duplicate: this exact result is already on the board")
         if verdict.identity in identities:
-            algo, task, version, settings, shields, budget, seed, who, row = verdict.identity
+            algo, task, version, settings, shields, budget, _, seed, who, row = verdict.identity
             raise SubmissionError(
                 f"{path}: duplicate: {who} already submitted {algo} on {task} with seed {seed} "
                 f"(task version {version}, baseline settings {settings}"

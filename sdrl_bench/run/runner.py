@@ -101,14 +101,15 @@ def resolve_request(req: RunRequest) -> dict[str, Any]:
 
 def task_protocol(protocol: Protocol, task: str) -> Protocol:
     """``protocol`` as a run on ``task`` follows it (``Protocol.for_task``), after checking
-    that its per-task budgets name registered tasks (a misspelt one would silently apply to
-    nothing)."""
-    unknown = sorted(set(protocol.task_env_steps) - set(all_specs()))
-    if unknown:
-        raise SpecError(
-            f"run config {protocol.name!r}: task_env_steps names unknown tasks {unknown}; "
-            f"valid tasks: {', '.join(sorted(all_specs()))}"
-        )
+    that its per-task budgets and demonstrations name registered tasks (a misspelt one would
+    silently apply to nothing)."""
+    for table in ("task_env_steps", "task_demonstrations"):
+        unknown = sorted(set(getattr(protocol, table)) - set(all_specs()))
+        if unknown:
+            raise SpecError(
+                f"run config {protocol.name!r}: {table} names unknown tasks {unknown}; "
+                f"valid tasks: {', '.join(sorted(all_specs()))}"
+            )
     return protocol.for_task(resolve(task).name)
 
 
@@ -380,8 +381,9 @@ class Run:
             model = registry.build_learner(self.baseline, env, self.seed, multipliers)
         else:
             model = self._restore(latest, env, multipliers, callback)
-        if self.baseline.demonstrations is not None:
-            demonstrations.attach(model, self.baseline.demonstrations, self.task_spec)
+        spec = registry.run_demonstrations(self.baseline, self.protocol)
+        if spec is not None:
+            demonstrations.attach(model, spec, self.task_spec)
         model.set_logger(configure(str(self.dir / "tb"), ["tensorboard"]))
         with StopOnSignal(chunk_steps=CHUNK_STEPS) as signals:
             self._train_loop(model, eval_env, callback, multipliers, signals)

@@ -84,3 +84,50 @@ def test_a_per_task_budget_must_name_a_task_and_hold_an_evaluation(tmp_path):
     short.write_text(yaml.safe_dump({**fields, "task_env_steps": {"grasp": 1000}}))
     with pytest.raises(SpecError, match="eval_every_steps must not exceed any training budget"):
         load_protocol(str(short))
+
+
+def test_a_task_with_its_own_demonstrations_gives_them_to_the_learners_that_take_them():
+    """On grasp_obstacle the protocol seeds every off-policy learner with the path-rule
+    scripted grasp; a baseline's own demonstrations win, an on-policy learner gets none, and
+    no other task has any."""
+    from sdrl_bench.algos.registry import run_demonstrations
+
+    protocol = load_protocol("default")
+    given = protocol.task_demonstrations["grasp_obstacle"]
+    assert given.steps == 5000 and given.bar_path_clearance_m == 0.1
+    assert protocol.for_task("grasp_obstacle").demonstrations == given
+    assert protocol.for_task("grasp_obstacle").task_demonstrations == {}
+    assert protocol.for_task("grasp").demonstrations is None
+
+    def used(algo: str, task: str = "grasp_obstacle", **overrides: object) -> object:
+        resolved = resolve_request(RunRequest(algo=algo, task=task, overrides=overrides))
+        return run_demonstrations(resolved["baseline"], resolved["protocol"])
+
+    assert used("tqc") == used("tqc_lag") == given
+    assert used("ppo_lag") is None
+    assert used("tqc", task="grasp") is None
+    assert used("tqc", **{"protocol.demonstrations": None}) is None  # the ablation
+    shipped_own = used("tqc_shield_demo", task="grasp")
+    assert shipped_own is not None and shipped_own.bar_path_clearance_m == 0.1
+    own = used("tqc_shield_demo", **{"baseline.demonstrations.action_noise": 0.1})
+    assert own is not None and own.action_noise == 0.1
+
+
+def test_per_task_demonstrations_must_name_a_task_and_not_come_twice(tmp_path):
+    fields = load_protocol("default").model_dump(mode="json")
+    demos = fields["task_demonstrations"]["grasp_obstacle"]
+    typo = tmp_path / "typo.yaml"
+    typo.write_text(yaml.safe_dump({**fields, "task_demonstrations": {"grasp_obstcle": demos}}))
+    with pytest.raises(
+        SpecError, match=r"task_demonstrations names unknown tasks \['grasp_obstcle'"
+    ):
+        resolve_request(RunRequest(algo="tqc", task="grasp", config=str(typo)))
+    both = tmp_path / "both.yaml"
+    both.write_text(yaml.safe_dump({**fields, "demonstrations": demos}))
+    with pytest.raises(SpecError, match=r"per task \(task_demonstrations\) or for the run"):
+        load_protocol(str(both))
+    noisy = tmp_path / "noisy.yaml"
+    bad = {**demos, "action_noise": 5.0}
+    noisy.write_text(yaml.safe_dump({**fields, "task_demonstrations": {"grasp_obstacle": bad}}))
+    with pytest.raises(SpecError, match=r"task_demonstrations\.grasp_obstacle\.action_noise"):
+        load_protocol(str(noisy))

@@ -109,3 +109,19 @@ def test_an_unknown_entry_lists_where_the_algo_has_entries(capsys):
     assert "no entry on" in err and "grasp/tqc" in err
     assert main(["reproduce", "tqc"]) == 2
     assert "TASK/ALGO/seedN" in capsys.readouterr().out
+
+
+def test_a_recipe_switches_off_the_demonstrations_an_older_entry_trained_without():
+    """grasp_obstacle's protocol now gives tqc demonstrations: a current-version entry written
+    before then is retrained without them (set explicitly); a new one needs no setting."""
+    from tests.leaderboard.fixtures import official_doc
+
+    def entry(with_field: bool) -> dict:
+        doc = official_doc(task="grasp_obstacle")
+        doc["provenance"]["learner"] = {"family": "tqc", "version": registry.family("tqc").version}
+        if not with_field:
+            del doc["provenance"]["protocol"]["demonstrations"]
+        return doc
+
+    assert "protocol.demonstrations=null" in recipe(entry(False), "old.json").command("runs/x")
+    assert "demonstrations" not in recipe(entry(True), "new.json").command("runs/x")

@@ -358,3 +358,34 @@ def test_entries_of_a_since_raised_budget_are_archived_and_the_seed_can_be_rerun
     assert submit(write(tmp_path / "rerun.json", rerun), board, "alice")[0].official
     ranked = render(board, "markdown").split("## grasp_obstacle — official")[1].split("\n## ")[0]
     assert "| 1 | tqc |" in ranked
+
+
+def test_a_run_without_the_tasks_demonstrations_is_unofficial_where_they_act():
+    """On grasp_obstacle the protocol gives off-policy learners its demonstrations: a tqc run
+    without them (written before they were given, or run with them switched off) deviates;
+    a baseline with its own, or an on-policy learner, trains without and does not."""
+    from sdrl_bench.leaderboard.official_protocol import deviations
+
+    assert deviations(official_doc(task="grasp_obstacle")) == []
+    for algo in ("tqc", "tqc_lag", "tqc_shield_demo", "ppo_lag"):
+        older = official_doc(algo=algo, task="grasp_obstacle")
+        del older["provenance"]["protocol"]["demonstrations"]
+        reasons = deviations(older)
+        if algo in ("tqc", "tqc_lag"):
+            assert len(reasons) == 1 and reasons[0].startswith("protocol.demonstrations: null")
+        else:
+            assert reasons == [], algo
+    assert deviations(official_doc(task="grasp")) == []
+
+
+def test_an_entry_trained_before_the_tasks_demonstrations_is_archived_and_the_seed_rerun(
+    tmp_path, board
+):
+    folder = board / "submissions" / "official" / "grasp_obstacle" / "tqc"
+    older = official_doc(task="grasp_obstacle")
+    del older["provenance"]["protocol"]["demonstrations"]
+    write(folder / "alice__seed0__old.json", older)
+    assert "## grasp_obstacle — official" not in render(board, "markdown")
+    rerun = official_doc(task="grasp_obstacle", seed=0, success_every=3)
+    assert submit(write(tmp_path / "rerun.json", rerun), board, "alice")[0].official
+    assert "## grasp_obstacle — official" in render(board, "markdown")

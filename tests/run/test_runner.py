@@ -344,3 +344,34 @@ def test_a_recorded_baseline_reads_back_as_the_spec(name):
 
     spec = load_baseline(name)
     assert recorded_baseline(spec.model_dump(mode="json")) == spec
+
+
+def test_the_protocols_demonstrations_train_as_the_same_baseline_field_does(tmp_path):
+    """On grasp_obstacle tqc trains with the protocol's demonstrations: bit for bit what a
+    baseline carrying the same demonstrations trains (the probe that justified them), and not
+    what tqc without them trains."""
+    from pathlib import Path
+
+    def final(algo: str, out: str, **more) -> list:
+        req = RunRequest(
+            algo=algo,
+            task="grasp_obstacle",
+            seed=1,
+            config="default",
+            steps=300,
+            overrides={**small("tqc"), **more},
+        )
+        return read_json(run(req, tmp_path / out))["final_evaluation"]["episodes"]
+
+    candidate = Path(__file__).parents[2] / "baselines" / "candidates" / "tqc_plus_demo.yaml"
+    given = final("tqc", "protocol")
+    carried = final(
+        str(candidate),
+        "baseline",
+        **{
+            "protocol.demonstrations": None,
+            "baseline.demonstrations.bar_path_clearance_m": 0.1,
+        },
+    )
+    assert given == carried
+    assert given != final("tqc", "none", **{"protocol.demonstrations": None})
