@@ -135,7 +135,8 @@ class Row:
 
 RULE = (
     "Official entries follow the default protocol (configs/default.yaml: budget, evaluation "
-    "schedule and seeds, 100 final episodes, cost limits) on the current task versions; "
+    "schedule and seeds, 100 final episodes, cost limits, per-task demonstrations) on the "
+    "current task versions; "
     "unofficial ones deviate (sdrl-bench submit prints why) and are ranked within their "
     "budget. An entry trained on an earlier learner version stays official (its policy file "
     "still verifies); sdrl-bench reproduce TASK/ALGO/seedN prints how to retrain it. "
