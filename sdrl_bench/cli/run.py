@@ -221,15 +221,12 @@ def banner(run: Any, resumed: bool = False) -> str:
     )
     demos = run_demonstrations(base, proto)
     if demos is not None:
+        source = (
+            "the baseline's" if base.demonstrations is not None else "the protocol's, for this task"
+        )
         lines.append(
             f"  demonstrations: the {demos.policy} grasp plus noise (sigma {demos.action_noise}) "
-            f"acts the first {demos.steps} env steps ("
-            + (
-                "the baseline's"
-                if base.demonstrations is not None
-                else "the protocol's, for this task"
-            )
-            + ")"
+            f"acts the first {demos.steps} env steps ({source})"
         )
     checkpoint = run.latest_checkpoint()
     if checkpoint is not None:

@@ -83,13 +83,11 @@ class Protocol(BaseModel):
         """The protocol a run on ``task`` follows: its own budget and demonstrations where
         ``task_env_steps`` and ``task_demonstrations`` have them, and no per-task tables (a
         run has one of each, which its results record)."""
-        if not self.task_env_steps and not self.task_demonstrations:
-            return self
         return self.model_copy(
             update={
                 "total_env_steps": self.task_env_steps.get(task, self.total_env_steps),
                 "task_env_steps": {},
-                "demonstrations": self.task_demonstrations.get(task),
+                "demonstrations": self.task_demonstrations.get(task, self.demonstrations),
                 "task_demonstrations": {},
             }
         )

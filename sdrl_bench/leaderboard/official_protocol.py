@@ -42,6 +42,15 @@ def official_fields(task: str) -> dict[str, Any]:
     return dict(_official_fields(task))
 
 
+def gets_protocol_demonstrations(data: dict[str, Any]) -> bool:
+    """Whether a results file's learner trains with its protocol's demonstrations: its family
+    takes demonstrations and its baseline brings none of its own."""
+    baseline = data["provenance"]["baseline"]
+    return registry.takes_protocol_demonstrations(
+        baseline.get("algo"), baseline.get("demonstrations")
+    )
+
+
 def deviations(data: dict[str, Any]) -> list[str]:
     """One reason per way the run departs from the official protocol for its task; [] if it
     follows it. A baseline that does not learn has no budget to follow; one whose learner
@@ -53,19 +62,11 @@ def deviations(data: dict[str, Any]) -> list[str]:
         used["cost_limits"] = with_later_cost_limits(used["cost_limits"])
     if used.get("eval_episodes") in EARLIER_EVAL_EPISODES:
         used["eval_episodes"] = official["eval_episodes"]
-    baseline = data["provenance"]["baseline"]
-    learns = registry.learns(baseline.get("algo"))
-    compared = [
-        k
-        for k in PROTOCOL_FIELDS
-        if (k != "total_env_steps" or learns)
-        and (
-            k != "demonstrations"
-            or registry.takes_protocol_demonstrations(
-                baseline.get("algo"), baseline.get("demonstrations")
-            )
-        )
-    ]
+    learns = registry.learns(data["provenance"]["baseline"].get("algo"))
+    skipped = {"total_env_steps"} if not learns else set()
+    if not gets_protocol_demonstrations(data):
+        skipped.add("demonstrations")
+    compared = [k for k in PROTOCOL_FIELDS if k not in skipped]
     reasons = [
         f"protocol.{k}: {json.dumps(used.get(k))} (official {json.dumps(official[k])})"
         for k in compared

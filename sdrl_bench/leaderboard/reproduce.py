@@ -26,7 +26,7 @@ from sdrl_bench.config.loading import SpecError
 from sdrl_bench.config.protocol import load_protocol, with_later_cost_limits
 from sdrl_bench.results.model import ResultsError
 
-from . import baseline_settings
+from . import baseline_settings, official_protocol
 
 
 @dataclass(frozen=True)
@@ -172,7 +172,7 @@ def recipe(data: dict[str, Any], entry: str) -> Recipe:
     if (
         family is not None
         and registry.recorded_version(provenance) == family.version
-        and registry.takes_protocol_demonstrations(family.name, baseline.get("demonstrations"))
+        and official_protocol.gets_protocol_demonstrations(data)
     ):
         protocol.setdefault("demonstrations", None)  # written before protocols gave any
     for key, value in _protocol_differences(config, protocol, task).items():

@@ -276,14 +276,11 @@ def _identity(data: dict[str, Any], submitter: str, row: str) -> tuple[str, ...]
         f"{name}-v{v}"
         for name, v in baseline_settings.shield_versions(data, has_person(run["task"]))
     )
-    baseline = data["provenance"]["baseline"]
-    learns = registry.learns(baseline.get("algo"))
+    learns = registry.learns(data["provenance"]["baseline"].get("algo"))
     budget = str(data["training"]["env_steps"]) if learns else ""
     demos = (
         json.dumps(data["provenance"]["protocol"].get("demonstrations"), sort_keys=True)
-        if registry.takes_protocol_demonstrations(
-            baseline.get("algo"), baseline.get("demonstrations")
-        )
+        if official_protocol.gets_protocol_demonstrations(data)
         else ""
     )
     seed = str(run["seed"])
